@@ -1,0 +1,95 @@
+"""Shared pieces of the CLI: a parser whose errors are one line, value types, output."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from ..dh import LinkLengths
+from ..errors import RrrrPinError
+
+__all__ = ["Parser", "UsageError", "fail", "finite_float", "positive_float", "positive_int",
+           "add_robot_options", "robot_from_args", "print_json"]
+
+
+class UsageError(Exception):
+    """A command line that argparse cannot take."""
+
+
+class Parser(argparse.ArgumentParser):
+    """An ArgumentParser that raises :class:`UsageError` instead of printing usage and exiting."""
+
+    def error(self, message: str):  # noqa: D102
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def fail(message: str, *, code: int) -> int:
+    """Print ``error: message`` (one line) on stderr and return ``code``."""
+    line = " ".join(str(message).split())
+    print(f"error: {line}", file=sys.stderr)
+    return code
+
+
+def finite_float(text: str) -> float:
+    """An argparse type: a finite number (NaN and inf are refused, naming the text)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """An argparse type: a finite number > 0."""
+    value = finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number > 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    return value
+
+
+def add_robot_options(parser: argparse.ArgumentParser) -> None:
+    """``--links A1 A2 A3 A4`` [m] or ``--urdf FILE``: which arm (default: the paper's)."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--links", nargs=4, type=finite_float, metavar=("A1", "A2", "A3", "A4"),
+                       help="link lengths in metres (default: the paper's 2 1 1 0.5)")
+    group.add_argument("--urdf", metavar="FILE", help="a URDF of an RRRR arm with an 'endpoint' frame")
+
+
+def links_from_args(args) -> LinkLengths | None:
+    """The ``--links`` option as :class:`LinkLengths`, or None when not given."""
+    return None if getattr(args, "links", None) is None else LinkLengths.from_sequence(args.links)
+
+
+def robot_from_args(args):
+    """Load the arm that ``--links`` / ``--urdf`` name (default: the committed URDF)."""
+    from ..model import load
+
+    links = links_from_args(args)
+    if links is not None:
+        return load(links=links)
+    return load(getattr(args, "urdf", None))
+
+
+def print_json(obj) -> None:
+    """Print one JSON object on one line on stdout."""
+    print(json.dumps(obj, allow_nan=False))
+
+
+def error_object(exc: RrrrPinError) -> dict:
+    """The ``{"error": {"type": ..., "message": ...}}`` object of the JSON contract."""
+    return {"error": {"type": type(exc).__name__, "message": str(exc)}}

@@ -1,0 +1,103 @@
+"""The exception tree of rrrr-pin.
+
+Every error the package raises on purpose derives from :class:`RrrrPinError`, so a
+caller (and the CLI) can catch one class. Each specific error carries the data it
+complains about as attributes and names it in its message.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "RrrrPinError",
+    "InvalidInput",
+    "InvalidLinkLengths",
+    "InvalidURDF",
+    "UnknownFrame",
+    "Unreachable",
+    "NoSolution",
+    "NotConverged",
+    "ViewerError",
+]
+
+
+class RrrrPinError(Exception):
+    """Base class of every error raised by rrrr-pin."""
+
+
+class InvalidInput(RrrrPinError, ValueError):
+    """A value given by the caller is malformed: NaN, inf, wrong shape, out of range."""
+
+    def __init__(self, what: str, value: object, why: str) -> None:
+        self.what = what
+        self.value = value
+        self.why = why
+        super().__init__(f"{what} {value!r} {why}")
+
+
+class InvalidLinkLengths(InvalidInput):
+    """A link length is not a finite, positive number of metres."""
+
+
+class InvalidURDF(RrrrPinError):
+    """A URDF cannot be read, or does not describe an RRRR arm with an ``endpoint`` frame."""
+
+    def __init__(self, source: str, why: str) -> None:
+        self.source = source
+        self.why = why
+        super().__init__(f"URDF {source}: {why}")
+
+
+class UnknownFrame(RrrrPinError, KeyError):
+    """A frame name that the model does not have."""
+
+    def __init__(self, name: str, available: list[str]) -> None:
+        self.name = name
+        self.available = available
+        shown = ", ".join(available[:12]) + (" ..." if len(available) > 12 else "")
+        super().__init__(f"unknown frame {name!r}; the model has: {shown}")
+
+    def __str__(self) -> str:  # KeyError would quote the whole message
+        return self.args[0]
+
+
+class Unreachable(RrrrPinError):
+    """A target outside the arm's workspace.
+
+    Attributes:
+        target: the target position [m].
+        distance: distance from the shoulder (joint 2) to the target [m].
+        r_min, r_max: the workspace's inner and outer radius about the shoulder [m].
+    """
+
+    def __init__(self, target, distance: float, r_min: float, r_max: float) -> None:
+        self.target = tuple(float(v) for v in target)
+        self.distance = float(distance)
+        self.r_min = float(r_min)
+        self.r_max = float(r_max)
+        where = "beyond the outer radius" if distance > r_max else "inside the inner hole"
+        super().__init__(
+            f"target {list(self.target)} is unreachable: its distance from the shoulder is "
+            f"{self.distance:.6g} m, {where}; reachable distances are "
+            f"[{self.r_min:.6g}, {self.r_max:.6g}] m"
+        )
+
+
+class NoSolution(RrrrPinError):
+    """A closed-form branch (or pitch) has no solution for a reachable target."""
+
+    def __init__(self, message: str, *, target=None, pitch: float | None = None) -> None:
+        self.target = None if target is None else tuple(float(v) for v in target)
+        self.pitch = pitch
+        super().__init__(message)
+
+
+class NotConverged(RrrrPinError):
+    """An iterative solver stopped without meeting its tolerance (raised only on request)."""
+
+    def __init__(self, message: str, *, result=None) -> None:
+        self.result = result
+        super().__init__(message)
+
+
+class ViewerError(RrrrPinError):
+    """The meshcat viewer could not start, bind its port, or export its scene."""

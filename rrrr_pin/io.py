@@ -1,0 +1,53 @@
+"""Atomic file output: write to a temporary file beside the target, then rename.
+
+A failure at any point leaves either the old file or no file, never a partial one.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from .errors import InvalidInput
+
+__all__ = ["write_atomic", "check_output_path"]
+
+
+def check_output_path(path) -> Path:
+    """``path`` as a :class:`Path` whose folder exists and which is not a folder itself.
+
+    Raises :class:`InvalidInput` naming the path otherwise.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise InvalidInput("output path", str(path), "is a directory")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InvalidInput("output path", str(path), f"is in a missing directory ({parent})")
+    if not os.access(parent, os.W_OK):
+        raise InvalidInput("output path", str(path), f"is in a directory that cannot be written ({parent})")
+    return path
+
+
+def write_atomic(path, data: str | bytes) -> Path:
+    """Write ``data`` to ``path`` atomically and return the path.
+
+    Text is written as UTF-8. Raises :class:`InvalidInput` for a path that cannot be
+    written (a folder, a missing or read-only folder).
+    """
+    path = check_output_path(path)
+    payload = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(payload)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise InvalidInput("output path", str(path), f"cannot be written ({exc.strerror})") from None
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path

@@ -1,0 +1,165 @@
+"""Loading the arm into Pinocchio, and the endpoint's position and Jacobian on its data.
+
+Following Pinocchio, model and data are created once and passed explicitly to every
+function; nothing here keeps hidden state. Radians and metres throughout.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .dh import PAPER_LINKS, LinkLengths, as_vector
+from .errors import InvalidURDF, UnknownFrame
+from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
+
+__all__ = [
+    "Robot",
+    "load",
+    "frame_id",
+    "check_rrrr",
+    "endpoint_position",
+    "endpoint_jacobian",
+    "links_from_model",
+]
+
+
+@dataclass(frozen=True)
+class Robot:
+    """What :func:`load` gives: the Pinocchio model, a data for it, geometry and the endpoint.
+
+    Attributes:
+        model: ``pinocchio.Model`` (nq = 4 for the RRRR arm).
+        data: a ``pinocchio.Data`` of ``model``; make more with ``model.createData()``.
+        visual_model, collision_model: ``pinocchio.GeometryModel`` of the URDF's geometry.
+        frame_id: index of the ``endpoint`` frame in ``model.frames``.
+        links: the link lengths read back from the model [m].
+        source: where the URDF came from (a path, or ``"<generated>"``).
+        xml: the URDF text.
+    """
+
+    model: pin.Model
+    data: pin.Data
+    visual_model: pin.GeometryModel
+    collision_model: pin.GeometryModel
+    frame_id: int
+    links: LinkLengths
+    source: str
+    xml: str
+
+
+def frame_id(model: pin.Model, name: str) -> int:
+    """Index of frame ``name`` in ``model``; :class:`UnknownFrame` if it has none."""
+    if not model.existFrame(name):
+        raise UnknownFrame(name, [frame.name for frame in model.frames])
+    return int(model.getFrameId(name))
+
+
+def check_rrrr(model: pin.Model, source: str) -> None:
+    """Raise :class:`InvalidURDF` unless ``model`` has exactly four revolute joints.
+
+    Revolute joints are one-DOF rotations (Pinocchio ``RX/RY/RZ`` or unaligned
+    revolute); continuous joints (nq = 2 per joint), prismatic and others are refused.
+    """
+    joints = [model.joints[i] for i in range(1, model.njoints)]
+    kinds = [joint.shortname() for joint in joints]
+    names = [model.names[i] for i in range(1, model.njoints)]
+    revolute = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
+    bad = [f"{name} ({kind})" for name, kind in zip(names, kinds) if kind not in revolute]
+    if bad:
+        raise InvalidURDF(source, f"joints must all be revolute; not revolute: {', '.join(bad)}")
+    if len(joints) != 4:
+        raise InvalidURDF(source, f"needs exactly 4 revolute joints, found {len(joints)}: {names}")
+
+
+def links_from_model(model: pin.Model, endpoint: int) -> LinkLengths:
+    """Read the link lengths [m] back from an RRRR model's joint placements.
+
+    a1 is the height of joint 2 above joint 1, a2 and a3 the distances between joints
+    2-3 and 3-4, a4 the distance from joint 4 to the endpoint frame.
+    """
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    origins = [data.oMi[i].translation for i in range(1, 5)]
+    tip = data.oMf[endpoint].translation
+    a1 = float(np.linalg.norm(origins[1] - origins[0]))
+    a2 = float(np.linalg.norm(origins[2] - origins[1]))
+    a3 = float(np.linalg.norm(origins[3] - origins[2]))
+    a4 = float(np.linalg.norm(tip - origins[3]))
+    return LinkLengths(a1, a2, a3, a4)
+
+
+def _build(xml: str, source: str, directory: str | None) -> Robot:
+    try:
+        model = pin.buildModelFromXML(xml)
+    except (RuntimeError, ValueError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise InvalidURDF(source, f"cannot be parsed ({first})") from None
+    check_rrrr(model, source)
+    if not model.existFrame(ENDPOINT_FRAME):
+        raise InvalidURDF(source, f"has no frame named {ENDPOINT_FRAME!r} (a link or fixed joint)")
+    endpoint = int(model.getFrameId(ENDPOINT_FRAME))
+    dirs = [directory] if directory else []
+    try:
+        visual = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL, package_dirs=dirs)
+        collision = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.COLLISION, package_dirs=dirs)
+    except (RuntimeError, ValueError) as exc:
+        first = str(exc).strip().splitlines()[0]
+        raise InvalidURDF(source, f"geometry cannot be loaded ({first})") from None
+    return Robot(
+        model=model,
+        data=model.createData(),
+        visual_model=visual,
+        collision_model=collision,
+        frame_id=endpoint,
+        links=links_from_model(model, endpoint),
+        source=source,
+        xml=xml,
+    )
+
+
+def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None) -> Robot:
+    """Load the RRRR arm into Pinocchio.
+
+    Args:
+        urdf: path of a URDF file. Default: the committed ``robots/.../rrrr.urdf``
+            (the paper's arm), unless ``links`` is given.
+        links: link lengths [m]; the URDF is then generated in memory. Not with ``urdf``.
+
+    Raises:
+        InvalidURDF: a missing or unreadable file, malformed XML, joints other than
+            four revolute ones, or no ``endpoint`` frame.
+    """
+    if urdf is not None and links is not None:
+        raise ValueError("give either urdf or links, not both")
+    if links is not None:
+        return _build(urdf_string(links), "<generated>", None)
+    path = Path(urdf) if urdf is not None else DEFAULT_URDF
+    try:
+        xml = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InvalidURDF(str(path), "does not exist") from None
+    except IsADirectoryError:
+        raise InvalidURDF(str(path), "is a directory") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InvalidURDF(str(path), f"cannot be read ({exc})") from None
+    return _build(xml, str(path), str(path.parent))
+
+
+def endpoint_position(model: pin.Model, data: pin.Data, q, frame: int) -> np.ndarray:
+    """World position [m] of frame ``frame`` at joint angles ``q`` [rad] (a copy, shape (3,))."""
+    q = as_vector(q, size=model.nq, what="q")
+    pin.forwardKinematics(model, data, q)
+    return pin.updateFramePlacement(model, data, frame).translation.copy()
+
+
+def endpoint_jacobian(model: pin.Model, data: pin.Data, q, frame: int) -> np.ndarray:
+    """Translational Jacobian [m/rad] of frame ``frame`` at ``q`` [rad], LOCAL_WORLD_ALIGNED, (3, nv)."""
+    q = as_vector(q, size=model.nq, what="q")
+    jac = pin.computeFrameJacobian(model, data, q, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    return jac[:3, :].copy()
+
+

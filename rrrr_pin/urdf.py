@@ -1,0 +1,177 @@
+"""URDF of the RRRR arm, generated from its DH table with yourdfpy's model classes.
+
+Frames follow the paper's Table 1 (standard DH): joint ``j{i}`` rotates link ``link{i}``
+about the z axis of DH frame i-1, and the constant part of row i,
+Tz(d_i) Tx(a_i) Rx(alpha_i), is the origin of the next joint. A fixed joint puts the
+frame ``endpoint`` (the paper's red star) at the tip of the last link.
+
+Geometry is primitives only (cylinders for links, spheres for joints), so the file
+needs no ``package://`` paths and loads as it is in Pinocchio, yourdfpy, urdfdom,
+MuJoCo, PyBullet and ikpy. Lengths in metres, angles in radians, masses in kg.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from lxml import etree
+from yourdfpy import urdf as yu
+
+from .dh import PAPER_LINKS, LinkLengths, dh_table
+
+__all__ = [
+    "DEFAULT_URDF",
+    "ENDPOINT_FRAME",
+    "JOINT_NAMES",
+    "LINK_COLOURS",
+    "build_robot",
+    "urdf_string",
+]
+
+DEFAULT_URDF = Path(__file__).resolve().parent.parent / "robots" / "rrrr_description" / "urdf" / "rrrr.urdf"
+"""The committed URDF of the paper's arm (links 2, 1, 1, 0.5 m)."""
+
+ENDPOINT_FRAME = "endpoint"
+JOINT_NAMES = ("j1", "j2", "j3", "j4")
+LINK_COLOURS = {
+    "base": (0.25, 0.25, 0.25, 1.0),
+    "link1": (0.85, 0.33, 0.10, 1.0),
+    "link2": (0.00, 0.45, 0.74, 1.0),
+    "link3": (0.47, 0.67, 0.19, 1.0),
+    "link4": (0.49, 0.18, 0.56, 1.0),
+    "joint": (0.93, 0.69, 0.13, 1.0),
+    "endpoint": (0.90, 0.10, 0.10, 1.0),
+}
+"""RGBA colours of the generated geometry, one per link (and one for the joint spheres)."""
+
+DENSITY = 1000.0  # kg/m^3, for the solid-cylinder inertials
+JOINT_LIMIT = math.pi  # rad; the paper's joints are unconstrained, URDF revolute needs limits
+EFFORT = 50.0  # N m
+VELOCITY = 2.0 * math.pi  # rad/s
+
+
+def _origin(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """4x4 homogeneous matrix from a translation [m] and URDF roll-pitch-yaw [rad]."""
+    cr, sr = math.cos(rpy[0]), math.sin(rpy[0])
+    cp, sp = math.cos(rpy[1]), math.sin(rpy[1])
+    cy, sy = math.cos(rpy[2]), math.sin(rpy[2])
+    rot = np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+    out = np.eye(4)
+    out[:3, :3] = rot
+    out[:3, 3] = xyz
+    # Round the trigonometric noise (cos(pi/2) = 6e-17) so the XML stays readable.
+    return np.round(out, 15) + 0.0
+
+
+def _material(name: str) -> yu.Material:
+    return yu.Material(name=name, color=yu.Color(rgba=np.array(LINK_COLOURS[name])))
+
+
+def _cylinder_link(name: str, length: float, radius: float, along: str) -> yu.Link:
+    """A link whose solid cylinder spans [0, length] along its frame's x or z axis."""
+    if along == "z":
+        origin = _origin(xyz=(0.0, 0.0, length / 2))
+    else:  # along x: rotate the cylinder's z axis onto x
+        origin = _origin(xyz=(length / 2, 0.0, 0.0), rpy=(0.0, math.pi / 2, 0.0))
+    mass = round(DENSITY * math.pi * radius**2 * length, 12)
+    axial = round(0.5 * mass * radius**2, 12)
+    transverse = round(mass * (3.0 * radius**2 + length**2) / 12.0, 12)
+    if along == "z":
+        inertia = np.diag([transverse, transverse, axial])
+    else:
+        inertia = np.diag([axial, transverse, transverse])
+    geometry = yu.Geometry(cylinder=yu.Cylinder(radius=radius, length=length))
+    joint_ball = yu.Geometry(sphere=yu.Sphere(radius=round(1.6 * radius, 9)))
+    return yu.Link(
+        name=name,
+        inertial=yu.Inertial(origin=_origin(xyz=tuple(origin[:3, 3])), mass=mass, inertia=inertia),
+        visuals=[
+            yu.Visual(name=f"{name}_visual", origin=origin, geometry=geometry, material=_material(name)),
+            yu.Visual(name=f"{name}_joint_visual", origin=_origin(), geometry=joint_ball, material=_material("joint")),
+        ],
+        collisions=[yu.Collision(name=f"{name}_collision", origin=origin, geometry=geometry)],
+    )
+
+
+def build_robot(links: LinkLengths = PAPER_LINKS, *, name: str = "rrrr") -> yu.Robot:
+    """The arm as a yourdfpy :class:`~yourdfpy.urdf.Robot` for ``links`` [m]."""
+    rows = dh_table(links)
+    radius = round(0.1 * min(links.as_tuple()), 9)  # m; thin enough for any link set
+    base_height = round(0.2 * radius, 9)
+    base = yu.Link(
+        name="base_link",
+        visuals=[
+            yu.Visual(
+                name="base_visual",
+                origin=_origin(xyz=(0.0, 0.0, round(base_height / 2, 9))),
+                geometry=yu.Geometry(cylinder=yu.Cylinder(radius=round(4.0 * radius, 9), length=base_height)),
+                material=_material("base"),
+            )
+        ],
+    )
+    robot_links = [base]
+    robot_links.append(_cylinder_link("link1", rows[0].d, radius, along="z"))
+    for i in (2, 3, 4):
+        robot_links.append(_cylinder_link(f"link{i}", rows[i - 1].a, radius, along="x"))
+    tip = yu.Link(
+        name=ENDPOINT_FRAME,
+        visuals=[
+            yu.Visual(
+                name="endpoint_visual",
+                origin=_origin(),
+                geometry=yu.Geometry(sphere=yu.Sphere(radius=round(1.3 * radius, 9))),
+                material=_material("endpoint"),
+            )
+        ],
+    )
+    robot_links.append(tip)
+
+    limit = yu.Limit(effort=EFFORT, velocity=VELOCITY, lower=-JOINT_LIMIT, upper=JOINT_LIMIT)
+    parents = ("base_link", "link1", "link2", "link3")
+    joints = []
+    previous = None
+    for i, (joint_name, parent) in enumerate(zip(JOINT_NAMES, parents)):
+        # The joint sits at DH frame i-1: the constant part of the previous row.
+        if previous is None:
+            origin = _origin()
+        else:
+            origin = _origin(xyz=(previous.a, 0.0, previous.d), rpy=(previous.alpha, 0.0, 0.0))
+        joints.append(
+            yu.Joint(
+                name=joint_name,
+                type="revolute",
+                parent=parent,
+                child=f"link{i + 1}",
+                origin=origin,
+                axis=np.array([0.0, 0.0, 1.0]),
+                limit=limit,
+            )
+        )
+        previous = rows[i]
+    joints.append(
+        yu.Joint(
+            name="endpoint_joint",
+            type="fixed",
+            parent="link4",
+            child=ENDPOINT_FRAME,
+            origin=_origin(xyz=(rows[3].a, 0.0, 0.0)),
+        )
+    )
+    materials = [_material(key) for key in LINK_COLOURS]
+    return yu.Robot(name=name, links=robot_links, joints=joints, materials=materials)
+
+
+def urdf_string(links: LinkLengths = PAPER_LINKS, *, name: str = "rrrr") -> str:
+    """The URDF XML of the arm for ``links`` [m], as written by yourdfpy."""
+    model = yu.URDF(robot=build_robot(links, name=name), build_scene_graph=False, load_meshes=False)
+    # yourdfpy's own write_xml_string drops its keyword arguments, so serialise its tree here.
+    xml = etree.tostring(model.write_xml(), pretty_print=True, xml_declaration=True, encoding="utf-8")
+    return xml.decode("utf-8")
