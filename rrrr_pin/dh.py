@@ -44,6 +44,8 @@ class LinkLengths:
     def __post_init__(self) -> None:
         for name in ("a1", "a2", "a3", "a4"):
             value = getattr(self, name)
+            if isinstance(value, (bool, str, bytes)):
+                raise InvalidLinkLengths(f"link length {name}", value, "is not a number")
             try:
                 number = float(value)
             except (TypeError, ValueError):
@@ -57,7 +59,12 @@ class LinkLengths:
     @classmethod
     def from_sequence(cls, values) -> LinkLengths:
         """Build from four numbers [m]; a wrong count raises :class:`InvalidLinkLengths`."""
-        values = list(values)
+        if isinstance(values, (str, bytes)):
+            raise InvalidLinkLengths("link lengths", values, "must be 4 numbers, not a string")
+        try:
+            values = list(values)
+        except TypeError:
+            raise InvalidLinkLengths("link lengths", values, "must be a sequence of 4 numbers") from None
         if len(values) != 4:
             raise InvalidLinkLengths("link lengths", values, f"must be 4 numbers, got {len(values)}")
         return cls(*values)
@@ -124,9 +131,12 @@ def as_vector(value, *, size: int, what: str) -> np.ndarray:
     wrongly shaped input.
     """
     try:
-        array = np.asarray(value, dtype=float)
+        raw = np.asarray(value)
     except (TypeError, ValueError):
         raise InvalidInput(what, value, "is not numeric") from None
+    if raw.dtype.kind not in "iuf":  # None, strings, booleans and objects are not angles or lengths
+        raise InvalidInput(what, value, "is not numeric")
+    array = raw.astype(float)
     if array.ndim == 0 or array.shape[-1] != size:
         raise InvalidInput(what, value, f"must have {size} values, got shape {array.shape}")
     if not np.all(np.isfinite(array)):

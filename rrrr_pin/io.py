@@ -33,16 +33,28 @@ def check_output_path(path) -> Path:
 def write_atomic(path, data: str | bytes) -> Path:
     """Write ``data`` to ``path`` atomically and return the path.
 
-    Text is written as UTF-8. Raises :class:`InvalidInput` for a path that cannot be
-    written (a folder, a missing or read-only folder).
+    Text is written as UTF-8; an existing file keeps its permission bits. Raises
+    :class:`InvalidInput` for a path that cannot be written (a folder, a missing or
+    read-only folder); no temporary file is left behind.
     """
     path = check_output_path(path)
-    payload = data.encode("utf-8") if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    if not isinstance(data, (str, bytes, bytearray)):
+        raise InvalidInput("data", type(data).__name__, "must be str or bytes")
+    payload = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+    try:
+        mode = path.stat().st_mode & 0o7777  # keep the mode of the file being replaced
+    except OSError:
+        mode = 0o644
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise InvalidInput("output path", str(path), f"cannot be written ({exc.strerror})") from None
     try:
         with os.fdopen(fd, "wb") as handle:
             handle.write(payload)
-        os.chmod(tmp, 0o644)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.chmod(tmp, mode)
         os.replace(tmp, path)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)

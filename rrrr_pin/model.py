@@ -11,9 +11,10 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from lxml import etree
 
 from .dh import PAPER_LINKS, LinkLengths, as_vector
-from .errors import InvalidURDF, UnknownFrame
+from .errors import InvalidInput, InvalidLinkLengths, InvalidURDF, UnknownFrame
 from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
 
 __all__ = [
@@ -59,7 +60,7 @@ def frame_id(model: pin.Model, name: str) -> int:
 
 
 def check_rrrr(model: pin.Model, source: str) -> None:
-    """Raise :class:`InvalidURDF` unless ``model`` has exactly four revolute joints.
+    """Raise :class:`InvalidURDF` unless ``model`` is a serial chain of exactly four revolute joints.
 
     Revolute joints are one-DOF rotations (Pinocchio ``RX/RY/RZ`` or unaligned
     revolute); continuous joints (nq = 2 per joint), prismatic and others are refused.
@@ -73,6 +74,10 @@ def check_rrrr(model: pin.Model, source: str) -> None:
         raise InvalidURDF(source, f"joints must all be revolute; not revolute: {', '.join(bad)}")
     if len(joints) != 4:
         raise InvalidURDF(source, f"needs exactly 4 revolute joints, found {len(joints)}: {names}")
+    for i in range(2, model.njoints):
+        if model.parents[i] != i - 1:
+            parent = model.names[model.parents[i]]
+            raise InvalidURDF(source, f"joints must form one chain; {model.names[i]} hangs from {parent}")
 
 
 def links_from_model(model: pin.Model, endpoint: int) -> LinkLengths:
@@ -81,18 +86,25 @@ def links_from_model(model: pin.Model, endpoint: int) -> LinkLengths:
     a1 is the height of joint 2 above joint 1, a2 and a3 the distances between joints
     2-3 and 3-4, a4 the distance from joint 4 to the endpoint frame.
     """
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, pin.neutral(model))
-    origins = [data.oMi[i].translation for i in range(1, 5)]
-    tip = data.oMf[endpoint].translation
-    a1 = float(np.linalg.norm(origins[1] - origins[0]))
-    a2 = float(np.linalg.norm(origins[2] - origins[1]))
-    a3 = float(np.linalg.norm(origins[3] - origins[2]))
-    a4 = float(np.linalg.norm(tip - origins[3]))
-    return LinkLengths(a1, a2, a3, a4)
+    # The placement of joint i+1 in joint i's frame (and of the endpoint in joint 4's) is
+    # the vector between them, whatever the joint angles; its norm is the link length.
+    offsets = [model.jointPlacements[i].translation for i in range(2, 5)]
+    offsets.append(model.frames[endpoint].placement.translation)
+    return LinkLengths(*(float(np.linalg.norm(offset)) for offset in offsets))
+
+
+def _check_xml(xml: str, source: str) -> None:
+    """Refuse text that is not well-formed XML with a <robot> root, before urdfdom sees it."""
+    try:
+        root = etree.fromstring(xml.encode("utf-8"), etree.XMLParser(resolve_entities=False, no_network=True))
+    except etree.XMLSyntaxError as exc:
+        raise InvalidURDF(source, f"is not well-formed XML ({exc})") from None
+    if root.tag != "robot":
+        raise InvalidURDF(source, f"is XML but not URDF: its root element is <{root.tag}>, not <robot>")
 
 
 def _build(xml: str, source: str, directory: str | None) -> Robot:
+    _check_xml(xml, source)
     try:
         model = pin.buildModelFromXML(xml)
     except (RuntimeError, ValueError) as exc:
@@ -102,6 +114,13 @@ def _build(xml: str, source: str, directory: str | None) -> Robot:
     if not model.existFrame(ENDPOINT_FRAME):
         raise InvalidURDF(source, f"has no frame named {ENDPOINT_FRAME!r} (a link or fixed joint)")
     endpoint = int(model.getFrameId(ENDPOINT_FRAME))
+    if model.frames[endpoint].parentJoint != model.njoints - 1:
+        parent = model.names[model.frames[endpoint].parentJoint]
+        raise InvalidURDF(source, f"frame {ENDPOINT_FRAME!r} must follow the last joint, not {parent}")
+    try:
+        links = links_from_model(model, endpoint)
+    except InvalidLinkLengths as exc:
+        raise InvalidURDF(source, f"does not give an RRRR arm: {exc}") from None
     dirs = [directory] if directory else []
     try:
         visual = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL, package_dirs=dirs)
@@ -115,7 +134,7 @@ def _build(xml: str, source: str, directory: str | None) -> Robot:
         visual_model=visual,
         collision_model=collision,
         frame_id=endpoint,
-        links=links_from_model(model, endpoint),
+        links=links,
         source=source,
         xml=xml,
     )
@@ -126,17 +145,23 @@ def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None) ->
 
     Args:
         urdf: path of a URDF file. Default: the committed ``robots/.../rrrr.urdf``
-            (the paper's arm), unless ``links`` is given.
+            (the paper's arm), unless ``links`` is given. Where that file is not
+            installed (a wheel install), the paper's URDF is generated in memory.
         links: link lengths [m]; the URDF is then generated in memory. Not with ``urdf``.
 
     Raises:
         InvalidURDF: a missing or unreadable file, malformed XML, joints other than
-            four revolute ones, or no ``endpoint`` frame.
+            four revolute ones in one chain, or no ``endpoint`` frame after the last joint.
+        InvalidInput: both ``urdf`` and ``links`` given.
     """
     if urdf is not None and links is not None:
-        raise ValueError("give either urdf or links, not both")
+        raise InvalidInput("urdf", str(urdf), "cannot be given together with links; give one of them")
     if links is not None:
+        if not isinstance(links, LinkLengths):
+            links = LinkLengths.from_sequence(links)
         return _build(urdf_string(links), "<generated>", None)
+    if urdf is None and not DEFAULT_URDF.is_file():
+        return _build(urdf_string(PAPER_LINKS), "<generated>", None)
     path = Path(urdf) if urdf is not None else DEFAULT_URDF
     try:
         xml = path.read_text(encoding="utf-8")
@@ -149,17 +174,33 @@ def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None) ->
     return _build(xml, str(path), str(path.parent))
 
 
-def endpoint_position(model: pin.Model, data: pin.Data, q, frame: int) -> np.ndarray:
-    """World position [m] of frame ``frame`` at joint angles ``q`` [rad] (a copy, shape (3,))."""
+def _joint_vector(model: pin.Model, q) -> np.ndarray:
     q = as_vector(q, size=model.nq, what="q")
+    if q.ndim != 1:
+        raise InvalidInput("q", q.tolist(), f"must be one configuration of {model.nq} angles, got shape {q.shape}")
+    return q
+
+
+def _check_frame(model: pin.Model, frame: int) -> int:
+    if isinstance(frame, bool) or not isinstance(frame, (int, np.integer)) or not 0 <= frame < model.nframes:
+        raise UnknownFrame(repr(frame), [frame.name for frame in model.frames])
+    return int(frame)
+
+
+def endpoint_position(model: pin.Model, data: pin.Data, q, frame: int) -> np.ndarray:
+    """World position [m] of frame ``frame`` at joint angles ``q`` [rad] (a copy, shape (3,)).
+
+    ``q`` must be one configuration, shape (nq,); ``frame`` an index from :func:`frame_id`.
+    """
+    q = _joint_vector(model, q)
+    frame = _check_frame(model, frame)
     pin.forwardKinematics(model, data, q)
     return pin.updateFramePlacement(model, data, frame).translation.copy()
 
 
 def endpoint_jacobian(model: pin.Model, data: pin.Data, q, frame: int) -> np.ndarray:
     """Translational Jacobian [m/rad] of frame ``frame`` at ``q`` [rad], LOCAL_WORLD_ALIGNED, (3, nv)."""
-    q = as_vector(q, size=model.nq, what="q")
+    q = _joint_vector(model, q)
+    frame = _check_frame(model, frame)
     jac = pin.computeFrameJacobian(model, data, q, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
     return jac[:3, :].copy()
-
-

@@ -1,0 +1,204 @@
+"""``rrrr-pin solve X Y Z`` and ``rrrr-pin solve --batch FILE``: IK on the command line.
+
+Angles on the command line and in ``q_deg`` are degrees; positions are metres.
+``--json`` prints one object per target with the fields ``method``, ``target``,
+``q_deg``, ``q_rad``, ``iterations``, ``abs_err``, ``position_error``, ``converged``,
+``branch``, ``pitch_deg``, ``validated`` (a stable contract: fields are added, never
+renamed). Exit 0 when every target is solved, 1 when one is not, 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import sys
+
+from ..errors import InvalidInput, RrrrPinError
+from ..solve import METHODS, PAPER_GUESS_DEG, SolveResult, solve
+from ._common import (
+    add_robot_options,
+    error_object,
+    fail,
+    finite_float,
+    positive_float,
+    positive_int,
+    print_json,
+    robot_from_args,
+)
+
+__all__ = ["register", "run", "result_object"]
+
+
+def register(sub) -> None:
+    """Add the ``solve`` sub-command."""
+    parser = sub.add_parser("solve", help="solve the IK of a target position (x y z in metres)")
+    parser.add_argument("xyz", nargs="*", type=finite_float, metavar="X Y Z", help="target position [m]")
+    parser.add_argument("--batch", metavar="FILE",
+                        help="CSV with header x,y,z (and optionally q1,q2,q3,q4 guesses in degrees); '-' = stdin")
+    parser.add_argument("--method", choices=METHODS, default="newton", help="IK method (default: newton)")
+    parser.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
+                        help="initial guess in degrees (default: the paper's -30 0 -30 60)")
+    add_robot_options(parser)
+    parser.add_argument("--tol", type=positive_float,
+                        help="newton: position tolerance in metres (default 1e-10); paper: step tolerance in degrees (1e-6)")
+    parser.add_argument("--max-iter", type=positive_int, help="iteration cap (newton 100, paper 100000)")
+    parser.add_argument("--respect-limits", action="store_true", help="newton: stay inside the URDF's joint limits")
+    parser.add_argument("--json", action="store_true", help="print one JSON object per target")
+    parser.set_defaults(func=run)
+
+
+def result_object(result: SolveResult) -> dict:
+    """The JSON object of one solved target (the CLI contract)."""
+    branch = None if result.branch is None else {"shoulder": result.branch.shoulder, "elbow": result.branch.elbow}
+    return {
+        "method": result.method,
+        "target": [float(v) for v in result.target],
+        "q_deg": [float(v) for v in result.q_deg],
+        "q_rad": [float(v) for v in result.q],
+        "iterations": result.iterations,
+        "abs_err": result.abs_err,
+        "position_error": result.position_error,
+        "converged": result.converged,
+        "status": result.status,
+        "branch": branch,
+        "pitch_deg": None if result.pitch is None else math.degrees(result.pitch),
+        "validated": result.validated,
+    }
+
+
+def _solve_one(robot, args, target, guess_deg) -> SolveResult:
+    return solve(robot, target, method=args.method, guess_deg=guess_deg, tol=args.tol, max_iter=args.max_iter,
+                 respect_limits=args.respect_limits)
+
+
+def _human(result: SolveResult) -> str:
+    q = " ".join(f"{v:10.4f}" for v in result.q_deg)
+    lines = [
+        f"method          {result.method}",
+        f"target [m]      {' '.join(f'{v:g}' for v in result.target)}",
+        f"q [deg]         {q}",
+        f"|q| [deg]       {math.sqrt(sum(v * v for v in result.q_deg)):.2f}",
+        f"converged       {result.converged} ({result.status})",
+        f"position error  {result.position_error:.3e} m",
+    ]
+    if result.iterations is not None:
+        lines.append(f"iterations      {result.iterations}")
+    if result.abs_err is not None:
+        lines.append(f"abs_err         {result.abs_err:.4e} deg (last step norm)")
+    if result.branch is not None:
+        lines.append(f"branch          shoulder {result.branch.shoulder}, elbow {result.branch.elbow}; "
+                     f"pitch {math.degrees(result.pitch):.4f} deg")
+        lines.append(f"validated       {result.validated} (closed-form family at that branch and pitch)")
+    return "\n".join(lines)
+
+
+def _report(result: SolveResult, args) -> int:
+    if args.json:
+        print_json(result_object(result))
+    else:
+        print(_human(result))
+    ok = result.converged and result.validated is not False
+    if not ok and not args.json:
+        print(f"error: {result.method} did not solve the target ({result.status}, "
+              f"position error {result.position_error:.3e} m)", file=sys.stderr)
+    return 0 if ok else 1
+
+
+def run(args) -> int:
+    """Solve one target or a batch; the exit code is the contract above."""
+    if args.batch is not None:
+        if args.xyz:
+            raise InvalidInput("targets", args.xyz, "cannot be given together with --batch")
+        return _run_batch(args)
+    if len(args.xyz) != 3:
+        raise InvalidInput("target", args.xyz, f"must be 3 numbers X Y Z in metres, got {len(args.xyz)}")
+    robot = robot_from_args(args)
+    guess = list(PAPER_GUESS_DEG) if args.guess is None else args.guess
+    try:
+        result = _solve_one(robot, args, args.xyz, guess)
+    except RrrrPinError as exc:
+        if args.json:
+            print_json(error_object(exc))
+        raise
+    return _report(result, args)
+
+
+def read_batch(handle, source: str):
+    """Yield (line number, target, guess_deg or None, error) for each data row of a batch CSV."""
+    reader = csv.reader(handle)
+    try:
+        header = next(reader)
+    except StopIteration:
+        raise InvalidInput("batch file", source, "is empty (it needs a header x,y,z)") from None
+    names = [h.strip().lower() for h in header]
+    if names[:3] != ["x", "y", "z"] or names[3:] not in ([], ["q1", "q2", "q3", "q4"]):
+        raise InvalidInput("batch file", source, f"must start with the header x,y,z[,q1,q2,q3,q4], got {header}")
+    width = len(names)
+    for row in reader:
+        line = reader.line_num
+        if not row or all(not cell.strip() for cell in row):
+            continue
+        if len(row) != width:
+            yield line, None, None, f"line {line}: expected {width} values, got {len(row)}"
+            continue
+        try:
+            values = [finite_float(cell.strip()) for cell in row]
+        except Exception as exc:  # argparse.ArgumentTypeError
+            yield line, None, None, f"line {line}: {exc}"
+            continue
+        yield line, values[:3], (values[3:] or None), None
+
+
+def _run_batch(args) -> int:
+    robot = robot_from_args(args)
+    default_guess = list(PAPER_GUESS_DEG) if args.guess is None else args.guess
+    if args.batch == "-":
+        handle, close = sys.stdin, False
+    else:
+        try:
+            handle, close = open(args.batch, newline="", encoding="utf-8"), True
+        except OSError as exc:
+            raise InvalidInput("batch file", args.batch, f"cannot be read ({exc.strerror})") from None
+    failures = 0
+    rows = 0
+    try:
+        for line, target, guess, problem in read_batch(handle, args.batch):
+            rows += 1
+            if problem is None:
+                try:
+                    result = _solve_one(robot, args, target, guess or default_guess)
+                except RrrrPinError as exc:
+                    problem = f"line {line}: {exc}"
+                    kind = type(exc).__name__
+                else:
+                    ok = _emit(result, args, line)
+                    failures += not ok
+                    continue
+            else:
+                kind = "InvalidInput"
+            failures += 1
+            if args.json:
+                obj = {"error": {"type": kind, "message": problem}, "line": line}
+                print_json(obj)
+            print(f"error: {problem}", file=sys.stderr)
+    finally:
+        if close:
+            handle.close()
+    if rows == 0:
+        return fail(f"batch file {args.batch!r} has a header but no rows", code=2)
+    return 0 if failures == 0 else 1
+
+
+def _emit(result: SolveResult, args, line: int) -> bool:
+    ok = result.converged and result.validated is not False
+    if args.json:
+        obj = result_object(result)
+        obj["line"] = line
+        print_json(obj)
+    else:
+        q = " ".join(f"{v:.6f}" for v in result.q_deg)
+        print(f"{line}: {' '.join(f'{v:g}' for v in result.target)} -> {q} deg "
+              f"({'ok' if ok else result.status}, err {result.position_error:.1e} m)")
+    if not ok:
+        print(f"error: line {line}: {result.method} did not solve the target ({result.status})", file=sys.stderr)
+    return ok

@@ -1,0 +1,241 @@
+"""Corrected Newton-pinv position IK on Pinocchio data (the default ``newton`` method).
+
+What it fixes in the paper's iteration (see :mod:`rrrr_pin.paper`): angles are radians,
+so the step is a real Newton step, not one damped by pi/180; the stop is on the
+position residual, not on the step; the angles are wrapped with atan2, never divided.
+
+The step is a Levenberg-Marquardt (damped least-squares) step on the 3xN position
+Jacobian, solved through the 3x3 normal equations, ``dq = J^T (J J^T + lambda I)^-1 e``,
+with ``lambda = damping * |e|^2`` (Sugihara's choice): far from the target and near a
+singularity the step is damped, at the solution it is a pure Gauss-Newton (minimum-norm
+pinv) step and converges quadratically. A singular seed such as q = 0 (arm stretched)
+works because the damped normal matrix stays invertible.
+
+Any Pinocchio model and frame will do (UR5, Panda, ...): it is position-only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from operator import mul
+
+import numpy as np
+import pinocchio as pin
+
+from .dh import as_vector
+from .errors import InvalidInput
+
+__all__ = ["NewtonResult", "newton", "wrap_angles", "DEFAULT_TOL", "DEFAULT_MAX_ITER"]
+
+DEFAULT_TOL = 1e-10
+"""Default position tolerance [m]."""
+DEFAULT_MAX_ITER = 100
+"""Default iteration cap."""
+STALL_STEPS = 12
+"""Steps without a 2% drop of the best squared residual after which an attempt is stalled."""
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True)
+class NewtonResult:
+    """Outcome of :func:`newton`.
+
+    Attributes:
+        q: final configuration (model.nq,) [rad for revolute joints].
+        converged: True only when the position residual is below ``tol``.
+        status: ``"converged"``, ``"max_iter"`` (cap reached), ``"stalled"`` (the step
+            vanished before the residual did: a singularity or a joint limit it cannot
+            leave) or ``"joint_limit"`` (``respect_limits`` and the answer sits on a limit
+            without converging).
+        iterations: Newton steps taken.
+        position_error: |FK(q) - target| [m].
+        restarts: random restarts used (0 = the given seed sufficed).
+        iterates: (k+1, nq) configurations visited, seed first, when ``record=True``.
+    """
+
+    q: np.ndarray
+    converged: bool
+    status: str
+    iterations: int
+    position_error: float
+    restarts: int = 0
+    iterates: np.ndarray | None = None
+
+
+@lru_cache(maxsize=16)
+def _revolute_indices(model: pin.Model) -> tuple[int, ...]:
+    """Indices in q of the one-DOF revolute joints (cached per model object)."""
+    return tuple(
+        joint.idx_q
+        for joint in model.joints[1:]
+        if joint.nq == 1 and joint.shortname().startswith(("JointModelR", "JointModelRevolute"))
+    )
+
+
+def wrap_angles(q: np.ndarray, model: pin.Model) -> np.ndarray:
+    """Wrap each one-DOF revolute coordinate of ``q`` to (-pi, pi] with atan2 [rad].
+
+    A coordinate is left as it is when its wrapped value would leave the model's limits.
+    """
+    out = np.array(q, dtype=float)
+    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
+    for i in _revolute_indices(model):
+        wrapped = math.atan2(math.sin(out[i]), math.cos(out[i]))
+        if lower[i] - 1e-12 <= wrapped <= upper[i] + 1e-12:
+            out[i] = wrapped
+    return out
+
+
+def _check_options(tol: float, max_iter: int, damping: float) -> None:
+    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+        raise InvalidInput("tolerance", tol, "must be a finite number > 0 m")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter <= 0:
+        raise InvalidInput("iteration cap", max_iter, "must be a whole number > 0")
+    if not (math.isfinite(damping) and damping >= 0):
+        raise InvalidInput("damping", damping, "must be a finite number >= 0")
+
+
+def _solve(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record):
+    """One LM run from ``q``; returns (q, status, iterations, error, iterates).
+
+    The hot loop works on Python floats: for 3xN matrices this beats numpy's per-call
+    overhead. One Pinocchio call per iteration (computeFrameJacobian also updates the
+    frame placement, read through a live reference to ``data.oMf[frame]``).
+    """
+    nq_is_nv = model.nq == model.nv
+    tol2 = tol * tol
+    tx, ty, tz = float(target[0]), float(target[1]), float(target[2])
+    placement = data.oMf[frame]  # a live reference into data
+    compute = pin.computeFrameJacobian
+    iterates = [q.copy()] if record else None
+    best = math.inf
+    since_best = 0
+    err2 = math.inf
+    for it in range(max_iter + 1):
+        jac = compute(model, data, q, frame, _LWA)
+        x, y, z = placement.translation.tolist()
+        ex, ey, ez = tx - x, ty - y, tz - z
+        err2 = ex * ex + ey * ey + ez * ez
+        if err2 < tol2:
+            return q, "converged", it, math.sqrt(err2), iterates
+        if it == max_iter:
+            break
+        # Stalled: the best residual has not improved by 1% for STALL_STEPS steps (a local
+        # minimum of |e|, a singularity or a limit the iteration cannot leave).
+        if err2 < 0.98 * best:
+            best, since_best = err2, 0
+        else:
+            since_best += 1
+            if since_best >= STALL_STEPS:
+                return q, "stalled", it, math.sqrt(err2), iterates
+        j0, j1, j2 = jac[:3].tolist()
+        lam = damping * err2
+        # The 3x3 normal matrix A = J J^T + lam I, solved in closed form (adjugate).
+        a00 = lam + sum(map(mul, j0, j0))
+        a11 = lam + sum(map(mul, j1, j1))
+        a22 = lam + sum(map(mul, j2, j2))
+        a01 = sum(map(mul, j0, j1))
+        a02 = sum(map(mul, j0, j2))
+        a12 = sum(map(mul, j1, j2))
+        c00 = a11 * a22 - a12 * a12
+        c01 = a02 * a12 - a01 * a22
+        c02 = a01 * a12 - a02 * a11
+        det = a00 * c00 + a01 * c01 + a02 * c02
+        if det <= 1e-300:  # rank-deficient and undamped (damping=0 at a singularity)
+            normal = np.array([[a00, a01, a02], [a01, a11, a12], [a02, a12, a22]])
+            y0, y1, y2 = np.linalg.lstsq(normal, np.array([ex, ey, ez]), rcond=None)[0].tolist()
+        else:
+            c11 = a00 * a22 - a02 * a02
+            c12 = a01 * a02 - a00 * a12
+            c22 = a00 * a11 - a01 * a01
+            inv = 1.0 / det
+            y0 = (c00 * ex + c01 * ey + c02 * ez) * inv
+            y1 = (c01 * ex + c11 * ey + c12 * ez) * inv
+            y2 = (c02 * ex + c12 * ey + c22 * ez) * inv
+        dq = np.array([u * y0 + v * y1 + w * y2 for u, v, w in zip(j0, j1, j2)])
+        q = q + dq if nq_is_nv else pin.integrate(model, q, dq)
+        if lower is not None:
+            np.clip(q, lower, upper, out=q)
+        if record:
+            iterates.append(q.copy())
+    return q, "max_iter", max_iter, math.sqrt(err2), iterates
+
+
+def newton(
+    model: pin.Model,
+    data: pin.Data,
+    frame: int,
+    target,
+    q0,
+    *,
+    tol: float = DEFAULT_TOL,
+    max_iter: int = DEFAULT_MAX_ITER,
+    damping: float = 0.1,
+    respect_limits: bool = False,
+    wrap: bool = True,
+    restarts: int = 4,
+    rng: np.random.Generator | None = None,
+    record: bool = False,
+) -> NewtonResult:
+    """Solve FK(q)[frame] = target for q by damped Newton (LM) on Pinocchio data.
+
+    Args:
+        model, data: the Pinocchio model and a data of it.
+        frame: frame index (e.g. ``Robot.frame_id``).
+        target: desired frame position (3,) [m], world frame.
+        q0: seed configuration (model.nq,) [rad].
+        tol: stop when |FK(q) - target| < tol [m].
+        max_iter: iteration cap per attempt.
+        damping: lambda = damping * |e|^2 [1/m^2 scale]; 0 gives plain Gauss-Newton.
+        respect_limits: project every iterate onto the model's position limits.
+        wrap: wrap revolute angles of the answer to (-pi, pi] (where limits allow).
+        restarts: extra attempts from uniformly random configurations within the
+            limits (or [-pi, pi]) when an attempt does not converge.
+        rng: generator for the restarts (default: seeded 0, so results are deterministic).
+        record: keep the iterates (of the last attempt).
+
+    Returns:
+        A :class:`NewtonResult`; ``converged`` is False unless the residual met ``tol``.
+    """
+    target = as_vector(target, size=3, what="target")
+    q = as_vector(q0, size=model.nq, what="seed q0").astype(float, copy=True)
+    if target.shape != (3,) or q.shape != (model.nq,):
+        raise InvalidInput("target/seed", (target.shape, q.shape), "must be one vector each")
+    _check_options(tol, max_iter, damping)
+    lower = upper = None
+    if respect_limits:
+        lower = np.asarray(model.lowerPositionLimit, dtype=float)
+        upper = np.asarray(model.upperPositionLimit, dtype=float)
+        q = np.clip(q, lower, upper)
+    total = 0
+    attempt = 0
+    while True:
+        q_end, status, its, err, iterates = _solve(
+            model, data, frame, target, q, tol, max_iter, damping, lower, upper, record
+        )
+        total += its
+        if status == "converged" or attempt >= restarts:
+            break
+        attempt += 1
+        rng = rng if rng is not None else np.random.default_rng(0)
+        lo = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -math.pi)
+        hi = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, math.pi)
+        lo, hi = np.maximum(lo, -math.pi), np.minimum(hi, math.pi)
+        q = rng.uniform(lo, hi) if model.nq == model.nv else pin.randomConfiguration(model)
+    if wrap:
+        q_end = wrap_angles(q_end, model)
+    if respect_limits and status != "converged":
+        on_limit = np.any(np.isclose(q_end, lower) | np.isclose(q_end, upper))
+        status = "joint_limit" if on_limit else status
+    return NewtonResult(
+        q=q_end,
+        converged=status == "converged",
+        status=status,
+        iterations=total,
+        position_error=err,
+        restarts=attempt,
+        iterates=None if iterates is None else np.array(iterates),
+    )

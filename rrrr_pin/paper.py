@@ -1,0 +1,221 @@
+"""The paper as printed: InvKin_Newton.m on Pinocchio data, and its Tables 2 and 3.
+
+:func:`paper_newton` keeps every quirk of the MATLAB appendix, because Table 2 only
+comes out as printed with them:
+
+* **Degrees fed to a radian Jacobian.** ``q`` is in degrees and ``X(q)`` uses
+  ``cosd``/``sind``, but ``J(q)`` is the derivative with respect to *radians*
+  (dX/dq_rad). The update ``q - pinv(J) (X - P)`` therefore moves ``q`` by the radian
+  Newton step read as degrees: a Newton step damped by the factor pi/180 ~ 1/57.3.
+  The error then shrinks by about (1 - pi/180) per iteration, so from an error of
+  order 1 m to the stop (step norm < 1e-6 deg) takes ln(1e-6 / (57.3 |dq|)) /
+  ln(1 - pi/180) ~ 800 iterations: the paper's 765-906 (mean 833). A correct Newton
+  (:mod:`rrrr_pin.newton`) needs about 10.
+* **The "normalizer"** ``qnext = qnext./360`` when any |angle| > 360 deg. It divides
+  the whole vector (it does not wrap). From the singular seed [0, 0, 0, 0] the first
+  pinv step is huge (about 1e4 deg), the normalizer fires once at iteration 2 and
+  throws the iteration to another basin: that is why the two [0,0,0,0] rows of
+  Table 2 come out as printed, and they do not without it.
+* **The stop** is on the step norm (deg), not on the position residual; the reported
+  ``abs_err`` is that last step norm.
+* **The final wrap** adds or subtracts 360 deg once.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .dh import as_vector
+from .errors import InvalidInput
+
+__all__ = [
+    "PaperResult",
+    "paper_newton",
+    "PAPER_TOL",
+    "PAPER_GUESSES_DEG",
+    "PAPER_TARGETS",
+    "TABLE2",
+    "TABLE3",
+    "Table2Row",
+    "Table3Row",
+    "predicted_iterations",
+]
+
+PAPER_TOL = 1e-6
+"""The paper's convergence criterion on the step norm [deg]."""
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True)
+class PaperResult:
+    """Outcome of :func:`paper_newton` (degrees, as the paper).
+
+    Attributes:
+        q_deg: the final joint vector after the paper's +/-360 wrap [deg].
+        iterations: iterations done (the paper's ``iter``).
+        abs_err: the last step norm |q_next - q| [deg] (the paper's ``abs_err``).
+        converged: True when the step-norm criterion was met before ``max_iter``.
+            (This is the paper's notion; check ``position_error`` for the real one.)
+        position_error: |FK(q_deg) - target| [m], from Pinocchio.
+        normalizer_iterations: iterations at which ``qnext = qnext./360`` fired.
+        iterates_deg: (k+1, 4) iterates before the final wrap, seed first [deg],
+            when ``record=True``.
+    """
+
+    q_deg: np.ndarray
+    iterations: int
+    abs_err: float
+    converged: bool
+    position_error: float
+    normalizer_iterations: tuple[int, ...]
+    iterates_deg: np.ndarray | None = None
+
+
+def paper_newton(
+    model: pin.Model,
+    data: pin.Data,
+    frame: int,
+    target,
+    guess_deg,
+    *,
+    tol: float = PAPER_TOL,
+    max_iter: int = 100_000,
+    normalizer: bool = True,
+    record: bool = False,
+) -> PaperResult:
+    """InvKin_Newton.m exactly, with X(q) and J(q) from Pinocchio.
+
+    Args:
+        model, data, frame: the Pinocchio model, a data of it, the endpoint frame index.
+        target: the desired endpoint position P (3,) [m].
+        guess_deg: the initial guess (4,) [deg].
+        tol: stop when the step norm is below this [deg] (the paper: 1e-6).
+        max_iter: a safety cap the MATLAB code does not have; reaching it gives
+            ``converged=False``.
+        normalizer: keep the paper's ``qnext./360`` line (True reproduces Table 2).
+        record: keep the iterates.
+
+    The caller checks reachability first (the paper's own "ERROR CHECK" is the outer
+    sphere test of :func:`rrrr_pin.workspace.check_reachable`).
+    """
+    target = as_vector(target, size=3, what="target")
+    q = as_vector(guess_deg, size=model.nq, what="guess").astype(float, copy=True)
+    if not (math.isfinite(tol) and tol > 0):
+        raise InvalidInput("tolerance", tol, "must be a finite number > 0 deg")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter <= 0:
+        raise InvalidInput("iteration cap", max_iter, "must be a whole number > 0")
+    placement = data.oMf[frame]
+    fired: list[int] = []
+    iterates = [q.copy()] if record else None
+    converged = False
+    step = math.inf
+    iterations = 0
+    q_next = q
+    while iterations < max_iter:
+        jac = pin.computeFrameJacobian(model, data, np.deg2rad(q), frame, _LWA)[:3]  # d/d(rad)
+        residual = placement.translation - target  # X(q) - P
+        q_next = q - np.linalg.pinv(jac) @ residual  # radian step applied to degrees
+        iterations += 1
+        if normalizer and np.any(np.abs(q_next) > 360.0):
+            q_next = q_next / 360.0
+            fired.append(iterations)
+        step = float(np.linalg.norm(q_next - q))
+        if record:
+            iterates.append(q_next.copy())
+        if step < tol:
+            converged = True
+            break
+        q = q_next
+    q_final = q_next.copy()
+    q_final[q_final < -180.0] += 360.0
+    q_final[q_final > 180.0] -= 360.0  # elseif: a value just raised by 360 is <= 180 already
+    pin.forwardKinematics(model, data, np.deg2rad(q_final))
+    error = float(np.linalg.norm(pin.updateFramePlacement(model, data, frame).translation - target))
+    return PaperResult(
+        q_deg=q_final,
+        iterations=iterations,
+        abs_err=step,
+        converged=converged,
+        position_error=error,
+        normalizer_iterations=tuple(fired),
+        iterates_deg=None if iterates is None else np.array(iterates),
+    )
+
+
+def predicted_iterations(initial_step_deg: float, *, tol: float = PAPER_TOL) -> float:
+    """Iterations the pi/180-damped step needs to shrink a step of ``initial_step_deg`` below ``tol``.
+
+    Each iteration multiplies the remaining error by about (1 - pi/180), and the
+    step is pi/180 of the remaining error (in degrees, 180/pi times the radian error).
+    """
+    factor = 1.0 - math.pi / 180.0
+    return math.log(tol / initial_step_deg) / math.log(factor)
+
+
+# ---------------------------------------------------------------------------
+# The paper's printed results (inputs and outputs), for reproduction and tests.
+
+PAPER_TARGETS = ((1.5, -1.0, 2.5), (-1.8, 0.5, 1.5))
+"""P of Test 1/3 and of Test 2/4 [m]."""
+PAPER_GUESSES_DEG = ((-90.0, -60.0, -30.0, 0.0), (0.0, 0.0, 0.0, 0.0), (-30.0, 0.0, -30.0, 60.0))
+"""The three initial guesses of Simulations 1-3 [deg]."""
+
+
+@dataclass(frozen=True)
+class Table2Row:
+    """One printed row of Table 2 (with the Output block's more precise abs_err)."""
+
+    test: int
+    simulation: int
+    target: tuple[float, float, float]
+    guess_deg: tuple[float, float, float, float]
+    q_deg: tuple[float, float, float, float]  # printed to 4 decimals
+    norm: float  # printed to 2 decimals
+    runtime_ms: float
+    iterations: int
+    abs_err: float  # the Output block: 4 significant decimals of the mantissa
+
+
+@dataclass(frozen=True)
+class Table3Row:
+    """One printed row of Table 3 (q4 of Test 4 corrected from the Output block)."""
+
+    test: int
+    target: tuple[float, float, float]
+    q_deg: tuple[float, float, float, float]
+    norm: float
+    runtime_ms: float
+
+
+TABLE2 = (
+    Table2Row(1, 1, PAPER_TARGETS[0], PAPER_GUESSES_DEG[0], (-33.6901, 64.9475, -69.7874, -35.1833),
+              107.06, 27.545, 842, 9.9711e-07),
+    Table2Row(1, 2, PAPER_TARGETS[0], PAPER_GUESSES_DEG[1], (-33.6900, -31.7057, 64.2213, 44.9195),
+              91.01, 20.684, 774, 9.9132e-07),
+    Table2Row(1, 3, PAPER_TARGETS[0], PAPER_GUESSES_DEG[2], (-33.6901, 16.7392, -32.6567, 119.3921),
+              129.37, 25.916, 765, 9.8534e-07),
+    Table2Row(2, 1, PAPER_TARGETS[1], PAPER_GUESSES_DEG[0], (164.4759, 32.8290, -69.3625, -26.8058),
+              183.47, 25.977, 820, 9.8647e-07),
+    Table2Row(2, 2, PAPER_TARGETS[1], PAPER_GUESSES_DEG[1], (164.4759, 31.1339, -64.4487, -36.0110),
+              182.95, 26.555, 888, 9.9122e-07),
+    Table2Row(2, 3, PAPER_TARGETS[1], PAPER_GUESSES_DEG[2], (164.4759, -10.5806, -38.7526, 111.4938),
+              202.72, 33.244, 906, 9.8339e-07),
+)
+"""Table 2 as printed (runtimes are the paper's machine's, in ms)."""
+
+TABLE3 = (
+    Table3Row(3, PAPER_TARGETS[0], (-33.6901, 66.7526, -91.5121, 24.7594), 120.74, 3.005),
+    # Table 3 prints q4 = -63.3287; the Test 4 Output block (and the geometry) say +63.3287.
+    Table3Row(4, PAPER_TARGETS[1], (164.4759, 23.1785, -86.5072, 63.3287), 197.70, 0.406),
+)
+"""Table 3 as printed, Test 4's q4 sign corrected (runtimes in ms)."""
+
+TABLE2_MEAN_ITERATIONS = 833
+TABLE2_MEAN_RUNTIME_MS = 26.654
+TABLE3_MEAN_RUNTIME_MS = 1.706
+

@@ -1,0 +1,76 @@
+"""Validation of an IK answer against the closed-form family.
+
+Every configuration q of the RRRR arm that reaches P lies on the closed-form family:
+it has a branch (shoulder front/back, elbow up/down) and a pitch phi = q2+q3+q4.
+:func:`validate` identifies both, solves the closed form at that branch and pitch,
+and checks that it gives the same q (wrapped, to ``q_tol`` rad) and that FK(q)
+reproduces the target (to ``p_tol`` m).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import family
+from .dh import LinkLengths, fk_position
+from .errors import NoSolution
+
+__all__ = ["Validation", "validate", "angle_distance"]
+
+
+@dataclass(frozen=True)
+class Validation:
+    """The verdict of :func:`validate`.
+
+    Attributes:
+        ok: both checks passed.
+        branch: the family branch of q.
+        pitch: q2+q3+q4, wrapped [rad].
+        q_closed_form: the family's solution at that branch and pitch [rad], or None.
+        joint_difference: max |wrap(q - q_closed_form)| [rad] (inf if none).
+        position_error: |eq.1 FK(q) - target| [m].
+    """
+
+    ok: bool
+    branch: family.Branch
+    pitch: float
+    q_closed_form: np.ndarray | None
+    joint_difference: float
+    position_error: float
+
+
+def angle_distance(a, b) -> np.ndarray:
+    """Element-wise wrapped difference a - b in (-pi, pi] [rad]."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    return np.arctan2(np.sin(d), np.cos(d))
+
+
+def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Validation:
+    """Check the answer ``q`` [rad] for ``target`` [m] against the closed-form family."""
+    q = np.asarray(q, dtype=float)
+    target = np.asarray(target, dtype=float)
+    error = float(np.linalg.norm(fk_position(q, links) - target))
+    branch, pitch = family.identify(q, links)
+    try:
+        closed = family.solve_at_pitch(target, pitch, links, branch=branch)
+    except NoSolution:
+        closed = None
+    if closed is None:
+        difference = math.inf
+    else:
+        diff = angle_distance(q, closed)
+        if math.hypot(target[0], target[1]) < 1e-12 * links.reach:
+            diff[0] = 0.0  # on the base axis q1 is free
+        difference = float(np.max(np.abs(diff)))
+    tol_p = p_tol * max(1.0, links.reach)
+    return Validation(
+        ok=difference <= q_tol and error <= tol_p,
+        branch=branch,
+        pitch=pitch,
+        q_closed_form=closed,
+        joint_difference=difference,
+        position_error=error,
+    )

@@ -1,0 +1,336 @@
+"""The arm in meshcat, on Pinocchio's ``MeshcatVisualizer``: a solve as a 3-D scene.
+
+A :class:`Scene` says what to draw: the chosen configuration (solid, in the URDF's link
+colours), a target marker, labelled semi-transparent ghosts of other solutions, and the
+iterates of a solve, played as a meshcat animation with the endpoint's trail.
+:func:`draw` puts it on any ``meshcat.Visualizer``; :func:`export_html` gives the
+self-contained HTML page of it (through a short-lived loopback server, always closed);
+:func:`serve` starts a live server on 127.0.0.1 (see :mod:`rrrr_pin.viz_server`).
+
+Radians and metres throughout; nothing here prints.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass, field
+
+import meshcat
+import meshcat.geometry as mg
+import meshcat.transformations as mtf
+import numpy as np
+import pinocchio as pin
+from meshcat.animation import Animation
+from pinocchio.visualize import MeshcatVisualizer
+
+from .dh import as_vector
+from .errors import InvalidInput
+from .model import Robot, endpoint_position
+from .viz_server import LoopbackServer, connect
+
+__all__ = [
+    "Arm",
+    "Scene",
+    "ArmViewer",
+    "draw",
+    "export_html",
+    "serve",
+    "thin",
+    "MAX_FRAMES",
+    "GHOST_COLOURS",
+    "GHOST_OPACITY",
+    "TARGET_COLOUR",
+    "TRAIL_COLOUR",
+]
+
+MAX_FRAMES = 100
+"""Most animation frames drawn for a solve; longer iterate lists are thinned evenly."""
+GHOST_OPACITY = 0.3
+GHOST_COLOURS = (
+    (0.00, 0.75, 0.80),
+    (0.85, 0.25, 0.65),
+    (0.55, 0.45, 0.25),
+    (0.45, 0.50, 0.65),
+    (0.30, 0.80, 0.50),
+    (0.95, 0.55, 0.45),
+)
+"""RGB tints of the ghosts, in order; chosen apart from :data:`rrrr_pin.urdf.LINK_COLOURS`."""
+TARGET_COLOUR = (0.10, 0.85, 0.10)
+TRAIL_COLOUR = (0.95, 0.30, 0.00)
+ROOT = "rrrr"
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One configuration to draw: joint angles ``q`` (4,) [rad] and a short label."""
+
+    q: np.ndarray
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "q", as_vector(self.q, size=4, what="q"))
+        object.__setattr__(self, "label", str(self.label))
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What to show.
+
+    Attributes:
+        chosen: the solution drawn solid, in the link colours.
+        target: the target position (3,) [m] marked by a green sphere, or None.
+        ghosts: other solutions, drawn semi-transparent and labelled (at most 6).
+        iterates: (k, 4) joint angles [rad] of a solve, played as an animation of the
+            chosen arm (thinned to ``max_frames``) with the endpoint's trail; or None.
+        max_frames: most animation frames (>= 2).
+        fps: animation frames per second.
+    """
+
+    chosen: Arm
+    target: np.ndarray | None = None
+    ghosts: tuple[Arm, ...] = ()
+    iterates: np.ndarray | None = None
+    max_frames: int = MAX_FRAMES
+    fps: float = 10.0
+    title: str = field(default="")
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.chosen, Arm):
+            object.__setattr__(self, "chosen", Arm(self.chosen))
+        if self.target is not None:
+            object.__setattr__(self, "target", as_vector(self.target, size=3, what="target"))
+        ghosts = tuple(g if isinstance(g, Arm) else Arm(g) for g in self.ghosts)
+        if len(ghosts) > len(GHOST_COLOURS):
+            raise InvalidInput("ghosts", len(ghosts), f"are too many; at most {len(GHOST_COLOURS)}")
+        object.__setattr__(self, "ghosts", ghosts)
+        if self.iterates is not None:
+            its = np.asarray(self.iterates, dtype=float)
+            if its.ndim != 2 or its.shape[1] != 4 or its.shape[0] < 1:
+                raise InvalidInput("iterates", its.shape, "must be a (k, 4) array of joint angles [rad], k >= 1")
+            if not np.all(np.isfinite(its)):
+                raise InvalidInput("iterates", "array", "contain NaN or inf")
+            object.__setattr__(self, "iterates", its)
+        if not isinstance(self.max_frames, int) or self.max_frames < 2:
+            raise InvalidInput("max_frames", self.max_frames, "must be a whole number >= 2")
+        if not (np.isfinite(self.fps) and self.fps > 0):
+            raise InvalidInput("fps", self.fps, "must be a finite number > 0")
+
+
+def thin(count: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
+    """Indices of at most ``max_frames`` evenly spread items of ``count``, first and last kept."""
+    if count <= max_frames:
+        return np.arange(count)
+    return np.unique(np.round(np.linspace(0, count - 1, max_frames)).astype(int))
+
+
+def _rgb_int(rgb) -> int:
+    r, g, b = (int(round(255 * float(c))) for c in rgb[:3])
+    return (r << 16) + (g << 8) + b
+
+
+class _Sprite(mg.Object):
+    """A three.js ``Sprite``: a picture that always faces the camera (no geometry)."""
+
+    _type = "Sprite"
+
+    def __init__(self, material) -> None:
+        super().__init__(mg.Box([1, 1, 1]), material)
+
+    def lower(self):  # noqa: D102
+        data = super().lower()
+        data["geometries"] = []
+        del data["object"]["geometry"]
+        return data
+
+
+class _SpriteMaterial(mg.GenericMaterial):
+    _type = "SpriteMaterial"
+
+
+def _label_png(text: str, rgb) -> tuple[bytes, float]:
+    """The label as a PNG (dark text on a light, tinted card) and its width/height ratio."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    try:
+        font = ImageFont.load_default(size=40)
+    except TypeError:  # Pillow < 10.1
+        font = ImageFont.load_default()
+    left, top, right, bottom = font.getbbox(text)
+    pad = 12
+    size = (right - left + 2 * pad, bottom - top + 2 * pad)
+    image = Image.new("RGBA", size, (255, 255, 255, 0))
+    paint = ImageDraw.Draw(image)
+    tint = tuple(int(200 + 55 * c) for c in rgb[:3])
+    paint.rounded_rectangle([0, 0, size[0] - 1, size[1] - 1], radius=10, fill=(*tint, 230),
+                            outline=tuple(int(255 * c) for c in rgb[:3]), width=4)
+    paint.text((pad - left, pad - top), text, fill=(20, 20, 20, 255), font=font)
+    out = io.BytesIO()
+    image.save(out, format="PNG")
+    return out.getvalue(), size[0] / size[1]
+
+
+class ArmViewer:
+    """The arm in a meshcat scene under ``/meshcat/rrrr/<name>``, placed with :meth:`display`.
+
+    Args:
+        vis: a ``meshcat.Visualizer`` (e.g. :func:`rrrr_pin.viz_server.connect`).
+        robot: the arm from :func:`rrrr_pin.model.load`.
+        name: node name of this arm in the scene.
+        tint: RGB [0..1] to draw every link in, or None for the URDF's link colours.
+        opacity: 1 for solid, less for a ghost.
+        base: draw the base plate (geometry fixed to the world).
+    """
+
+    def __init__(self, vis: meshcat.Visualizer, robot: Robot, *, name: str = "arm", tint=None,
+                 opacity: float = 1.0, base: bool = True) -> None:
+        visual = robot.visual_model.copy()
+        for geometry in list(visual.geometryObjects):
+            if not base and geometry.parentJoint == 0:
+                visual.removeGeometryObject(geometry.name)
+        for geometry in visual.geometryObjects:
+            rgb = geometry.meshColor[:3] if tint is None else np.asarray(tint, dtype=float)
+            geometry.meshColor = np.array([*rgb, float(opacity)])
+        self.robot = robot
+        self.path = f"{ROOT}/{name}"
+        self.visualizer = MeshcatVisualizer(robot.model, None, visual, copy_models=False)
+        self.visualizer.initViewer(viewer=vis)
+        self.visualizer.loadViewerModel(rootNodeName=self.path)
+        self.nodes = [self.visualizer.getViewerNodeName(g, pin.GeometryType.VISUAL)
+                      for g in visual.geometryObjects]
+
+    def display(self, q) -> None:
+        """Place the arm at joint angles ``q`` (4,) [rad]."""
+        self.visualizer.display(as_vector(q, size=self.robot.model.nq, what="q"))
+
+    def placements(self, q) -> dict[str, np.ndarray]:
+        """The 4x4 world transform [m] of each of this arm's scene nodes at ``q`` [rad]."""
+        model, vmodel, vdata = self.robot.model, self.visualizer.visual_model, self.visualizer.visual_data
+        data = model.createData()
+        pin.forwardKinematics(model, data, as_vector(q, size=model.nq, what="q"))
+        pin.updateGeometryPlacements(model, data, vmodel, vdata)
+        return {node: vdata.oMg[i].homogeneous.copy() for i, node in enumerate(self.nodes)}
+
+
+def _sphere(vis, path: str, centre, radius: float, rgb, *, opacity: float = 1.0) -> None:
+    material = mg.MeshPhongMaterial(color=_rgb_int(rgb), opacity=opacity)
+    vis[path].set_object(mg.Sphere(radius), material)
+    vis[path].set_transform(mtf.translation_matrix(np.asarray(centre, dtype=float)))
+
+
+def _label(vis, path: str, text: str, position, rgb, *, height: float) -> None:
+    png, ratio = _label_png(text, rgb)
+    texture = mg.ImageTexture(mg.PngImage(png))
+    material = _SpriteMaterial(map=texture, transparent=True, depthTest=False)
+    vis[path].set_object(_Sprite(material))
+    matrix = mtf.translation_matrix(np.asarray(position, dtype=float))
+    matrix[:3, :3] = np.diag([height * ratio, height, 1.0])
+    vis[path].set_transform(matrix)
+
+
+def _camera(vis, robot: Robot, scene: Scene) -> None:
+    """Look at the arm's workspace from the front-right, a little above."""
+    links = robot.links
+    centre = np.array([0.0, 0.0, 0.6 * links.a1])
+    if scene.target is not None:
+        centre = 0.6 * centre + 0.4 * scene.target
+    distance = 0.95 * (links.a1 + links.reach)
+    vis["/Cameras/default"].set_transform(mtf.translation_matrix(centre))
+    # meshcat's camera sits in a y-up frame under /Cameras/default: (x, z, -y) of the world.
+    direction = np.array([0.8, 0.6, 0.3])
+    offset = distance * direction / np.linalg.norm(direction)
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [offset[0], offset[2], -offset[1]])
+
+
+def _label_anchor(robot: Robot, q) -> np.ndarray:
+    """Where a label goes [m]: a little above joint 3, the elbow, where the branches differ."""
+    data = robot.model.createData()
+    pin.forwardKinematics(robot.model, data, as_vector(q, size=4, what="q"))
+    return data.oMi[3].translation + np.array([0.0, 0.0, 0.35 * min(robot.links.as_tuple())])
+
+
+def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmViewer]:
+    """Draw ``scene`` (replacing what was under ``/meshcat/rrrr``); returns the arms by name.
+
+    The chosen arm is ``"arm"``, the ghosts ``"ghost0"``, ``"ghost1"`` ...
+    """
+    vis[ROOT].delete()
+    links = robot.links
+    scale = min(links.as_tuple())
+    arms = {}
+    for i, ghost in enumerate(scene.ghosts):
+        rgb = GHOST_COLOURS[i]
+        arm = ArmViewer(vis, robot, name=f"ghost{i}", tint=rgb, opacity=GHOST_OPACITY, base=False)
+        arm.display(ghost.q)
+        arms[f"ghost{i}"] = arm
+        if ghost.label:
+            _label(vis, f"{ROOT}/labels/ghost{i}", ghost.label, _label_anchor(robot, ghost.q), rgb,
+                   height=0.3 * scale)
+    chosen = ArmViewer(vis, robot, name="arm")
+    chosen.display(scene.chosen.q)
+    arms["arm"] = chosen
+    if scene.chosen.label:
+        _label(vis, f"{ROOT}/labels/arm", scene.chosen.label, _label_anchor(robot, scene.chosen.q),
+               (0.2, 0.2, 0.2), height=0.3 * scale)
+    if scene.target is not None:
+        _sphere(vis, f"{ROOT}/target", scene.target, 0.12 * scale, TARGET_COLOUR, opacity=0.6)
+    if scene.iterates is not None:
+        _animate(vis, robot, chosen, scene)
+    _camera(vis, robot, scene)
+    return arms
+
+
+def _animate(vis, robot: Robot, arm: ArmViewer, scene: Scene) -> None:
+    """The chosen arm through the (thinned) iterates, ending at ``scene.chosen.q``; the trail."""
+    frames = scene.iterates[thin(len(scene.iterates), scene.max_frames - 1)]
+    frames = np.vstack([frames, scene.chosen.q])
+    data = robot.model.createData()
+    trail = np.array([endpoint_position(robot.model, data, q, robot.frame_id) for q in frames])
+    line = mg.Line(mg.PointsGeometry(trail.T.astype(np.float32)),
+                   mg.LineBasicMaterial(color=_rgb_int(TRAIL_COLOUR), linewidth=2))
+    vis[f"{ROOT}/trail/line"].set_object(line)
+    radius = 0.04 * min(robot.links.as_tuple())
+    animation = Animation(default_framerate=scene.fps)
+    for k, q in enumerate(frames):
+        with animation.at_frame(vis, k) as frame:
+            for node, matrix in arm.placements(q).items():
+                frame[node].set_transform(matrix)
+            frame[f"{ROOT}/trail/tip"].set_transform(mtf.translation_matrix(trail[k]))
+    material = mg.MeshPhongMaterial(color=_rgb_int(TRAIL_COLOUR))
+    vis[f"{ROOT}/trail/tip"].set_object(mg.Sphere(1.5 * radius), material)
+    vis[f"{ROOT}/trail/tip"].set_transform(mtf.translation_matrix(trail[-1]))
+    colours = np.tile(np.array(TRAIL_COLOUR, dtype=np.float32)[:, None], (1, len(trail)))
+    vis[f"{ROOT}/trail/points"].set_object(mg.Points(
+        mg.PointsGeometry(trail.T.astype(np.float32), colours),
+        mg.PointsMaterial(size=2.0 * radius, color=_rgb_int(TRAIL_COLOUR))))
+    vis.set_animation(animation, play=True, repetitions=1)
+
+
+def export_html(robot: Robot, scene: Scene) -> str:
+    """The self-contained HTML page of ``scene`` (meshcat's static export).
+
+    Runs a loopback server only for the export and closes it before returning.
+    """
+    with LoopbackServer() as server:
+        vis = connect(server)
+        try:
+            draw(vis, robot, scene)
+            return vis.static_html()
+        finally:
+            vis.window.close()
+
+
+def serve(robot: Robot, scene: Scene, *, port: int = 0) -> tuple[LoopbackServer, meshcat.Visualizer]:
+    """Start a live server on 127.0.0.1:``port`` (0: any free port) showing ``scene``.
+
+    Returns the server (call ``close()`` when done; its ``web_url`` is the page) and the
+    client visualizer (for further drawing). Raises :class:`~rrrr_pin.errors.ViewerError`
+    for a busy port or a server that does not come up.
+    """
+    server = LoopbackServer(port=port)
+    try:
+        vis = connect(server)
+        draw(vis, robot, scene)
+    except BaseException:
+        server.close()
+        raise
+    return server, vis

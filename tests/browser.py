@@ -1,0 +1,145 @@
+"""Headless Chromium for the viewer tests and the README screenshot (no pytest fixtures here).
+
+Chromium comes from Debian (``apt-get install -y chromium``); Playwright only drives it
+(never ``playwright install``). WebGL is software-rendered by SwiftShader through ANGLE
+(``--use-gl=swiftshader`` would give a blank white picture). The flags that stop
+background networking keep Chromium from hanging on a machine without network.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import time
+from pathlib import Path
+
+CHROMIUM = os.environ.get("RRRR_PIN_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+FLAGS = [
+    "--headless=new",
+    "--no-sandbox",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--ignore-gpu-blocklist",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--disable-default-apps",
+    "--disable-extensions",
+    "--no-first-run",
+    "--no-default-browser-check",
+    "--disable-dev-shm-usage",
+]
+VIEWPORT = {"width": 960, "height": 640}
+
+
+def chromium_missing() -> str | None:
+    """Why the browser tests cannot run here, or None when they can."""
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "playwright is not installed (pip install playwright; never 'playwright install')"
+    if not Path(CHROMIUM).exists():
+        return f"chromium is not installed at {CHROMIUM} (apt-get install -y chromium)"
+    return None
+
+
+@contextlib.contextmanager
+def browser():
+    """A Playwright Chromium browser (Playwright gives it a fresh temporary profile), closed after."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as play:
+        instance = play.chromium.launch(executable_path=CHROMIUM, args=FLAGS, timeout=30_000)
+        try:
+            yield instance
+        finally:
+            instance.close()
+
+
+def open_viewer(instance, url: str, *, attempts: int = 3):
+    """A page showing the meshcat viewer at ``url``, once its scene has the arm (retries the load)."""
+    last = None
+    for _ in range(attempts):
+        page = instance.new_page(viewport=VIEWPORT)
+        try:
+            page.goto(url, wait_until="load", timeout=20_000)
+            page.wait_for_function("() => window.viewer && window.viewer.scene", timeout=20_000)
+            wait_for_meshes(page, "rrrr/arm", 10)
+            return page
+        except Exception as exc:  # a slow start: try a fresh page
+            last = exc
+            page.close()
+    raise RuntimeError(f"the viewer at {url} did not load: {last}")
+
+
+SCENE_QUERY = """(prefix) => {
+    const out = [];
+    window.viewer.scene.traverse((o) => {
+        if (!o.isMesh && !o.isSprite && !o.isLine && !o.isPoints) return;
+        let path = [], n = o, visible = true;
+        while (n) { if (n.name) path.unshift(n.name); if (n.visible === false) visible = false; n = n.parent; }
+        const name = path.join('/');
+        if (!name.includes(prefix)) return;
+        const m = o.material || {};
+        const p = new o.position.constructor(); o.getWorldPosition(p);
+        out.push({name, visible, type: o.type, colour: m.color ? m.color.getHex() : null,
+                  opacity: m.opacity, transparent: !!m.transparent, world: [p.x, p.y, p.z]});
+    });
+    return out;
+}"""
+
+
+def scene_objects(page, prefix: str = "rrrr") -> list[dict]:
+    """The drawable three.js objects whose scene path contains ``prefix``, with colour and position."""
+    return page.evaluate(SCENE_QUERY, prefix)
+
+
+def wait_for_meshes(page, prefix: str, count: int, *, timeout: float = 20.0) -> list[dict]:
+    """Wait until at least ``count`` objects under ``prefix`` are in the page's scene."""
+    deadline = time.monotonic() + timeout
+    while True:
+        objects = scene_objects(page, prefix)
+        if len(objects) >= count or time.monotonic() > deadline:
+            return objects
+        time.sleep(0.1)
+
+
+def settle(page, frames: int = 5) -> None:
+    """Let the viewer render a few animation frames."""
+    page.evaluate("""(n) => new Promise((done) => {
+        let k = 0; const step = () => (++k >= n ? done() : requestAnimationFrame(step));
+        requestAnimationFrame(step);
+    })""", frames)
+
+
+def seek(page, fraction: float) -> None:
+    """Pause the scene's animation (if any) at ``fraction`` (0..1) of its duration."""
+    page.evaluate("""(f) => { const a = window.viewer.animator;
+        a.pause(); a.seek(f * a.duration); window.viewer.set_dirty(); }""", fraction)
+
+
+def seek_end(page) -> None:
+    """Show the last frame of the animation (the solution)."""
+    seek(page, 1.0)
+
+
+def screenshot(page, path: Path | None = None) -> bytes:
+    """A PNG of the page (also written to ``path`` when given)."""
+    settle(page)
+    data = page.screenshot(type="png")
+    if path is not None:
+        Path(path).write_bytes(data)
+    return data
+
+
+def render_html(html_path: Path, png_path: Path | None = None, *, wait_frames: int = 5) -> bytes:
+    """Render an exported HTML scene file in headless Chromium; the screenshot's PNG bytes."""
+    with browser() as instance:
+        page = instance.new_page(viewport=VIEWPORT)
+        page.goto(Path(html_path).resolve().as_uri(), wait_until="load", timeout=30_000)
+        page.wait_for_function("() => window.viewer && window.viewer.scene", timeout=20_000)
+        wait_for_meshes(page, "rrrr/arm", 10)
+        seek_end(page)
+        settle(page, wait_frames)
+        return screenshot(page, png_path)
