@@ -144,6 +144,20 @@ def as_vector(value, *, size: int, what: str) -> np.ndarray:
     return array
 
 
+def _angles(q) -> np.ndarray:
+    """``q`` [rad] as a float array of shape (..., 4); a wrong last axis raises InvalidInput.
+
+    Cheap on purpose (no NaN scan): this guards the vectorised kernels.
+    """
+    try:
+        array = np.asarray(q, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInput("q", q, "is not numeric") from None
+    if array.ndim == 0 or array.shape[-1] != 4:
+        raise InvalidInput("q", q, f"must have 4 joint angles on its last axis, got shape {array.shape}")
+    return array
+
+
 def _planar(q: np.ndarray, links: LinkLengths):
     q2, q3, q4 = q[..., 1], q[..., 2], q[..., 3]
     s23, s234 = q2 + q3, q2 + q3 + q4
@@ -156,19 +170,21 @@ def _planar(q: np.ndarray, links: LinkLengths):
 
 def fk_position(q, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
     """Endpoint position (eq. 1) [m] at joint angles ``q`` [rad], shape (..., 4) -> (..., 3)."""
-    q = np.asarray(q, dtype=float)
+    q = _angles(q)
     r, z, _, _ = _planar(q, links)
     return np.stack([np.cos(q[..., 0]) * r, np.sin(q[..., 0]) * r, links.a1 + z], axis=-1)
 
 
 def fk_points(q, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
     """Positions [m] of base, shoulder, elbow, wrist and endpoint at ``q`` [rad], shape (5, 3)."""
-    q = np.asarray(q, dtype=float)
+    q = as_vector(q, size=4, what="q")
+    if q.ndim != 1:
+        raise InvalidInput("q", q.tolist(), f"must be one configuration of 4 angles, got shape {q.shape}")
     c1, s1 = math.cos(q[0]), math.sin(q[0])
     lengths = (links.a2, links.a3, links.a4)
     points = [np.zeros(3), np.array([0.0, 0.0, links.a1])]
     r, z, angle = 0.0, links.a1, 0.0
-    for length, qi in zip(lengths, q[1:]):
+    for length, qi in zip(lengths, q[1:], strict=True):
         angle += qi
         r += length * math.cos(angle)
         z += length * math.sin(angle)
@@ -182,7 +198,7 @@ def jacobian(q, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
     Eq. 2 as printed has a sign slip in row 2, column 1 (it prints -c1*r); the
     derivative of y = s1*r is +c1*r, which is what this returns.
     """
-    q = np.asarray(q, dtype=float)
+    q = _angles(q)
     r, _, (c2, c23, c234), (s2, s23, s234) = _planar(q, links)
     c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
     a2, a3, a4 = links.a2, links.a3, links.a4

@@ -45,6 +45,13 @@ __all__ = [
     "solutions_at_pitch",
     "pitch_windows",
     "identify",
+    "solve_at_pitch_batch",
+    "FamilySolution",
+    "FamilyBatch",
+    "closest",
+    "min_norm",
+    "closest_batch",
+    "min_norm_batch",
 ]
 
 SHOULDERS = ("front", "back")
@@ -354,6 +361,7 @@ def solve_at_pitch_batch(targets, pitch, links: LinkLengths, *, seeds=None) -> t
     Returns:
         ``(q, valid)``: q (N, 4, 4) [rad], axis 1 indexing :data:`BRANCHES` (NaN where
         a branch does not exist or the target is unreachable), valid (N, 4) bool.
+
     """
     points = _targets(targets)
     n = len(points)
@@ -372,3 +380,14 @@ def solve_at_pitch_batch(targets, pitch, links: LinkLengths, *, seeds=None) -> t
             c, s = np.cos(angle), np.sin(angle)
         _batch_chunk(points[part], c, s, angle, q1_axis[part], links, q[part], valid[part])
     return q, valid
+
+
+# re-exported so that the whole family API lives in one namespace
+from .family_search import (  # noqa: E402
+    FamilyBatch,
+    FamilySolution,
+    closest,
+    closest_batch,
+    min_norm,
+    min_norm_batch,
+)

@@ -6,6 +6,11 @@ function; nothing here keeps hidden state. Radians and metres throughout.
 
 from __future__ import annotations
 
+import contextlib
+import os
+import re
+import tempfile
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,6 +45,7 @@ class Robot:
         links: the link lengths read back from the model [m].
         source: where the URDF came from (a path, or ``"<generated>"``).
         xml: the URDF text.
+
     """
 
     model: pin.Model
@@ -69,7 +75,7 @@ def check_rrrr(model: pin.Model, source: str) -> None:
     kinds = [joint.shortname() for joint in joints]
     names = [model.names[i] for i in range(1, model.njoints)]
     revolute = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
-    bad = [f"{name} ({kind})" for name, kind in zip(names, kinds) if kind not in revolute]
+    bad = [f"{name} ({kind})" for name, kind in zip(names, kinds, strict=True) if kind not in revolute]
     if bad:
         raise InvalidURDF(source, f"joints must all be revolute; not revolute: {', '.join(bad)}")
     if len(joints) != 4:
@@ -103,13 +109,50 @@ def _check_xml(xml: str, source: str) -> None:
         raise InvalidURDF(source, f"is XML but not URDF: its root element is <{root.tag}>, not <robot>")
 
 
+_STDERR_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _captured_stderr(log: list[str]):
+    """Collect what C++ code (urdfdom's console_bridge) writes to file descriptor 2 into ``log``.
+
+    A library must not print; urdfdom explains a rejected file only there, so the
+    lines are kept and the first error is put in the exception's message instead.
+    """
+    with _STDERR_LOCK, tempfile.TemporaryFile(mode="w+b") as sink:
+        try:
+            saved = os.dup(2)
+        except OSError:  # no file descriptor 2 at all: nothing to capture
+            yield
+            return
+        try:
+            os.dup2(sink.fileno(), 2)
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            log.extend(sink.read().decode("utf-8", "replace").splitlines())
+
+
+def _reason(exc: Exception, log: list[str]) -> str:
+    """The most telling one-line reason: urdfdom's first ``Error:`` line, else the exception's."""
+    for line in log:
+        match = re.match(r"\s*Error:\s*(.+)", line)
+        if match:
+            return match.group(1).strip()
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
 def _build(xml: str, source: str, directory: str | None) -> Robot:
     _check_xml(xml, source)
+    log: list[str] = []
     try:
-        model = pin.buildModelFromXML(xml)
+        with _captured_stderr(log):
+            model = pin.buildModelFromXML(xml)
     except (RuntimeError, ValueError) as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise InvalidURDF(source, f"cannot be parsed ({first})") from None
+        raise InvalidURDF(source, f"is not a valid URDF ({_reason(exc, log)})") from None
     check_rrrr(model, source)
     if not model.existFrame(ENDPOINT_FRAME):
         raise InvalidURDF(source, f"has no frame named {ENDPOINT_FRAME!r} (a link or fixed joint)")
@@ -122,12 +165,13 @@ def _build(xml: str, source: str, directory: str | None) -> Robot:
     except InvalidLinkLengths as exc:
         raise InvalidURDF(source, f"does not give an RRRR arm: {exc}") from None
     dirs = [directory] if directory else []
+    log.clear()
     try:
-        visual = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL, package_dirs=dirs)
-        collision = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.COLLISION, package_dirs=dirs)
+        with _captured_stderr(log):
+            visual = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL, package_dirs=dirs)
+            collision = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.COLLISION, package_dirs=dirs)
     except (RuntimeError, ValueError) as exc:
-        first = str(exc).strip().splitlines()[0]
-        raise InvalidURDF(source, f"geometry cannot be loaded ({first})") from None
+        raise InvalidURDF(source, f"geometry cannot be loaded ({_reason(exc, log)})") from None
     return Robot(
         model=model,
         data=model.createData(),
@@ -147,12 +191,14 @@ def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None) ->
         urdf: path of a URDF file. Default: the committed ``robots/.../rrrr.urdf``
             (the paper's arm), unless ``links`` is given. Where that file is not
             installed (a wheel install), the paper's URDF is generated in memory.
-        links: link lengths [m]; the URDF is then generated in memory. Not with ``urdf``.
+        links: link lengths [m] (a LinkLengths or four numbers); the URDF is then
+            generated in memory. Not with ``urdf``.
 
     Raises:
         InvalidURDF: a missing or unreadable file, malformed XML, joints other than
             four revolute ones in one chain, or no ``endpoint`` frame after the last joint.
         InvalidInput: both ``urdf`` and ``links`` given.
+
     """
     if urdf is not None and links is not None:
         raise InvalidInput("urdf", str(urdf), "cannot be given together with links; give one of them")
@@ -177,7 +223,8 @@ def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None) ->
 def _joint_vector(model: pin.Model, q) -> np.ndarray:
     q = as_vector(q, size=model.nq, what="q")
     if q.ndim != 1:
-        raise InvalidInput("q", q.tolist(), f"must be one configuration of {model.nq} angles, got shape {q.shape}")
+        why = f"must be one configuration of {model.nq} angles, got shape {q.shape}"
+        raise InvalidInput("q", q.tolist(), why)
     return q
 
 

@@ -109,7 +109,10 @@ def _cylinder_link(name: str, length: float, radius: float, along: str) -> yu.Li
         inertial=yu.Inertial(origin=_origin(xyz=tuple(origin[:3, 3])), mass=mass, inertia=inertia),
         visuals=[
             yu.Visual(name=f"{name}_visual", origin=origin, geometry=geometry, material=_material(name)),
-            yu.Visual(name=f"{name}_joint_visual", origin=_origin(), geometry=joint_ball, material=_material("joint")),
+            yu.Visual(
+                name=f"{name}_joint_visual", origin=_origin(), geometry=joint_ball,
+                material=_material("joint"),
+            ),
         ],
         collisions=[yu.Collision(name=f"{name}_collision", origin=origin, geometry=geometry)],
     )
@@ -154,7 +157,7 @@ def build_robot(links: LinkLengths = PAPER_LINKS, *, name: str = "rrrr") -> yu.R
     parents = ("base_link", "link1", "link2", "link3")
     joints = []
     previous = None
-    for i, (joint_name, parent) in enumerate(zip(JOINT_NAMES, parents)):
+    for i, (joint_name, parent) in enumerate(zip(JOINT_NAMES, parents, strict=True)):
         # The joint sits at DH frame i-1: the constant part of the previous row.
         if previous is None:
             origin = _origin()

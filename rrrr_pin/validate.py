@@ -5,6 +5,12 @@ it has a branch (shoulder front/back, elbow up/down) and a pitch phi = q2+q3+q4.
 :func:`validate` identifies both, solves the closed form at that branch and pitch,
 and checks that it gives the same q (wrapped, to ``q_tol`` rad) and that FK(q)
 reproduces the target (to ``p_tol`` m).
+
+An iterative answer misses the target by its residual e (up to 1e-10 m); near a
+singularity that residual can move the joints by more than 1e-9 rad. So the
+comparison is made after the first-order correction q + pinv(J) e (which is
+reported as ``correction``): what is checked is that q is the family member at its
+branch and pitch up to what its own residual accounts for.
 """
 
 from __future__ import annotations
@@ -15,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import family
-from .dh import LinkLengths, fk_position
+from .dh import LinkLengths, fk_position, jacobian
 from .errors import NoSolution
 
 __all__ = ["Validation", "validate", "angle_distance"]
@@ -32,6 +38,7 @@ class Validation:
         q_closed_form: the family's solution at that branch and pitch [rad], or None.
         joint_difference: max |wrap(q - q_closed_form)| [rad] (inf if none).
         position_error: |eq.1 FK(q) - target| [m].
+        correction: |pinv(J) e|, the first-order joint change the residual implies [rad].
     """
 
     ok: bool
@@ -40,6 +47,7 @@ class Validation:
     q_closed_form: np.ndarray | None
     joint_difference: float
     position_error: float
+    correction: float
 
 
 def angle_distance(a, b) -> np.ndarray:
@@ -52,7 +60,10 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
     """Check the answer ``q`` [rad] for ``target`` [m] against the closed-form family."""
     q = np.asarray(q, dtype=float)
     target = np.asarray(target, dtype=float)
-    error = float(np.linalg.norm(fk_position(q, links) - target))
+    residual = target - fk_position(q, links)
+    error = float(np.linalg.norm(residual))
+    step = np.linalg.lstsq(jacobian(q, links), residual, rcond=1e-12)[0]
+    q = q + step
     branch, pitch = family.identify(q, links)
     try:
         closed = family.solve_at_pitch(target, pitch, links, branch=branch)
@@ -73,4 +84,5 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
         q_closed_form=closed,
         joint_difference=difference,
         position_error=error,
+        correction=float(np.linalg.norm(step)),
     )

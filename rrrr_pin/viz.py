@@ -23,7 +23,7 @@ import pinocchio as pin
 from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
 
-from .dh import as_vector
+from .dh import as_vector, fk_points
 from .errors import InvalidInput
 from .model import Robot, endpoint_position
 from .viz_server import LoopbackServer, connect
@@ -228,13 +228,22 @@ def _label(vis, path: str, text: str, position, rgb, *, height: float) -> None:
 
 
 def _camera(vis, robot: Robot, scene: Scene) -> None:
-    """Look at the arm's workspace from the front-right, a little above."""
-    links = robot.links
-    centre = np.array([0.0, 0.0, 0.6 * links.a1])
+    """Look at everything drawn from the front-right, a little above.
+
+    The scene (the arm, grid and axes) is shifted by minus the centre of what is drawn,
+    so world coordinates in the page are the arm's minus that offset.
+    """
+    points = [fk_points(arm.q, robot.links) for arm in (scene.chosen, *scene.ghosts)]
     if scene.target is not None:
-        centre = 0.6 * centre + 0.4 * scene.target
-    distance = 0.95 * (links.a1 + links.reach)
-    vis["/Cameras/default"].set_transform(mtf.translation_matrix(centre))
+        points.append(scene.target[None, :])
+    points = np.vstack(points)
+    low, high = points.min(axis=0), points.max(axis=0)
+    centre = 0.5 * (low + high)
+    distance = 0.9 * max(float(np.linalg.norm(high - low)), min(robot.links.as_tuple()))
+    # meshcat 0.3.2's orbit controls always aim at the world origin: move the scene instead.
+    shift = mtf.translation_matrix(-centre)
+    for path in (ROOT, "/Grid", "/Axes"):
+        vis[path].set_transform(shift)
     # meshcat's camera sits in a y-up frame under /Cameras/default: (x, z, -y) of the world.
     direction = np.array([0.8, 0.6, 0.3])
     offset = distance * direction / np.linalg.norm(direction)
@@ -272,7 +281,7 @@ def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmVi
         _label(vis, f"{ROOT}/labels/arm", scene.chosen.label, _label_anchor(robot, scene.chosen.q),
                (0.2, 0.2, 0.2), height=0.3 * scale)
     if scene.target is not None:
-        _sphere(vis, f"{ROOT}/target", scene.target, 0.12 * scale, TARGET_COLOUR, opacity=0.6)
+        _sphere(vis, f"{ROOT}/target", scene.target, 0.3 * scale, TARGET_COLOUR, opacity=0.45)
     if scene.iterates is not None:
         _animate(vis, robot, chosen, scene)
     _camera(vis, robot, scene)

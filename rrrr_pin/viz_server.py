@@ -44,6 +44,13 @@ class _QuietWebSocketHandler(zmqserver.WebSocketHandler):
         return True  # the static page and the socket share the loopback origin
 
 
+class _NoFavicon(tornado.web.RequestHandler):
+    """Answer browsers' favicon request with 204, so tornado logs no 404 warning."""
+
+    def get(self):  # noqa: D102
+        self.set_status(204)
+
+
 class _LoopbackApplication(tornado.web.Application):
     """A tornado application whose ``listen`` binds 127.0.0.1 and keeps its server."""
 
@@ -62,6 +69,7 @@ class _LoopbackBridge(zmqserver.ZMQWebSocketBridge):
             (r"/static/(.*)", zmqserver.StaticFileHandlerNoCache,
              {"path": zmqserver.VIEWER_ROOT, "default_filename": zmqserver.VIEWER_HTML}),
             (r"/", _QuietWebSocketHandler, {"bridge": self}),
+            (r"/favicon.ico", _NoFavicon),
         ])
 
     def setup_zmq(self, url):  # noqa: D102

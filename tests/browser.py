@@ -143,3 +143,89 @@ def render_html(html_path: Path, png_path: Path | None = None, *, wait_frames: i
         seek_end(page)
         settle(page, wait_frames)
         return screenshot(page, png_path)
+
+
+def require_chromium() -> None:
+    """Skip (locally) or fail (in CI, env CI=true) when headless Chromium cannot run."""
+    import pytest
+
+    why = chromium_missing()
+    if why is None:
+        return
+    if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+        pytest.fail(f"browser tests need Chromium in CI: {why}")
+    pytest.skip(why)
+
+
+ARM_POINT_JS = """(path) => { const root = window.viewer.scene_tree.find(['meshcat', 'rrrr']).object;
+    let found = null;
+    window.viewer.scene.traverse((o) => {
+        let names = [], n = o; while (n) { if (n.name) names.unshift(n.name); n = n.parent; }
+        if (found === null && names.join('/').endsWith(path)) {
+            const p = new o.position.constructor(); o.getWorldPosition(p); root.worldToLocal(p);
+            found = [p.x, p.y, p.z]; }
+    }); return found; }"""
+
+
+def arm_point(page, path: str) -> list[float] | None:
+    """Position [m] of the object at scene path ``path`` in the arm's own (URDF world) frame.
+
+    Measured in the page, so it includes meshcat's z-up rotation and the viewer's
+    centring shift, undone through the ``meshcat/rrrr`` node.
+    """
+    return page.evaluate(ARM_POINT_JS, path)
+
+
+def changed_pixels(png_a: bytes, png_b: bytes, *, threshold: int = 40) -> int:
+    """How many pixels differ by more than ``threshold`` (sum over RGB) between two PNGs."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    a = np.asarray(Image.open(io.BytesIO(png_a)).convert("RGB"), dtype=int)
+    b = np.asarray(Image.open(io.BytesIO(png_b)).convert("RGB"), dtype=int)
+    return int((np.abs(a - b).sum(axis=2) > threshold).sum())
+
+
+def listening_sockets(pid: int) -> list[tuple[str, int]]:
+    """(address, port) of every TCP socket in LISTEN state that process ``pid`` holds (from /proc)."""
+    import ipaddress
+
+    inodes = set()
+    fd_dir = Path(f"/proc/{pid}/fd")
+    for fd in fd_dir.iterdir():
+        try:
+            target = os.readlink(fd)
+        except OSError:
+            continue
+        if target.startswith("socket:["):
+            inodes.add(target[8:-1])
+    found = []
+    for table, size in (("/proc/net/tcp", 4), ("/proc/net/tcp6", 16)):
+        try:
+            lines = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            fields = line.split()
+            local, state, inode = fields[1], fields[3], fields[9]
+            if state != "0A" or inode not in inodes:  # 0A = LISTEN
+                continue
+            hex_addr, hex_port = local.split(":")
+            raw = bytes.fromhex(hex_addr)
+            # /proc prints the address as host-order 32-bit words
+            raw = b"".join(raw[i:i + 4][::-1] for i in range(0, len(raw), 4))
+            address = ipaddress.ip_address(raw) if size == 4 else ipaddress.IPv6Address(raw)
+            found.append((str(address), int(hex_port, 16)))
+    return found
+
+
+def is_loopback(address: str) -> bool:
+    """True for 127.0.0.0/8 and ::1 (and IPv4-mapped loopback)."""
+    import ipaddress
+
+    ip = ipaddress.ip_address(address)
+    if getattr(ip, "ipv4_mapped", None) is not None:
+        ip = ip.ipv4_mapped
+    return ip.is_loopback

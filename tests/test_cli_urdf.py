@@ -78,8 +78,12 @@ def test_real_command_line(tmp_path):
     assert result.returncode == 0, result.stderr
     assert result.stdout == urdf_string(PAPER_LINKS)
     etree.fromstring(result.stdout.encode())
-    bad = subprocess.run([str(RRRR_PIN), "urdf", "--links", "2", "1", "1", "-0.5", "-o", str(tmp_path / "x.urdf")],
-                         capture_output=True, text=True, timeout=120)
+    bad = subprocess.run(
+        [str(RRRR_PIN), "urdf", "--links", "2", "1", "1", "-0.5", "-o", str(tmp_path / "x.urdf")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert bad.returncode != 0
     assert bad.stdout == ""
     assert bad.stderr.count("\n") == 1 and bad.stderr.startswith("error: ") and "-0.5" in bad.stderr

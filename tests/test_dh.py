@@ -51,11 +51,13 @@ def paper_eq1(q, a):
     a1, a2, a3, a4 = a.as_tuple()
     t1, t2, t3, t4 = q
     r = a2 * math.cos(t2) + a3 * math.cos(t2 + t3) + a4 * math.cos(t2 + t3 + t4)
-    return np.array([
-        math.cos(t1) * r,
-        math.sin(t1) * r,
-        a1 + a2 * math.sin(t2) + a3 * math.sin(t2 + t3) + a4 * math.sin(t2 + t3 + t4),
-    ])
+    return np.array(
+        [
+            math.cos(t1) * r,
+            math.sin(t1) * r,
+            a1 + a2 * math.sin(t2) + a3 * math.sin(t2 + t3) + a4 * math.sin(t2 + t3 + t4),
+        ]
+    )
 
 
 def paper_a40_rotation(q):
@@ -73,11 +75,13 @@ def paper_eq2_as_printed(q, a):
     c2, c23, c234 = math.cos(t2), math.cos(t2 + t3), math.cos(t2 + t3 + t4)
     s2, s23, s234 = math.sin(t2), math.sin(t2 + t3), math.sin(t2 + t3 + t4)
     r = a2 * c2 + a3 * c23 + a4 * c234
-    return np.array([
-        [-s1 * r, -c1 * (a2 * s2 + a3 * s23 + a4 * s234), -c1 * (a3 * s23 + a4 * s234), -c1 * a4 * s234],
-        [-c1 * r, -s1 * (a2 * s2 + a3 * s23 + a4 * s234), -s1 * (a3 * s23 + a4 * s234), -s1 * a4 * s234],
-        [0.0, r * 0 + a2 * c2 + a3 * c23 + a4 * c234, a3 * c23 + a4 * c234, a4 * c234],
-    ])
+    return np.array(
+        [
+            [-s1 * r, -c1 * (a2 * s2 + a3 * s23 + a4 * s234), -c1 * (a3 * s23 + a4 * s234), -c1 * a4 * s234],
+            [-c1 * r, -s1 * (a2 * s2 + a3 * s23 + a4 * s234), -s1 * (a3 * s23 + a4 * s234), -s1 * a4 * s234],
+            [0.0, r * 0 + a2 * c2 + a3 * c23 + a4 * c234, a3 * c23 + a4 * c234, a4 * c234],
+        ]
+    )
 
 
 def central_difference(f, q, h=1e-6):
@@ -96,13 +100,17 @@ def test_dh_table_is_table_1():
     a = LinkLengths(1.2, 0.4, 0.9, 0.3)
     rows = dh_table(a)
     assert [(r.a, r.alpha, r.d) for r in rows] == [
-        (0.0, math.pi / 2, 1.2), (0.4, 0.0, 0.0), (0.9, 0.0, 0.0), (0.3, 0.0, 0.0)]
+        (0.0, math.pi / 2, 1.2),
+        (0.4, 0.0, 0.0),
+        (0.9, 0.0, 0.0),
+        (0.3, 0.0, 0.0),
+    ]
 
 
 @pytest.mark.parametrize("links", LINK_SETS, ids=IDS)
 def test_dh_transform_is_rz_tz_tx_rx(links):
     for q in random_q(50, 1):
-        for row, theta in zip(dh_table(links), q):
+        for row, theta in zip(dh_table(links), q, strict=True):
             expected = rot_z(theta) @ trans(z=row.d) @ trans(x=row.a) @ rot_x(row.alpha)
             np.testing.assert_allclose(dh_transform(row, theta), expected, atol=1e-15)
 
@@ -118,7 +126,7 @@ def test_a1_matches_the_printed_matrix():
 def test_product_of_a_i_is_eq1_and_paper_a40(links):
     for q in random_q(200, 2):
         a40 = np.eye(4)
-        for row, theta in zip(dh_table(links), q):
+        for row, theta in zip(dh_table(links), q, strict=True):
             a40 = a40 @ dh_transform(row, theta)
         np.testing.assert_allclose(a40[:3, 3], paper_eq1(q, links), atol=1e-13)
         np.testing.assert_allclose(a40[:3, 3], fk_position(q, links), atol=1e-13)
@@ -136,7 +144,9 @@ def test_fk_position_is_eq1_and_vectorised(links):
     assert batch.shape == (1000, 3)
     expected = np.array([paper_eq1(qi, links) for qi in q])
     np.testing.assert_allclose(batch, expected, atol=1e-13)
-    np.testing.assert_allclose(fk_position(q.reshape(10, 100, 4), links), expected.reshape(10, 100, 3), atol=0)
+    np.testing.assert_allclose(
+        fk_position(q.reshape(10, 100, 4), links), expected.reshape(10, 100, 3), atol=0
+    )
 
 
 @pytest.mark.parametrize("links", LINK_SETS, ids=IDS)
@@ -225,8 +235,15 @@ def test_link_lengths_accept_numbers_and_store_floats():
 
 @pytest.mark.parametrize(
     ("value", "why"),
-    [([1, 2, 3], "4 values"), ([[1, 2, 3, 4, 5]], "4 values"), (3.0, "4 values"),
-     ([1, 2, float("nan"), 4], "NaN"), (["a", 1, 2, 3], "not numeric"), ([1, 2, None, 4], "not numeric"), ([True, False, True, True], "not numeric")],
+    [
+        ([1, 2, 3], "4 values"),
+        ([[1, 2, 3, 4, 5]], "4 values"),
+        (3.0, "4 values"),
+        ([1, 2, float("nan"), 4], "NaN"),
+        (["a", 1, 2, 3], "not numeric"),
+        ([1, 2, None, 4], "not numeric"),
+        ([True, False, True, True], "not numeric"),
+    ],
 )
 def test_as_vector_refuses(value, why):
     with pytest.raises(InvalidInput) as info:
@@ -237,3 +254,20 @@ def test_as_vector_refuses(value, why):
 def test_as_vector_accepts_batches():
     out = as_vector([[1, 2, 3, 4], [5, 6, 7, 8]], size=4, what="q")
     assert out.dtype == float and out.shape == (2, 4)
+
+
+@pytest.mark.parametrize("q", [[0, 0, 0], [0, 0, 0, 0, 0], np.zeros((5, 3)), 0.0])
+def test_kernels_refuse_a_wrong_number_of_angles(q):
+    with pytest.raises(InvalidInput, match="4"):
+        fk_position(q)
+    with pytest.raises(InvalidInput, match="4"):
+        jacobian(q)
+    with pytest.raises(InvalidInput):
+        fk_points(q)
+
+
+def test_fk_points_refuses_batches_and_nan():
+    with pytest.raises(InvalidInput, match="one configuration"):
+        fk_points(np.zeros((2, 4)))
+    with pytest.raises(InvalidInput, match="NaN"):
+        fk_points([0, 0, float("nan"), 0])

@@ -20,9 +20,10 @@ IDS = ["paper", "small", "long-forearm"]
 
 
 @pytest.fixture(scope="module", params=range(len(LINK_SETS)), ids=IDS)
-def robot(request):
+def case(request):
+    """(the intended link lengths, the arm loaded for them: the committed file for the paper's)."""
     links = LINK_SETS[request.param]
-    return load() if links == PAPER_LINKS else load(links=links)
+    return links, (load() if links == PAPER_LINKS else load(links=links))
 
 
 def random_q(n: int, seed: int) -> np.ndarray:
@@ -32,8 +33,9 @@ def random_q(n: int, seed: int) -> np.ndarray:
 # --- Pinocchio == eq. 1 / eq. 2 -----------------------------------------------------------
 
 
-def test_endpoint_position_and_jacobian_equal_eq1_eq2(robot):
-    model, data, fid, links = robot.model, robot.data, robot.frame_id, robot.links
+def test_endpoint_position_and_jacobian_equal_eq1_eq2(case):
+    links, robot = case
+    model, data, fid = robot.model, robot.data, robot.frame_id
     q = random_q(1000, 11)
     positions = np.array([endpoint_position(model, data, qi, fid) for qi in q])
     jacobians = np.array([endpoint_jacobian(model, data, qi, fid) for qi in q])
@@ -42,7 +44,8 @@ def test_endpoint_position_and_jacobian_equal_eq1_eq2(robot):
     assert jacobians.shape == (1000, 3, 4)
 
 
-def test_jacobian_matches_finite_differences_of_pinocchio_fk(robot):
+def test_jacobian_matches_finite_differences_of_pinocchio_fk(case):
+    _, robot = case
     model, data, fid = robot.model, robot.data, robot.frame_id
     h = 1e-6
     for q in random_q(100, 12):
@@ -50,22 +53,16 @@ def test_jacobian_matches_finite_differences_of_pinocchio_fk(robot):
         for k in range(4):
             dq = np.zeros(4)
             dq[k] = h
-            fd[:, k] = (endpoint_position(model, data, q + dq, fid) - endpoint_position(model, data, q - dq, fid)) / (
-                2 * h)
+            fd[:, k] = (
+                endpoint_position(model, data, q + dq, fid) - endpoint_position(model, data, q - dq, fid)
+            ) / (2 * h)
         np.testing.assert_allclose(endpoint_jacobian(model, data, q, fid), fd, atol=1e-8)
 
 
-def test_links_read_back(robot):
-    expected = LINK_SETS[IDS.index(robot_id(robot))]
-    assert robot.links.as_tuple() == pytest.approx(expected.as_tuple(), abs=1e-12)
+def test_links_read_back(case):
+    links, robot = case
+    assert robot.links.as_tuple() == pytest.approx(links.as_tuple(), abs=1e-12)
     assert links_from_model(robot.model, robot.frame_id) == robot.links
-
-
-def robot_id(robot):
-    for name, links in zip(IDS, LINK_SETS):
-        if np.allclose(robot.links.as_tuple(), links.as_tuple()):
-            return name
-    raise AssertionError(robot.links)
 
 
 def test_generated_model_has_the_given_links_not_the_papers():
@@ -74,8 +71,9 @@ def test_generated_model_has_the_given_links_not_the_papers():
     assert r.source == "<generated>"
     assert r.links.as_tuple() == pytest.approx(links.as_tuple(), abs=1e-12)
     # the straight arm reaches a2 + a3 + a4 along x at height a1
-    np.testing.assert_allclose(endpoint_position(r.model, r.data, np.zeros(4), r.frame_id),
-                               [links.reach, 0, links.a1], atol=1e-12)
+    np.testing.assert_allclose(
+        endpoint_position(r.model, r.data, np.zeros(4), r.frame_id), [links.reach, 0, links.a1], atol=1e-12
+    )
     r2 = load(links=[1.2, 0.4, 0.9, 0.3])
     assert r2.links == r.links
 
@@ -125,8 +123,9 @@ def test_load_without_the_committed_file_generates_the_papers_arm(monkeypatch, t
     assert r.source == "<generated>"
     assert r.links == PAPER_LINKS
     q = random_q(20, 13)
-    np.testing.assert_allclose([endpoint_position(r.model, r.data, qi, r.frame_id) for qi in q],
-                               fk_position(q), atol=1e-12)
+    np.testing.assert_allclose(
+        [endpoint_position(r.model, r.data, qi, r.frame_id) for qi in q], fk_position(q), atol=1e-12
+    )
 
 
 def test_load_a_path_given_as_str(tmp_path):
@@ -175,27 +174,43 @@ def _zero_a4(root):
     _joint(root, "endpoint_joint").find("origin").set("xyz", "0 0 0")
 
 
+def _no_limits(root):
+    _joint(root, "j3").remove(_joint(root, "j3").find("limit"))
+
+
+def _missing_mesh(root):
+    sphere = root.find("link[@name='endpoint']/visual/geometry/sphere")
+    sphere.getparent().replace(sphere, etree.Element("mesh", filename="package://nothere/tip.stl"))
+
+
 BAD_URDFS = {
     "not-xml": ("this is <not xml", "not well-formed XML"),
     "empty": ("", "not well-formed XML"),
     "not-robot": ("<sdf version='1.6'><model name='x'/></sdf>", "root element is <sdf>"),
-    "prismatic": (_edited(lambda r: _joint(r, "j2").set("type", "prismatic")), "not revolute: j2 (JointModelPZ)"),
+    "prismatic": (
+        _edited(lambda r: _joint(r, "j2").set("type", "prismatic")),
+        "not revolute: j2 (JointModelPZ)",
+    ),
     "continuous": (_edited(lambda r: _joint(r, "j3").set("type", "continuous")), "not revolute: j3"),
     "three-joints": (_edited(_three_joints), "exactly 4 revolute joints, found 3"),
     "no-endpoint": (_edited(_no_endpoint), "no frame named 'endpoint'"),
     "endpoint-early": (_edited(_endpoint_on_link2), "must follow the last joint, not j2"),
     "branched": (_edited(_branch), "j4 hangs from j2"),
     "zero-a4": (_edited(_zero_a4), "link length a4 0.0 must be > 0"),
+    "no-links": ("<robot name='x'/>", "is not a valid URDF (No link elements found"),
+    "no-limits": (_edited(_no_limits), "Joint [j3] is of type REVOLUTE but it does not specify limits"),
+    "missing-mesh": (_edited(_missing_mesh), "geometry cannot be loaded (Mesh package://nothere/tip.stl"),
 }
 
 
 @pytest.mark.parametrize("case", list(BAD_URDFS))
-def test_loader_rejects(case, tmp_path):
+def test_loader_rejects(case, tmp_path, capfd):
     text, why = BAD_URDFS[case]
     path = tmp_path / f"{case}.urdf"
     path.write_text(text, encoding="utf-8")
     with pytest.raises(InvalidURDF) as info:
         load(path)
+    assert capfd.readouterr() == ("", "")  # urdfdom's complaints go into the message, not onto stderr
     message = str(info.value)
     assert why in message, message
     assert str(path) in message and "\n" not in message
@@ -271,14 +286,19 @@ def _geometry_by_frame(robot, geometry_model):
     return out
 
 
-def test_geometry_models(robot):
+def test_geometry_models(case):
+    _, robot = case
     visual = _geometry_by_frame(robot, robot.visual_model)
     collision = _geometry_by_frame(robot, robot.collision_model)
     shapes = {frame: sorted(type(g.geometry).__name__ for g in geoms) for frame, geoms in visual.items()}
-    assert shapes == {"base_link": ["Cylinder"], "endpoint": ["Sphere"],
-                      **{f"link{i}": ["Cylinder", "Sphere"] for i in range(1, 5)}}
+    assert shapes == {
+        "base_link": ["Cylinder"],
+        "endpoint": ["Sphere"],
+        **{f"link{i}": ["Cylinder", "Sphere"] for i in range(1, 5)},
+    }
     assert {frame: [type(g.geometry).__name__ for g in geoms] for frame, geoms in collision.items()} == {
-        f"link{i}": ["Cylinder"] for i in range(1, 5)}
+        f"link{i}": ["Cylinder"] for i in range(1, 5)
+    }
     link_colours = []
     for frame, geoms in visual.items():
         for geom in geoms:
@@ -291,10 +311,11 @@ def test_geometry_models(robot):
     assert len(set(link_colours)) == 4  # a different colour per link
 
 
-def test_cylinders_span_the_links_and_spheres_sit_on_the_joints(robot):
-    model, links = robot.model, robot.links
+def test_cylinders_span_the_links_and_spheres_sit_on_the_joints(case):
+    links, robot = case
+    model = robot.model
     data = model.createData()
-    for name, geometry_model in (("visual", robot.visual_model), ("collision", robot.collision_model)):
+    for geometry_model in (robot.visual_model, robot.collision_model):
         gdata = pin.GeometryData(geometry_model)
         for q in random_q(20, 14):
             pin.forwardKinematics(model, data, q)
@@ -310,17 +331,20 @@ def test_cylinders_span_the_links_and_spheres_sit_on_the_joints(robot):
                     start, stop = points[i - 1], points[i]
                     np.testing.assert_allclose(placement.translation, (start + stop) / 2, atol=1e-12)
                     axis = placement.rotation[:, 2]
-                    np.testing.assert_allclose(abs(axis @ (stop - start)), np.linalg.norm(stop - start),
-                                               atol=1e-12)
+                    np.testing.assert_allclose(
+                        abs(axis @ (stop - start)), np.linalg.norm(stop - start), atol=1e-12
+                    )
                     assert 2 * geom.geometry.halfLength == pytest.approx(links.as_tuple()[i - 1], abs=1e-12)
                 else:
                     np.testing.assert_allclose(placement.translation, points[i - 1], atol=1e-12)
 
 
-def test_inertias_are_solid_cylinders(robot):
-    links = robot.links
-    visual = {f"{robot.model.frames[g.parentFrame].name}_{type(g.geometry).__name__}": g
-              for g in robot.visual_model.geometryObjects}
+def test_inertias_are_solid_cylinders(case):
+    links, robot = case
+    visual = {
+        f"{robot.model.frames[g.parentFrame].name}_{type(g.geometry).__name__}": g
+        for g in robot.visual_model.geometryObjects
+    }
     density = 1000.0  # kg/m^3, the generator's documented density
     for i, length in enumerate(links.as_tuple(), start=1):
         radius = visual[f"link{i}_Cylinder"].geometry.radius

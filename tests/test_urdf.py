@@ -44,7 +44,8 @@ def test_committed_urdf_is_the_generated_one():
     committed = DEFAULT_URDF.read_text(encoding="utf-8")
     assert committed == urdf_string(PAPER_LINKS), (
         "robots/rrrr_description/urdf/rrrr.urdf is stale: regenerate it with "
-        "`rrrr-pin urdf -o robots/rrrr_description/urdf/rrrr.urdf`")
+        "`rrrr-pin urdf -o robots/rrrr_description/urdf/rrrr.urdf`"
+    )
 
 
 def test_xml_text_is_clean_and_deterministic(links):
@@ -71,7 +72,9 @@ def test_generator_refuses_bad_links():
 def test_yourdfpy_validates_and_agrees(links):
     import yourdfpy
 
-    model = yourdfpy.URDF.load(io.BytesIO(urdf_string(links).encode()), build_scene_graph=True, load_meshes=False)
+    model = yourdfpy.URDF.load(
+        io.BytesIO(urdf_string(links).encode()), build_scene_graph=True, load_meshes=False
+    )
     assert model.validate() is True
     assert model.actuated_joint_names == list(JOINT_NAMES)
     q = random_q(200, 21)
@@ -87,8 +90,10 @@ def _mujoco_model(xml: str, *, keep_frames: bool):
 
     if keep_frames:  # MuJoCo's URDF extension: do not fuse the fixed endpoint body into link4
         xml = xml.replace(
-            "<robot name=\"rrrr\">",
-            '<robot name="rrrr"><mujoco><compiler fusestatic="false" discardvisual="false"/></mujoco>', 1)
+            '<robot name="rrrr">',
+            '<robot name="rrrr"><mujoco><compiler fusestatic="false" discardvisual="false"/></mujoco>',
+            1,
+        )
     return mujoco.MjModel.from_xml_string(xml)
 
 
@@ -134,8 +139,9 @@ def test_mujoco_accepts_the_masses_and_inertias(links):
         mass = 1000.0 * math.pi * radius**2 * length
         assert body.mass[0] == pytest.approx(mass, rel=1e-9)
         principal = sorted(body.inertia)
-        assert principal == pytest.approx(sorted([mass * radius**2 / 2] + [mass * (3 * radius**2 + length**2) / 12] * 2),
-                                          rel=1e-9)
+        assert principal == pytest.approx(
+            sorted([mass * radius**2 / 2] + [mass * (3 * radius**2 + length**2) / 12] * 2), rel=1e-9
+        )
         np.testing.assert_allclose(np.linalg.norm(body.ipos), length / 2, rtol=1e-12)
     assert model.body(ENDPOINT_FRAME).mass[0] == 0.0
 
@@ -148,7 +154,10 @@ def test_ikpy_agrees(urdf_file, links):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         chain = ikpy.chain.Chain.from_urdf_file(
-            str(urdf_file), base_elements=["base_link"], active_links_mask=[False, True, True, True, True, False])
+            str(urdf_file),
+            base_elements=["base_link"],
+            active_links_mask=[False, True, True, True, True, False],
+        )
     assert [link.name for link in chain.links[1:]] == [*JOINT_NAMES, "endpoint_joint"]
     q = random_q(100, 24)
     got = [chain.forward_kinematics([0.0, *qi, 0.0])[:3, 3] for qi in q]
@@ -195,7 +204,9 @@ def test_urdfdom_check_urdf_parses_the_tree(urdf_file):
 def test_check_urdf_itself_can_fail(tmp_path):
     # the urdfdom check above is only worth something if a broken file fails it
     path = tmp_path / "broken.urdf"
-    path.write_text(urdf_string().replace('<child link="link3"/>', '<child link="nowhere"/>'), encoding="utf-8")
+    path.write_text(
+        urdf_string().replace('<child link="link3"/>', '<child link="nowhere"/>'), encoding="utf-8"
+    )
     result = subprocess.run([str(CHECK_URDF), str(path)], capture_output=True, text=True, timeout=60)
     assert result.returncode != 0
 
@@ -238,9 +249,12 @@ def test_geometry_colours_and_inertials(links):
         rgba = [float(v) for v in cylinders[0].find("material/color").get("rgba").split()]
         assert rgba == list(LINK_COLOURS[f"link{i}"])
         link_rgba.append(tuple(rgba))
-        assert [float(v) for v in spheres[0].find("material/color").get("rgba").split()] == list(LINK_COLOURS["joint"])
+        assert [float(v) for v in spheres[0].find("material/color").get("rgba").split()] == list(
+            LINK_COLOURS["joint"]
+        )
         assert link.find("collision/geometry/cylinder").attrib == cylinder.attrib
-        # solid cylinder, density 1000 kg/m^3: m = rho pi r^2 L, I_axis = m r^2 / 2, I_perp = m (3 r^2 + L^2) / 12
+        # solid cylinder, density 1000 kg/m^3:
+        # m = rho pi r^2 L, I_axis = m r^2 / 2, I_perp = m (3 r^2 + L^2) / 12
         inertial = link.find("inertial")
         mass = float(inertial.find("mass").get("value"))
         assert mass == pytest.approx(1000.0 * math.pi * radius**2 * length, rel=1e-11)

@@ -1,0 +1,134 @@
+"""``rrrr-pin view X Y Z``: solve a target and show the arm in meshcat, live or as HTML.
+
+With ``--html FILE`` the scene is written as one self-contained HTML page (atomically) and
+the command exits; no server is left running. Without it a meshcat server is started on
+127.0.0.1 only, its URL printed, and it serves until Ctrl-C (SIGINT) or SIGTERM.
+Positions in metres, the guess in degrees.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import sys
+import threading
+
+import numpy as np
+
+from ..errors import InvalidInput, NoSolution
+from ..io import check_output_path, write_atomic
+from ..solve import METHODS, SolveResult, solve
+from ._common import add_robot_options, finite_float, robot_from_args
+
+__all__ = ["register", "run", "scene_for"]
+
+DEFAULT_PORT = 7000
+ITERATIVE = ("newton", "paper")
+
+
+def _port(text: str) -> int:
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port (1..65535)")
+    return value
+
+
+def register(sub) -> None:
+    """Add the ``view`` sub-command."""
+    parser = sub.add_parser("view", help="show a solve in meshcat (live on 127.0.0.1, or --html FILE)")
+    parser.add_argument("xyz", nargs=3, type=finite_float, metavar="X Y Z", help="target position [m]")
+    parser.add_argument("--method", choices=METHODS, default="newton", help="IK method (default: newton)")
+    parser.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
+                        help="initial guess in degrees (default: the paper's -30 0 -30 60)")
+    add_robot_options(parser)
+    parser.add_argument("--all-branches", action="store_true",
+                        help="also show the family's closest solution on each of the four branches, as ghosts")
+    parser.add_argument("--animate", action="store_true",
+                        help="play the solver's iterates (newton or paper; paper thinned to 100 frames)")
+    parser.add_argument("--html", metavar="FILE", help="write a self-contained HTML scene here and exit")
+    parser.add_argument("--port", type=_port, default=DEFAULT_PORT,
+                        help=f"port of the live viewer on 127.0.0.1 (default {DEFAULT_PORT})")
+    parser.set_defaults(func=run)
+
+
+def _label(result: SolveResult) -> str:
+    branch = "" if result.branch is None else f" {result.branch}"
+    return f"{result.method}{branch}"
+
+
+def scene_for(robot, result: SolveResult, *, all_branches: bool = False, animate: bool = False):
+    """The :class:`~rrrr_pin.viz.Scene` of a solve: the answer, the target, ghosts, iterates."""
+    from .. import family
+    from ..viz import Arm, Scene
+
+    ghosts = []
+    if all_branches:
+        for branch in family.BRANCHES:
+            try:
+                q = np.asarray(family.closest(result.target, result.q, robot.links, branch=branch).q, dtype=float)
+            except NoSolution:
+                continue  # no member of this branch reaches the target
+            if result.branch == branch and np.allclose(q, result.q, atol=1e-6):
+                continue  # the chosen arm is drawn solid
+            ghosts.append(Arm(q, str(branch)))
+    iterates = None
+    if animate:
+        if result.iterates is None:
+            raise InvalidInput("--animate", result.method, f"needs an iterative method ({' or '.join(ITERATIVE)})")
+        iterates = result.iterates
+    return Scene(Arm(result.q, _label(result)), target=result.target, ghosts=tuple(ghosts), iterates=iterates)
+
+
+def _wait_for_stop() -> str:
+    """Block until SIGINT or SIGTERM; the signal's name."""
+    stop = threading.Event()
+    got = []
+
+    def handler(signum, _frame):
+        got.append(signal.Signals(signum).name)
+        stop.set()
+
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        while not stop.wait(0.5):
+            pass
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+    return got[0]
+
+
+def run(args) -> int:
+    """Solve, then export or serve the scene; 0 on success."""
+    from ..viz import export_html, serve
+
+    if args.html:
+        check_output_path(args.html)
+    robot = robot_from_args(args)
+    guess = None if args.guess is None else [math.radians(v) for v in args.guess]
+    if args.method == "paper" and args.guess is not None:
+        result = solve(robot, args.xyz, method="paper", guess_deg=args.guess, record=args.animate)
+    else:
+        result = solve(robot, args.xyz, method=args.method, guess=guess, record=args.animate)
+    scene = scene_for(robot, result, all_branches=args.all_branches, animate=args.animate)
+    q_deg = " ".join(f"{v:.6g}" for v in np.degrees(result.q))
+    summary = f"{_label(result)}: q = [{q_deg}] deg, position error {result.position_error:.3g} m"
+    if args.html:
+        write_atomic(args.html, export_html(robot, scene))
+        print(f"wrote {args.html} ({summary})")
+        return 0 if result.converged else 1
+    server, vis = serve(robot, scene, port=args.port)
+    try:
+        print(summary)
+        print(f"meshcat viewer at {server.web_url} (Ctrl-C to stop)", flush=True)
+        _wait_for_stop()
+    finally:
+        vis.window.close()
+        server.close()
+    print("viewer stopped", file=sys.stderr)
+    return 0

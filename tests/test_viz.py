@@ -1,0 +1,194 @@
+"""The meshcat viewer: scenes checked in headless Chromium against closed-form FK (rrrr_pin.dh)."""
+
+from __future__ import annotations
+
+import os
+import threading
+
+import numpy as np
+import pytest
+
+import browser
+from rrrr_pin.dh import fk_position
+from rrrr_pin.errors import InvalidInput, ViewerError
+from rrrr_pin.model import load
+from rrrr_pin.urdf import LINK_COLOURS
+from rrrr_pin.viz import GHOST_OPACITY, MAX_FRAMES, Arm, Scene, draw, export_html, serve, thin
+from rrrr_pin.viz_server import LoopbackServer, connect
+
+Q_A = np.radians([30.0, 20.0, -40.0, 60.0])
+Q_B = np.radians([-100.0, 60.0, 30.0, -50.0])
+ENDPOINT = "rrrr/arm/visuals/endpoint_0"
+
+
+def _hex(rgb) -> int:
+    r, g, b = (int(float(np.float32(c)) * 255) for c in rgb[:3])  # as Pinocchio converts
+    return (r << 16) + (g << 8) + b
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load()
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    browser.require_chromium()
+    with browser.browser() as instance:
+        yield instance
+
+
+def _server_threads():
+    return [t for t in threading.enumerate() if t.name == "rrrr-pin-meshcat" and t.is_alive()]
+
+
+def _open_html(chromium, tmp_path, html: str):
+    path = tmp_path / "scene.html"
+    path.write_text(html, encoding="utf-8")
+    page = chromium.new_page(viewport=browser.VIEWPORT)
+    page.goto(path.resolve().as_uri(), wait_until="load", timeout=30_000)
+    page.wait_for_function("() => window.viewer && window.viewer.scene", timeout=20_000)
+    browser.wait_for_meshes(page, "rrrr/arm", 10)
+    return page
+
+
+def _arm_point(page, path: str) -> np.ndarray:
+    """World position of a node, back in the arm's own frame [m]."""
+    return np.array(browser.arm_point(page, path))
+
+
+# ----------------------------------------------------------------------------- pure Python
+
+
+def test_thin_keeps_first_last_and_bounds_count():
+    assert thin(7, 100).tolist() == list(range(7))
+    picked = thin(83_000, 100)
+    assert len(picked) <= 100 and picked[0] == 0 and picked[-1] == 82_999
+    assert np.all(np.diff(picked) > 0)
+    gaps = np.diff(picked)
+    assert gaps.max() - gaps.min() <= 1  # evenly spread
+
+
+@pytest.mark.parametrize("bad", [[0.0, 1.0, 2.0], [0.0, np.nan, 0.0, 0.0], "abcd"])
+def test_scene_rejects_bad_configuration(bad):
+    with pytest.raises(InvalidInput):
+        Scene(Arm(bad))
+
+
+def test_scene_rejects_bad_target_iterates_and_too_many_ghosts():
+    with pytest.raises(InvalidInput, match="target"):
+        Scene(Arm(Q_A), target=[1.0, np.inf, 0.0])
+    with pytest.raises(InvalidInput, match="iterates"):
+        Scene(Arm(Q_A), iterates=np.zeros((5, 3)))
+    with pytest.raises(InvalidInput, match="ghosts"):
+        Scene(Arm(Q_A), ghosts=tuple(Arm(Q_B) for _ in range(7)))
+
+
+def test_server_rejects_bad_port_and_busy_port():
+    with pytest.raises(ViewerError, match="70000"):
+        LoopbackServer(port=70000)
+    with LoopbackServer() as first:
+        with pytest.raises(ViewerError, match=f"port {first.port} on 127.0.0.1 is busy"):
+            LoopbackServer(port=first.port)
+    assert browser.listening_sockets(os.getpid()) == [] or all(
+        port != first.port for _, port in browser.listening_sockets(os.getpid()))
+
+
+def test_export_leaves_no_server_behind(robot):
+    before = set(browser.listening_sockets(os.getpid()))
+    html = export_html(robot, Scene(Arm(Q_A), target=fk_position(Q_A, robot.links)))
+    assert "MeshCat.Viewer" in html and "handle_command_bytearray" in html
+    assert _server_threads() == []
+    assert set(browser.listening_sockets(os.getpid())) == before
+
+
+def test_connect_to_closed_server_is_a_viewer_error():
+    server = LoopbackServer()
+    server.close()
+    with pytest.raises(ViewerError, match="closed"):
+        connect(server)
+
+
+# ----------------------------------------------------------------------------- in the browser
+
+
+def test_static_html_draws_the_arm_at_q(chromium, robot, tmp_path):
+    target = fk_position(Q_A, robot.links)
+    page = _open_html(chromium, tmp_path, export_html(robot, Scene(Arm(Q_A, "A"), target=target)))
+    try:
+        arm = [o for o in browser.scene_objects(page, "rrrr/arm/") if o["type"] == "Mesh"]
+        assert len(arm) == len(robot.visual_model.geometryObjects)
+        colours = {o["colour"] for o in arm}
+        for name in ("link1", "link2", "link3", "link4", "endpoint"):
+            assert _hex(LINK_COLOURS[name]) in colours, name
+        assert all(o["visible"] and not o["transparent"] for o in arm)
+        # The endpoint sphere sits where the closed-form FK puts it.
+        np.testing.assert_allclose(_arm_point(page, ENDPOINT), target, atol=1e-5)
+        np.testing.assert_allclose(_arm_point(page, "rrrr/target"), target, atol=1e-5)
+        # The arm is really painted: hiding it changes many pixels.
+        with_arm = browser.screenshot(page)
+        page.evaluate("() => { window.viewer.scene_tree.find(['meshcat', 'rrrr', 'arm']).object.visible = false;"
+                      " window.viewer.set_dirty(); }")
+        without_arm = browser.screenshot(page)
+        assert browser.changed_pixels(with_arm, without_arm) > 2000
+    finally:
+        page.close()
+
+
+def test_ghosts_are_transparent_labelled_and_placed(chromium, robot, tmp_path):
+    ghosts = (Arm(Q_B, "other"), Arm(np.radians([10.0, 80.0, -90.0, 10.0]), "third"))
+    page = _open_html(chromium, tmp_path, export_html(robot, Scene(Arm(Q_A), ghosts=ghosts)))
+    try:
+        for i, ghost in enumerate(ghosts):
+            meshes = [o for o in browser.scene_objects(page, f"rrrr/ghost{i}/") if o["type"] == "Mesh"]
+            assert meshes and all(o["transparent"] and abs(o["opacity"] - GHOST_OPACITY) < 1e-6 for o in meshes)
+            np.testing.assert_allclose(_arm_point(page, f"rrrr/ghost{i}/visuals/endpoint_0"),
+                                       fk_position(ghost.q, robot.links), atol=1e-5)
+        labels = [o for o in browser.scene_objects(page, "rrrr/labels/") if o["type"] == "Sprite"]
+        assert len(labels) == len(ghosts)
+    finally:
+        page.close()
+
+
+def test_animation_plays_the_iterates_thinned(chromium, robot, tmp_path):
+    start, end = np.radians([-30.0, 0.0, -30.0, 60.0]), Q_A
+    iterates = np.linspace(start, end, 1000)  # like a long paper-mode solve
+    page = _open_html(chromium, tmp_path, export_html(robot, Scene(Arm(end), iterates=iterates)))
+    try:
+        times = page.evaluate("() => window.viewer.animator.actions.map((a) => a._clip.tracks[0].times.length)")
+        assert times and max(times) <= MAX_FRAMES
+        browser.seek(page, 0.0)
+        np.testing.assert_allclose(_arm_point(page, ENDPOINT), fk_position(start, robot.links), atol=1e-4)
+        np.testing.assert_allclose(_arm_point(page, "rrrr/trail/tip"), fk_position(start, robot.links), atol=1e-4)
+        browser.seek(page, 1.0)
+        np.testing.assert_allclose(_arm_point(page, ENDPOINT), fk_position(end, robot.links), atol=1e-4)
+        trail = [o for o in browser.scene_objects(page, "rrrr/trail/") if o["type"] in ("Line", "Points")]
+        assert len(trail) == 2
+    finally:
+        page.close()
+
+
+def test_live_server_updates_the_page_and_binds_loopback_only(chromium, robot):
+    server, vis = serve(robot, Scene(Arm(Q_A)), port=0)
+    try:
+        listening = browser.listening_sockets(os.getpid())
+        assert server.port in {port for _, port in listening}
+        assert all(browser.is_loopback(address) for address, _ in listening), listening
+        page = browser.open_viewer(chromium, server.web_url)
+        np.testing.assert_allclose(_arm_point(page, ENDPOINT), fk_position(Q_A, robot.links), atol=1e-5)
+        first = browser.screenshot(page)
+        draw(vis, robot, Scene(Arm(Q_B)))
+        expected = fk_position(Q_B, robot.links)
+        page.wait_for_function(
+            f"""() => {{ const p = ({browser.ARM_POINT_JS})({ENDPOINT!r});
+                return p !== null && Math.abs(p[0] - {float(expected[0])!r}) < 1e-4
+                    && Math.abs(p[2] - {float(expected[2])!r}) < 1e-4; }}""", timeout=20_000)
+        np.testing.assert_allclose(_arm_point(page, ENDPOINT), fk_position(Q_B, robot.links), atol=1e-5)
+        second = browser.screenshot(page)
+        assert browser.changed_pixels(first, second) > 2000
+        page.close()
+    finally:
+        vis.window.close()
+        server.close()
+    assert not server.running and _server_threads() == []
+    assert server.port not in {port for _, port in browser.listening_sockets(os.getpid())}
