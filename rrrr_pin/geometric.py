@@ -6,7 +6,7 @@ angles are returned as the MATLAB code computes them (theta2 = alpha + gamma is 
 wrapped). Unlike the MATLAB code, which returns a string or complex angles:
 
 * a target outside the workspace raises :class:`Unreachable` (the exact shell test
-  of :mod:`rrrr_pin.workspace`, not the code's cruder cylinder test);
+  of :mod:`rrrr_pin.workspace`; the code tests only the outer sphere);
 * a reachable target that this branch cannot reach (an acos argument outside
   [-1, 1]) raises :class:`NoSolution`; NaN is never returned.
 

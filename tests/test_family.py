@@ -48,7 +48,7 @@ def test_every_solution_reaches_the_target_with_its_pitch_and_branch(links):
     rng = np.random.default_rng(3)
     targets = sample_reachable(150, links, rng=rng)
     found = 0
-    for target, phi in zip(targets, rng.uniform(-math.pi, math.pi, len(targets))):
+    for target, phi in zip(targets, rng.uniform(-math.pi, math.pi, len(targets)), strict=True):
         for branch, q in solutions_at_pitch(target, phi, links).items():
             found += 1
             assert np.max(np.abs(fk_position(q, links) - target)) <= 1e-12 * links.reach
@@ -153,7 +153,7 @@ def test_target_on_the_base_axis():
     no_seed = solutions_at_pitch(target, phi, PAPER_LINKS)
     assert len(no_seed) == 4 and all(q[0] == 0.0 for q in no_seed.values())
     seeded = solutions_at_pitch(target, phi, PAPER_LINKS, seed=[1.1, 0, 0, 0])
-    for branch, q in seeded.items():
+    for q in seeded.values():
         assert q[0] == pytest.approx(1.1)
         np.testing.assert_allclose(fk_position(q, PAPER_LINKS), target, atol=1e-13)
         again = solve_at_pitch(target, identify(q, PAPER_LINKS)[1], PAPER_LINKS,

@@ -60,10 +60,13 @@ def test_least_norm_of_the_paper_points(target, degrees, paper_pinv):
     assert np.linalg.norm(np.degrees(found.q)) < paper_pinv - 0.01
 
 
-@pytest.mark.parametrize("links", [PAPER_LINKS, LinkLengths(0.3, 0.7, 0.45, 0.2), LinkLengths(1.0, 2.0, 0.5, 0.4)])
+LINK_SETS = [PAPER_LINKS, LinkLengths(0.3, 0.7, 0.45, 0.2), LinkLengths(1.0, 2.0, 0.5, 0.4)]
+
+
+@pytest.mark.parametrize("links", LINK_SETS)
 def test_closest_matches_brute_force(links):
     rng = np.random.default_rng(4)
-    for target, seed in zip(sample_reachable(6, links, rng=rng), rng.uniform(-4, 4, (6, 4))):
+    for target, seed in zip(sample_reachable(6, links, rng=rng), rng.uniform(-4, 4, (6, 4)), strict=True):
         found = closest(target, seed, links)
         best, _, _ = brute_force(target, seed, links, n=40_001)
         assert found.distance <= best + 1e-12

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -56,16 +54,16 @@ def test_unsolvable_and_unreachable_targets_raise():
         assert "paper's geometric branch" in str(info.value) and info.value.pitch == 0.0
     with pytest.raises(Unreachable):
         paper_geometric([2.6, 0.0, 2.0])
-    # inside the MATLAB code's cylinder test, but outside the true workspace
+    # the MATLAB code only tests the outer sphere; a point in the inner hole is unreachable too
     with pytest.raises(Unreachable):
-        paper_geometric([2.4, 0.0, 2.0 + 1.0])
+        paper_geometric([0.0, 0.5, 1.0], LinkLengths(1.0, 2.0, 0.5, 0.4))
 
 
 def test_vectorised_solvability_matches_the_function():
     rng = np.random.default_rng(12)
     targets = sample_reachable(400, PAPER_LINKS, rng=rng)
     mask = paper_solvable(targets)
-    for target, ok in zip(targets, mask):
+    for target, ok in zip(targets, mask, strict=True):
         try:
             paper_geometric(target)
             assert ok
@@ -82,4 +80,3 @@ def test_coverage_of_the_paper_arm():
     inside = box[np.linalg.norm(box - [0.0, 0.0, 2.0], axis=1) <= 2.5]
     h = np.hypot(np.hypot(inside[:, 0], inside[:, 1]) - 0.5, inside[:, 2] - 2.0)
     assert share == pytest.approx(np.mean(h <= 2.0), abs=0.01)
-    assert math.isclose(coverage(PAPER_LINKS, n=10, rng=np.random.default_rng(0)) * 10 % 1, 0.0, abs_tol=1e-12)

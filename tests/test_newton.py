@@ -1,6 +1,7 @@
 """The corrected Newton (LM) solver: success, speed in iterations, honesty, generality."""
 
 import math
+
 import numpy as np
 import pinocchio as pin
 import pytest

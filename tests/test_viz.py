@@ -5,10 +5,10 @@ from __future__ import annotations
 import os
 import threading
 
+import browser
 import numpy as np
 import pytest
 
-import browser
 from rrrr_pin.dh import fk_position
 from rrrr_pin.errors import InvalidInput, ViewerError
 from rrrr_pin.model import load

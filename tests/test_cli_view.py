@@ -1,0 +1,130 @@
+"""``rrrr-pin view``: the HTML export, the live server's life cycle and its errors."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import browser
+from rrrr_pin.cli import main
+
+TARGET = ["1.5", "-1", "2.5"]  # the paper's first test target [m]
+ENDPOINT = "rrrr/arm/visuals/endpoint_0"
+
+
+def _cli(*args, timeout=60):
+    return subprocess.run([sys.executable, "-m", "rrrr_pin", *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        text = open(f"/proc/{pid}/task/{pid}/children").read()
+    except OSError:
+        return []
+    return [int(v) for v in text.split()]
+
+
+def test_html_export_shows_the_solved_arm_at_the_target(tmp_path):
+    out = tmp_path / "scene.html"
+    done = _cli("view", *TARGET, "--animate", "--html", str(out))
+    assert done.returncode == 0, done.stderr
+    assert out.is_file() and "MeshCat.Viewer" in out.read_text(encoding="utf-8")
+    assert [p.name for p in tmp_path.iterdir()] == ["scene.html"]  # no temporary file left
+    browser.require_chromium()
+    with browser.browser() as instance:
+        page = instance.new_page(viewport=browser.VIEWPORT)
+        page.goto(out.resolve().as_uri(), wait_until="load", timeout=30_000)
+        page.wait_for_function("() => window.viewer && window.viewer.scene", timeout=20_000)
+        browser.wait_for_meshes(page, "rrrr/arm", 10)
+        browser.seek_end(page)
+        # FK(IK(x)) = x, measured in the page: the solid arm's endpoint is on the target.
+        np.testing.assert_allclose(browser.arm_point(page, ENDPOINT), [1.5, -1.0, 2.5], atol=1e-5)
+
+
+def test_html_to_a_missing_folder_is_one_line_error(tmp_path, capsys):
+    code = main(["view", *TARGET, "--html", str(tmp_path / "nope" / "scene.html")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("error: ") and err.count("\n") == 1 and "nope" in err
+
+
+def test_animate_needs_an_iterative_method(tmp_path, capsys):
+    code = main(["view", *TARGET, "--method", "geometric", "--animate", "--html", str(tmp_path / "s.html")])
+    err = capsys.readouterr().err
+    assert code == 2 and "--animate" in err and err.count("\n") == 1
+    assert not (tmp_path / "s.html").exists()
+
+
+def test_unreachable_target_is_one_line_error(tmp_path, capsys):
+    code = main(["view", "9", "9", "9", "--html", str(tmp_path / "s.html")])
+    err = capsys.readouterr().err
+    assert code != 0 and err.startswith("error: ") and err.count("\n") == 1
+    assert not (tmp_path / "s.html").exists()
+
+
+def test_busy_port_is_one_line_error_and_nonzero_exit():
+    with socket.socket() as holder:
+        holder.bind(("127.0.0.1", 0))
+        holder.listen()
+        port = holder.getsockname()[1]
+        done = _cli("view", *TARGET, "--port", str(port), timeout=30)
+    assert done.returncode != 0
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and str(port) in lines[0], done.stderr
+
+
+def _start_live(port: int) -> tuple[subprocess.Popen, str]:
+    proc = subprocess.Popen([sys.executable, "-m", "rrrr_pin", "view", *TARGET, "--port", str(port)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if "http://" in line:
+            return proc, line.split("at ", 1)[1].split()[0]
+        if proc.poll() is not None:
+            break
+    proc.kill()
+    raise AssertionError(f"the viewer did not start: {proc.communicate()[1]}")
+
+
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
+def test_live_viewer_binds_loopback_and_stops_cleanly(stop):
+    port = _free_port()
+    proc, url = _start_live(port)
+    try:
+        assert url == f"http://127.0.0.1:{port}/static/"
+        pids = [proc.pid, *_children(proc.pid)]
+        listening = [entry for pid in pids for entry in browser.listening_sockets(pid)]
+        assert port in {p for _, p in listening}
+        assert all(browser.is_loopback(address) for address, _ in listening), listening
+        if stop == signal.SIGINT:  # once per run: the page really serves the arm
+            browser.require_chromium()
+            with browser.browser() as instance:
+                page = browser.open_viewer(instance, url)
+                assert len(browser.scene_objects(page, "rrrr/arm/")) >= 10
+                page.close()
+        proc.send_signal(stop)
+        out, err = proc.communicate(timeout=15)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err
+    for pid in pids:  # no server process left
+        assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z"
+    with socket.socket() as probe:  # and the port is free again
+        probe.bind(("127.0.0.1", port))
