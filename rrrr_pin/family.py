@@ -34,7 +34,7 @@ import numpy as np
 
 from .dh import LinkLengths, as_vector
 from .errors import InvalidInput, NoSolution
-from .workspace import check_reachable
+from .workspace import RELATIVE_SLACK, reachable_xyz
 
 __all__ = [
     "Branch",
@@ -128,8 +128,8 @@ def _planar(rho: float, zz: float, phi: float, sign: float, links: LinkLengths):
 
 
 def _arm_plane(point, branch_shoulder: str, q1_axis: float):
-    """(q1 [rad], rho [m], zz [m]) of a target for a shoulder; q1_axis is used on the base axis."""
-    x, y, z = float(point[0]), float(point[1]), float(point[2])
+    """(q1 [rad], rho [m], z [m]) of a target for a shoulder; q1_axis is used on the base axis."""
+    x, y, z = point
     rho = math.sqrt(x * x + y * y)
     if rho == 0.0:
         return q1_axis, (0.0 if branch_shoulder == "front" else -0.0), z
@@ -190,9 +190,15 @@ def pitch_windows(target, links: LinkLengths, *, shoulder: str) -> list[tuple[fl
     target on the workspace boundary). Raises :class:`Unreachable` outside the workspace.
     """
     _check_shoulder(shoulder)
-    point = check_reachable(target, links)
+    point = reachable_xyz(target, links)
     _, rho, z = _arm_plane(point, shoulder, 0.0)
     return _windows(rho, z - links.a1, links)
+
+
+def _pitch(pitch) -> float:
+    if type(pitch) is float and math.isfinite(pitch):
+        return pitch
+    return float(as_vector([pitch], size=1, what="pitch")[0])
 
 
 def _q1_axis(seed) -> float:
@@ -214,14 +220,14 @@ def solve_at_pitch(target, pitch: float, links: LinkLengths, *, branch: Branch, 
     """
     if not isinstance(branch, Branch):
         raise InvalidInput("branch", branch, "must be a rrrr_pin.family.Branch")
-    point = check_reachable(target, links)
-    phi = float(as_vector([pitch], size=1, what="pitch")[0])
+    point = reachable_xyz(target, links)
+    phi = _pitch(pitch)
     q1, rho, z = _arm_plane(point, branch.shoulder, _q1_axis(seed))
     angles = _planar(rho, z - links.a1, phi, branch.sign, links)
     if angles is None:
         windows = _windows(rho, z - links.a1, links)
         raise NoSolution(
-            f"target {point.tolist()} has no solution on branch {branch} at pitch "
+            f"target {list(point)} has no solution on branch {branch} at pitch "
             f"{math.degrees(phi):.6g} deg ({phi:.9g} rad); that branch exists for pitch in "
             f"{_format_windows(windows)}",
             target=point,
@@ -232,8 +238,8 @@ def solve_at_pitch(target, pitch: float, links: LinkLengths, *, branch: Branch, 
 
 def solutions_at_pitch(target, pitch: float, links: LinkLengths, *, seed=None) -> dict[Branch, np.ndarray]:
     """The branches that exist at pitch ``pitch`` [rad], each with its q (4,) [rad]."""
-    point = check_reachable(target, links)
-    phi = float(as_vector([pitch], size=1, what="pitch")[0])
+    point = reachable_xyz(target, links)
+    phi = _pitch(pitch)
     q1_axis = _q1_axis(seed)
     found = {}
     for branch in BRANCHES:
@@ -295,8 +301,6 @@ def _per_target(value, n: int, size: int | None, what: str) -> np.ndarray:
 
 
 def _reach_ok(rho2: np.ndarray, zz: np.ndarray, links: LinkLengths) -> np.ndarray:
-    from .workspace import RELATIVE_SLACK
-
     slack = RELATIVE_SLACK * links.reach
     d2 = rho2 + zz * zz
     return (d2 >= max(links.inner_radius - slack, 0.0) ** 2) & (d2 <= (links.reach + slack) ** 2)

@@ -82,6 +82,12 @@ def _window_arrays(rho, zz, links):
     return np.arctan2(zz, rho), big, small
 
 
+def _difference(q, seed):
+    """wrap(q - seed) [rad] for q and seed both already in (-pi, pi] (one conditional 2 pi)."""
+    d = q - seed
+    return d - (2.0 * np.pi) * (d > np.pi) + (2.0 * np.pi) * (d <= -np.pi)
+
+
 def _evaluate(rho, zz, phi, sign, seed, links):
     """(q2, q3, q4, f, g) at pitch phi: f = sum wrap(q_i - seed_i)^2 (i = 2..4), g = df/dphi."""
     a2, a3, a4 = links.a2, links.a3, links.a4
@@ -101,10 +107,10 @@ def _evaluate(rho, zz, phi, sign, seed, links):
     zero = w2 == 0.0
     if zero.any():
         q4 = np.where(zero, _wrap_array(phi - q2 - q3), q4)
-    e2, e3, e4 = (_wrap_array(q - seed[..., k]) for k, q in ((1, q2), (2, q3), (3, q4)))
+    e2, e3, e4 = (_difference(q, seed[..., k]) for k, q in ((1, q2), (2, q3), (3, q4)))
     with np.errstate(divide="ignore", invalid="ignore"):
         det = a2 * a3 * s3
-        dq2 = a4 * a3 * np.sin(q4) / det
+        dq2 = a4 * a3 * ((s * pr + c * pim) / w2) / det  # sin(q4): |conj(w) l| = |w|^2
         dq3 = -a4 * (wx * s - wz * c) / det
         g = 2.0 * (e2 * dq2 + e3 * dq3 + e4 * (1.0 - dq2 - dq3))
     return q2, q3, q4, e2 * e2 + e3 * e3 + e4 * e4, g
@@ -135,10 +141,11 @@ def _refine(lo, hi, glo, ghi, g_at, span):
 
 def _closest_block(points, seeds, links, branch_ids):
     n, ids = len(points), np.array(branch_ids)
+    seeds = _wrap_array(seeds)
     x, y, zz = points[:, 0], points[:, 1], points[:, 2] - links.a1
     rho = np.sqrt(x * x + y * y)
     axis = rho == 0.0
-    seed1 = _wrap_array(seeds[:, 0].copy())
+    seed1 = seeds[:, 0]
     q1 = np.stack([np.where(axis, seed1, _wrap_array(np.arctan2(y, x))),
                    np.where(axis, seed1, _wrap_array(np.arctan2(-y, -x)))], axis=1)
     cols = np.repeat(ids, 2)  # each branch: piece +1 and piece -1 of its window

@@ -35,11 +35,13 @@ ISOMETRIC = (30.0, -127.5)
 _FLOOR = 1e-17  # position errors of exactly 0 m drawn here on the log axis
 
 
-def _new_figure(width: float, height: float):
+def _new_figure(width: float, height: float, **margins):
+    """Make a pyplot-free figure on an Agg canvas; ``margins`` go to ``subplots_adjust`` (fractions)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(width, height), dpi=100, layout="constrained")
+    figure = Figure(figsize=(width, height), dpi=100)
+    figure.subplots_adjust(**margins)
     FigureCanvasAgg(figure)
     return figure
 
@@ -52,15 +54,27 @@ def _png(figure) -> bytes:
 
 def convergence_png(rep: Reproduction) -> bytes:
     """PNG of |FK(q_k) - P| [m] vs iteration k for the paper's and the corrected Newton."""
-    figure = _new_figure(15.0, 8.0)
+    figure = _new_figure(15.0, 8.0, left=0.06, right=0.99, bottom=0.07, top=0.91, wspace=0.08, hspace=0.3)
     axes = figure.subplots(2, 3, sharey=True)
     for ax, case in zip(axes.flat, rep.newton, strict=False):
         paper = np.maximum(case.paper_errors, _FLOOR)
         fixed = np.maximum(case.corrected_errors, _FLOOR)
-        ax.plot(np.arange(len(paper)), paper, color="tab:red", lw=1.8,
-                label=f"paper (deg/rad mix): {case.paper.iterations} it.")
-        ax.plot(np.arange(len(fixed)), fixed, color="tab:blue", lw=1.8, marker="o", ms=3,
-                label=f"corrected Newton: {case.corrected.iterations} it.")
+        ax.plot(
+            np.arange(len(paper)),
+            paper,
+            color="tab:red",
+            lw=1.8,
+            label=f"paper (deg/rad mix): {case.paper.iterations} it.",
+        )
+        ax.plot(
+            np.arange(len(fixed)),
+            fixed,
+            color="tab:blue",
+            lw=1.8,
+            marker="o",
+            ms=3,
+            label=f"corrected Newton: {case.corrected.iterations} it.",
+        )
         ax.set_yscale("log")
         ax.set_xscale("symlog", linthresh=10.0)
         ax.set_xlim(0, max(len(paper), 10) * 1.1)
@@ -78,8 +92,16 @@ def convergence_png(rep: Reproduction) -> bytes:
 def _draw_arm(ax, q_deg, target, title: str, links) -> None:
     points = fk_points(np.radians(q_deg), links)
     ax.plot(points[:, 0], points[:, 1], points[:, 2], "-", color="black", lw=5, solid_capstyle="round")
-    ax.plot(points[:4, 0], points[:4, 1], points[:4, 2], "o", ms=9, color="black",
-            markerfacecolor="tab:blue", linestyle="none")
+    ax.plot(
+        points[:4, 0],
+        points[:4, 1],
+        points[:4, 2],
+        "o",
+        ms=9,
+        color="black",
+        markerfacecolor="tab:blue",
+        linestyle="none",
+    )
     ax.plot([target[0]], [target[1]], [target[2]], "*", ms=20, color="red", markeredgecolor="darkred")
     ax.set_xlim(-2, 2)
     ax.set_ylim(-2, 2)
@@ -96,11 +118,15 @@ def configurations_png(rep: Reproduction) -> bytes:
     """PNG of the six Newton and two geometric configurations (paper Figures 6-13), isometric."""
     import mpl_toolkits.mplot3d  # noqa: F401  (registers the 3-D projection)
 
-    figure = _new_figure(18.0, 9.5)
-    panels = [(case.paper.q_deg, case.row.target, f"Fig. {6 + i}: {case.name} (Newton)")
-              for i, case in enumerate(rep.newton)]
-    panels += [(case.q_deg, case.row.target, f"Fig. {12 + i}: Test {case.row.test} (geometric)")
-               for i, case in enumerate(rep.geometric)]
+    figure = _new_figure(18.0, 11.0, left=0.01, right=0.98, bottom=0.02, top=0.9, wspace=0.05, hspace=0.22)
+    panels = [
+        (case.paper.q_deg, case.row.target, f"Fig. {6 + i}: {case.name} (Newton)")
+        for i, case in enumerate(rep.newton)
+    ]
+    panels += [
+        (case.q_deg, case.row.target, f"Fig. {12 + i}: Test {case.row.test} (geometric)")
+        for i, case in enumerate(rep.geometric)
+    ]
     for i, (q_deg, target, title) in enumerate(panels):
         ax = figure.add_subplot(2, 4, i + 1, projection="3d")
         q_text = ", ".join(f"{v:.2f}" for v in q_deg)
@@ -124,21 +150,34 @@ def workspace_png(rep: Reproduction, *, resolution: int = 500) -> bytes:
     reachable = reachable_mask(points, links)
     solvable = paper_solvable(points, links) & reachable
     classes = np.where(solvable, 1, np.where(reachable, 2, 0)).reshape(rr.shape)
-    figure = _new_figure(7.5, 10.0)
+    figure = _new_figure(7.5, 10.0, left=0.1, right=0.97, bottom=0.06, top=0.94)
     ax = figure.subplots()
     colours = ListedColormap(["white", "#9ecae1", "#de2d26"])
-    ax.imshow(classes, origin="lower", extent=(r[0], r[-1], z[0], z[-1]), cmap=colours,
-              vmin=-0.5, vmax=2.5, interpolation="nearest")
+    ax.imshow(
+        classes,
+        origin="lower",
+        extent=(r[0], r[-1], z[0], z[-1]),
+        cmap=colours,
+        vmin=-0.5,
+        vmax=2.5,
+        interpolation="nearest",
+    )
     theta = np.linspace(-np.pi / 2, np.pi / 2, 400)
     ax.plot(links.reach * np.cos(theta), links.a1 + links.reach * np.sin(theta), color="black", lw=1)
     for case in rep.geometric:
         x, y, h = case.row.target
         ax.plot(np.hypot(x, y), h, "*", ms=16, color="gold", markeredgecolor="black")
-        ax.annotate(f"P of Test {case.row.test}", (np.hypot(x, y), h), xytext=(8, 8), textcoords="offset points")
+        ax.annotate(
+            f"P of Test {case.row.test}", (np.hypot(x, y), h), xytext=(8, 8), textcoords="offset points"
+        )
     example = rep.coverage.example
     ax.plot(np.hypot(example[0], example[1]), example[2], "X", ms=12, color="black")
-    ax.annotate("unsolvable example", (np.hypot(example[0], example[1]), example[2]), xytext=(10, -4),
-                textcoords="offset points")
+    ax.annotate(
+        "unsolvable example",
+        (np.hypot(example[0], example[1]), example[2]),
+        xytext=(10, -4),
+        textcoords="offset points",
+    )
     ax.plot([], [], "s", color="#9ecae1", ms=10, label="solved by the paper's geometric branch")
     ax.plot([], [], "s", color="#de2d26", ms=10, label="reachable, but the branch has no solution")
     ax.legend(loc="lower right", fontsize=9)
@@ -146,8 +185,11 @@ def workspace_png(rep: Reproduction, *, resolution: int = 500) -> bytes:
     ax.set_ylabel("z [m]")
     ax.set_aspect("equal")
     share = rep.coverage.share
-    ax.set_title(f"Workspace in the (r, z) plane: the geometric branch solves {100 * share:.1f}% of the "
-                 f"volume\n({rep.coverage.samples} uniform samples, seed {rep.coverage.seed})", fontsize=10)
+    ax.set_title(
+        f"Workspace in the (r, z) plane: the geometric branch solves {100 * share:.1f}% of the "
+        f"volume\n({rep.coverage.samples} uniform samples, seed {rep.coverage.seed})",
+        fontsize=10,
+    )
     return _png(figure)
 
 

@@ -98,21 +98,60 @@ def _check_options(tol: float, max_iter: int, damping: float) -> None:
         raise InvalidInput("damping", damping, "must be a finite number >= 0")
 
 
+def _solve3(a00, a01, a02, a11, a12, a22, ex, ey, ez):
+    """y = A^-1 e for the symmetric 3x3 A, by its adjugate (lstsq if A is singular)."""
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if det <= 1e-300:  # rank-deficient and undamped (damping=0 at a singularity)
+        normal = np.array([[a00, a01, a02], [a01, a11, a12], [a02, a12, a22]])
+        return np.linalg.lstsq(normal, np.array([ex, ey, ez]), rcond=None)[0].tolist()
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    inv = 1.0 / det
+    return (
+        (c00 * ex + c01 * ey + c02 * ez) * inv,
+        (c01 * ex + c11 * ey + c12 * ez) * inv,
+        (c02 * ex + c12 * ey + c22 * ez) * inv,
+    )
+
+
+class _Progress:
+    """The stall test: the best squared residual must drop 2% within STALL_STEPS steps."""
+
+    __slots__ = ("best", "since")
+
+    def __init__(self) -> None:
+        self.best = math.inf
+        self.since = 0
+
+    def stalled(self, err2: float) -> bool:
+        if err2 < 0.98 * self.best:
+            self.best, self.since = err2, 0
+            return False
+        self.since += 1
+        return self.since >= STALL_STEPS
+
+
 def _solve(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record):
     """One LM run from ``q``; returns (q, status, iterations, error, iterates).
 
     The hot loop works on Python floats: for 3xN matrices this beats numpy's per-call
     overhead. One Pinocchio call per iteration (computeFrameJacobian also updates the
-    frame placement, read through a live reference to ``data.oMf[frame]``).
+    frame placement, read through a live reference to ``data.oMf[frame]``). Models
+    with four coordinates (the RRRR arm) take an unrolled path.
     """
+    if model.nq == model.nv == 4:
+        return _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record)
     nq_is_nv = model.nq == model.nv
     tol2 = tol * tol
     tx, ty, tz = float(target[0]), float(target[1]), float(target[2])
     placement = data.oMf[frame]  # a live reference into data
     compute = pin.computeFrameJacobian
     iterates = [q.copy()] if record else None
-    best = math.inf
-    since_best = 0
+    progress = _Progress()
     err2 = math.inf
     for it in range(max_iter + 1):
         jac = compute(model, data, q, frame, _LWA)
@@ -123,44 +162,71 @@ def _solve(model, data, frame, target, q, tol, max_iter, damping, lower, upper, 
             return q, "converged", it, math.sqrt(err2), iterates
         if it == max_iter:
             break
-        # Stalled: the best residual has not improved by 1% for STALL_STEPS steps (a local
-        # minimum of |e|, a singularity or a limit the iteration cannot leave).
-        if err2 < 0.98 * best:
-            best, since_best = err2, 0
-        else:
-            since_best += 1
-            if since_best >= STALL_STEPS:
-                return q, "stalled", it, math.sqrt(err2), iterates
+        if progress.stalled(err2):
+            return q, "stalled", it, math.sqrt(err2), iterates
         j0, j1, j2 = jac[:3].tolist()
         lam = damping * err2
-        # The 3x3 normal matrix A = J J^T + lam I, solved in closed form (adjugate).
-        a00 = lam + sum(map(mul, j0, j0))
-        a11 = lam + sum(map(mul, j1, j1))
-        a22 = lam + sum(map(mul, j2, j2))
-        a01 = sum(map(mul, j0, j1))
-        a02 = sum(map(mul, j0, j2))
-        a12 = sum(map(mul, j1, j2))
-        c00 = a11 * a22 - a12 * a12
-        c01 = a02 * a12 - a01 * a22
-        c02 = a01 * a12 - a02 * a11
-        det = a00 * c00 + a01 * c01 + a02 * c02
-        if det <= 1e-300:  # rank-deficient and undamped (damping=0 at a singularity)
-            normal = np.array([[a00, a01, a02], [a01, a11, a12], [a02, a12, a22]])
-            y0, y1, y2 = np.linalg.lstsq(normal, np.array([ex, ey, ez]), rcond=None)[0].tolist()
-        else:
-            c11 = a00 * a22 - a02 * a02
-            c12 = a01 * a02 - a00 * a12
-            c22 = a00 * a11 - a01 * a01
-            inv = 1.0 / det
-            y0 = (c00 * ex + c01 * ey + c02 * ez) * inv
-            y1 = (c01 * ex + c11 * ey + c12 * ez) * inv
-            y2 = (c02 * ex + c12 * ey + c22 * ez) * inv
+        y0, y1, y2 = _solve3(
+            lam + sum(map(mul, j0, j0)), sum(map(mul, j0, j1)), sum(map(mul, j0, j2)),
+            lam + sum(map(mul, j1, j1)), sum(map(mul, j1, j2)), lam + sum(map(mul, j2, j2)),
+            ex, ey, ez,
+        )
         dq = np.array([u * y0 + v * y1 + w * y2 for u, v, w in zip(j0, j1, j2)])
         q = q + dq if nq_is_nv else pin.integrate(model, q, dq)
         if lower is not None:
             np.clip(q, lower, upper, out=q)
         if record:
             iterates.append(q.copy())
+    return q, "max_iter", max_iter, math.sqrt(err2), iterates
+
+
+def _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record):
+    """:func:`_solve` unrolled for four coordinates (q kept as four floats)."""
+    tol2 = tol * tol
+    tx, ty, tz = float(target[0]), float(target[1]), float(target[2])
+    placement = data.oMf[frame]
+    compute = pin.computeFrameJacobian
+    array = np.array
+    q0, q1, q2, q3 = q.tolist()
+    lo = None if lower is None else lower.tolist()
+    hi = None if upper is None else upper.tolist()
+    iterates = [q.copy()] if record else None
+    progress = _Progress()
+    err2 = math.inf
+    for it in range(max_iter + 1):
+        jac = compute(model, data, q, frame, _LWA)
+        x, y, z = placement.translation.tolist()
+        ex, ey, ez = tx - x, ty - y, tz - z
+        err2 = ex * ex + ey * ey + ez * ez
+        if err2 < tol2:
+            return q, "converged", it, math.sqrt(err2), iterates
+        if it == max_iter:
+            break
+        if progress.stalled(err2):
+            return q, "stalled", it, math.sqrt(err2), iterates
+        (p0, p1, p2, p3), (r0, r1, r2, r3), (s0, s1, s2, s3) = jac[:3].tolist()
+        lam = damping * err2
+        y0, y1, y2 = _solve3(
+            lam + p0 * p0 + p1 * p1 + p2 * p2 + p3 * p3,
+            p0 * r0 + p1 * r1 + p2 * r2 + p3 * r3,
+            p0 * s0 + p1 * s1 + p2 * s2 + p3 * s3,
+            lam + r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3,
+            r0 * s0 + r1 * s1 + r2 * s2 + r3 * s3,
+            lam + s0 * s0 + s1 * s1 + s2 * s2 + s3 * s3,
+            ex, ey, ez,
+        )
+        q0 += p0 * y0 + r0 * y1 + s0 * y2
+        q1 += p1 * y0 + r1 * y1 + s1 * y2
+        q2 += p2 * y0 + r2 * y1 + s2 * y2
+        q3 += p3 * y0 + r3 * y1 + s3 * y2
+        if lo is not None:
+            q0 = min(max(q0, lo[0]), hi[0])
+            q1 = min(max(q1, lo[1]), hi[1])
+            q2 = min(max(q2, lo[2]), hi[2])
+            q3 = min(max(q3, lo[3]), hi[3])
+        q = array((q0, q1, q2, q3))
+        if record:
+            iterates.append(q)
     return q, "max_iter", max_iter, math.sqrt(err2), iterates
 
 

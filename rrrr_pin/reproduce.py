@@ -39,9 +39,12 @@ __all__ = [
     "Reproduction",
     "reproduce",
     "format_cell",
+    "EARLY_ITERATION",
     "LATE_ITERATION",
 ]
 
+EARLY_ITERATION = 10
+"""Iteration of the early prediction: after the normalizer (which fires at iteration 2)."""
 LATE_ITERATION = 200
 """Iteration after which the paper's iteration is in its linear regime (for the late prediction)."""
 
@@ -55,6 +58,7 @@ class Check:
             ``"iterations"`` (exact) or ``"abs_err"`` (4 decimals of the mantissa, deg).
         paper: the printed text; ours: our value written the same way.
         matches: ``paper == ours``.
+
     """
 
     quantity: str
@@ -91,14 +95,15 @@ class NewtonCase:
         runtime_ms: median wall time of ``paper`` on this machine [ms].
         checks: q_f, norm, iterations, abs_err against the printed row.
         paper_errors: |FK(q_k) - P| [m] of every paper iterate, seed first.
-        predicted_first: iterations predicted by :func:`predicted_iterations` from the
-            first step after the transient (iteration 0, or the normalizer's last firing).
+        predicted_early: iterations predicted by :func:`predicted_iterations` from the
+            step at :data:`EARLY_ITERATION` (NaN if the run was shorter).
         predicted_late: the same from the step at :data:`LATE_ITERATION`.
         without_normalizer: :func:`paper_newton` with ``normalizer=False`` (degrees).
         corrected: :func:`newton` from the guess in radians (iterates recorded).
         corrected_runtime_ms: its median wall time [ms].
         corrected_errors: |FK(q_k) - P| [m] of its iterates.
         closest: the family member nearest the guess (radians).
+
     """
 
     row: Table2Row
@@ -106,7 +111,7 @@ class NewtonCase:
     runtime_ms: float
     checks: tuple[Check, ...]
     paper_errors: np.ndarray
-    predicted_first: float
+    predicted_early: float
     predicted_late: float
     without_normalizer: PaperResult
     corrected: NewtonResult
@@ -130,6 +135,7 @@ class GeometricCase:
         runtime_ms: median wall time on this machine [ms].
         checks: q_f and norm against the printed row.
         position_error: |FK(q) - P| [m].
+
     """
 
     row: Table3Row
@@ -154,6 +160,7 @@ class LeastNorm:
         paper_norms_deg: the three Table 2 norms for this target [deg].
         geometric_norm_deg: the Table 3 norm for this target [deg].
         true: :func:`rrrr_pin.family.min_norm` (radians).
+
     """
 
     target: tuple[float, float, float]
@@ -177,6 +184,7 @@ class Coverage:
         share: fraction (0..1) of them :func:`paper_geometric` solves.
         example: a reachable target [m] it cannot solve; example_distance: its distance
             from the shoulder [m]; example_reason: the :class:`NoSolution` message.
+
     """
 
     samples: int
@@ -219,9 +227,8 @@ def _errors(q_rad: np.ndarray, target, links: LinkLengths) -> np.ndarray:
 
 def _predictions(result: PaperResult) -> tuple[float, float]:
     iterates = result.iterates_deg
-    first = max(result.normalizer_iterations, default=0)
     out = []
-    for k in (first, LATE_ITERATION):
+    for k in (EARLY_ITERATION, LATE_ITERATION):
         if k + 1 >= len(iterates):
             out.append(math.nan)
             continue
@@ -250,7 +257,7 @@ def _newton_case(robot: Robot, row: Table2Row, repeats: int) -> NewtonCase:
         runtime_ms=runtime,
         checks=checks,
         paper_errors=_errors(np.radians(result.iterates_deg), row.target, links),
-        predicted_first=first,
+        predicted_early=first,
         predicted_late=late,
         without_normalizer=paper_newton(model, data, frame, row.target, row.guess_deg, normalizer=False),
         corrected=corrected,
@@ -310,6 +317,7 @@ def reproduce(
         samples: uniformly sampled reachable targets for the coverage estimate; >= 1.
         seed: seed of that sample's generator.
         progress: called with a short line of text before each slow step.
+
     """
     for what, value in (("timing repeats", repeats), ("sample count", samples)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
@@ -317,7 +325,10 @@ def reproduce(
     say = progress or (lambda _text: None)
     cases = []
     for i, row in enumerate(TABLE2, 1):
-        say(f"Table 2 case {i}/{len(TABLE2)} (test {row.test}, simulation {row.simulation}): paper's Newton x{repeats + 2}")
+        say(
+            f"Table 2 case {i}/{len(TABLE2)} (test {row.test}, simulation {row.simulation}):"
+            f" paper's Newton x{repeats + 2}"
+        )
         cases.append(_newton_case(robot, row, repeats))
     say("Table 3: the geometric solution")
     geometric = tuple(_geometric_case(robot, row, repeats) for row in TABLE3)

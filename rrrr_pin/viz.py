@@ -84,6 +84,7 @@ class Scene:
             chosen arm (thinned to ``max_frames``) with the endpoint's trail; or None.
         max_frames: most animation frames (>= 2).
         fps: animation frames per second.
+
     """
 
     chosen: Arm
@@ -106,7 +107,7 @@ class Scene:
         if self.iterates is not None:
             its = np.asarray(self.iterates, dtype=float)
             if its.ndim != 2 or its.shape[1] != 4 or its.shape[0] < 1:
-                raise InvalidInput("iterates", its.shape, "must be a (k, 4) array of joint angles [rad], k >= 1")
+                raise InvalidInput("iterates", its.shape, "must be a (k, 4) array of angles [rad], k >= 1")
             if not np.all(np.isfinite(its)):
                 raise InvalidInput("iterates", "array", "contain NaN or inf")
             object.__setattr__(self, "iterates", its)
@@ -179,6 +180,7 @@ class ArmViewer:
         tint: RGB [0..1] to draw every link in, or None for the URDF's link colours.
         opacity: 1 for solid, less for a ghost.
         base: draw the base plate (geometry fixed to the world).
+
     """
 
     def __init__(self, vis: meshcat.Visualizer, robot: Robot, *, name: str = "arm", tint=None,
@@ -272,7 +274,8 @@ def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmVi
         arm.display(ghost.q)
         arms[f"ghost{i}"] = arm
         if ghost.label:
-            _label(vis, f"{ROOT}/labels/ghost{i}", ghost.label, _label_anchor(robot, ghost.q), rgb,
+            lift = np.array([0.0, 0.0, 0.5 * scale * i])  # stagger labels of nearby elbows
+            _label(vis, f"{ROOT}/labels/ghost{i}", ghost.label, _label_anchor(robot, ghost.q) + lift, rgb,
                    height=0.3 * scale)
     chosen = ArmViewer(vis, robot, name="arm")
     chosen.display(scene.chosen.q)

@@ -28,6 +28,7 @@ HOST = "127.0.0.1"
 REQUEST_TIMEOUT = 20.0
 """Seconds a request to the server (a scene command, the static export) may take."""
 START_TIMEOUT = 10.0  # s
+THREAD_NAME = "rrrr-pin-meshcat"
 
 
 class _QuietWebSocketHandler(zmqserver.WebSocketHandler):
@@ -98,6 +99,7 @@ class LoopbackServer:
             within 10 s.
 
     Use as a context manager, or call :meth:`close` (idempotent) in a ``finally``.
+
     """
 
     def __init__(self, *, port: int = 0) -> None:
@@ -108,11 +110,11 @@ class LoopbackServer:
         self._bridge: _LoopbackBridge | None = None
         self._loop = None
         self._closed = False
-        self._thread = threading.Thread(target=self._serve, args=(port,), name="rrrr-pin-meshcat", daemon=True)
+        self._thread = threading.Thread(target=self._serve, args=(port,), name=THREAD_NAME, daemon=True)
         self._thread.start()
         if not self._ready.wait(START_TIMEOUT):
             self.close()
-            raise ViewerError(f"the meshcat server on {HOST}:{port} did not come up within {START_TIMEOUT:g} s")
+            raise ViewerError(f"the meshcat server on {HOST}:{port} did not come up in {START_TIMEOUT:g} s")
         if self._failure is not None:
             self._thread.join(START_TIMEOUT)
             raise ViewerError(self._failure)
@@ -140,6 +142,7 @@ class LoopbackServer:
     def _start_bridge(self, port: int) -> _LoopbackBridge | None:
         """The bound bridge, or None with ``self._failure`` set (nothing left bound)."""
         bridge = _LoopbackBridge.__new__(_LoopbackBridge)
+        bridge.context = zmq.Context()  # its own, so that closing can wait for the socket to go
         try:
             bridge.__init__(zmq_url=f"tcp://{HOST}:*", host=HOST, port=port)
             return bridge
@@ -150,6 +153,7 @@ class LoopbackServer:
             self._failure = f"the meshcat zmq socket on {HOST} cannot be bound ({exc})"
         if getattr(bridge, "zmq_stream", None) is not None:  # bound before the web port failed
             bridge.zmq_stream.close(linger=0)
+        bridge.context.term()
         return None
 
     def _release(self) -> None:
@@ -163,6 +167,7 @@ class LoopbackServer:
         if server is not None:
             server.stop()
         bridge.zmq_stream.close(linger=0)
+        bridge.context.term()  # returns once the zmq socket is really closed
         self._bridge = None
 
     @property

@@ -20,6 +20,7 @@ __all__ = [
     "RELATIVE_SLACK",
     "shoulder_distance",
     "check_reachable",
+    "reachable_xyz",
     "reachable_mask",
     "sample_reachable",
 ]
@@ -41,20 +42,40 @@ def shoulder_distance(target, links: LinkLengths) -> float:
     return math.sqrt(x * x + y * y + (z - links.a1) ** 2)
 
 
+def _xyz(target) -> tuple[float, float, float]:
+    """(x, y, z) of one target as floats; a fast path for plain lists and (3,) float arrays."""
+    kind = type(target)
+    if kind in (list, tuple) and len(target) == 3 and all(type(v) in (float, int) for v in target):
+        values = target
+    elif kind is np.ndarray and target.shape == (3,) and target.dtype == np.float64:
+        values = target.tolist()
+    else:
+        point = as_vector(target, size=3, what="target")
+        if point.shape != (3,):
+            raise InvalidInput("target", target, f"must have 3 values, got shape {point.shape}")
+        return float(point[0]), float(point[1]), float(point[2])
+    x, y, z = float(values[0]), float(values[1]), float(values[2])
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        raise InvalidInput("target", target, "has NaN or infinite entries")
+    return x, y, z
+
+
+def reachable_xyz(target, links: LinkLengths) -> tuple[float, float, float]:
+    """Like :func:`check_reachable`, but returns the target as three floats (x, y, z) [m]."""
+    x, y, z = _xyz(target)
+    distance = math.sqrt(x * x + y * y + (z - links.a1) ** 2)
+    r_in, reach, low, high = _bounds(links)
+    if not low <= distance <= high:
+        raise Unreachable((x, y, z), distance, r_in, reach)
+    return x, y, z
+
+
 def check_reachable(target, links: LinkLengths) -> np.ndarray:
     """The target [m] as a float array (3,); :class:`Unreachable` if outside the workspace.
 
     Raises :class:`InvalidInput` for a target that is not 3 finite numbers.
     """
-    point = as_vector(target, size=3, what="target")
-    if point.shape != (3,):
-        raise InvalidInput("target", target, f"must have 3 values, got shape {point.shape}")
-    x, y, z = float(point[0]), float(point[1]), float(point[2])
-    distance = math.sqrt(x * x + y * y + (z - links.a1) ** 2)
-    r_in, reach, low, high = _bounds(links)
-    if not low <= distance <= high:
-        raise Unreachable(point, distance, r_in, reach)
-    return point
+    return np.array(reachable_xyz(target, links))
 
 
 def reachable_mask(targets, links: LinkLengths) -> np.ndarray:

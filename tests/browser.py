@@ -78,7 +78,11 @@ SCENE_QUERY = """(prefix) => {
     window.viewer.scene.traverse((o) => {
         if (!o.isMesh && !o.isSprite && !o.isLine && !o.isPoints) return;
         let path = [], n = o, visible = true;
-        while (n) { if (n.name) path.unshift(n.name); if (n.visible === false) visible = false; n = n.parent; }
+        while (n) {
+            if (n.name) path.unshift(n.name);
+            if (n.visible === false) visible = false;
+            n = n.parent;
+        }
         const name = path.join('/');
         if (!name.includes(prefix)) return;
         const m = o.material || {};

@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import socket
 import subprocess
 import sys
 import time
 
+import browser
 import numpy as np
 import pytest
 
-import browser
 from rrrr_pin.cli import main
 
 TARGET = ["1.5", "-1", "2.5"]  # the paper's first test target [m]
@@ -93,7 +94,7 @@ def _start_live(port: int) -> tuple[subprocess.Popen, str]:
     while time.monotonic() < deadline:
         line = proc.stdout.readline()
         if "http://" in line:
-            return proc, line.split("at ", 1)[1].split()[0]
+            return proc, re.search(r"http://\S+", line).group(0)
         if proc.poll() is not None:
             break
     proc.kill()
@@ -128,3 +129,18 @@ def test_live_viewer_binds_loopback_and_stops_cleanly(stop):
         assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z"
     with socket.socket() as probe:  # and the port is free again
         probe.bind(("127.0.0.1", port))
+
+
+def test_all_branches_scene_has_one_ghost_per_other_branch():
+    from rrrr_pin.cli.view_cmd import scene_for
+    from rrrr_pin.dh import fk_position
+    from rrrr_pin.model import load
+    from rrrr_pin.solve import solve
+
+    robot = load()
+    result = solve(robot, [1.5, -1.0, 2.5])
+    scene = scene_for(robot, result, all_branches=True)
+    labels = [g.label for g in scene.ghosts]
+    assert len(labels) == len(set(labels)) >= 3 and str(result.branch) not in labels
+    for ghost in scene.ghosts:  # every ghost reaches the target too (closed-form FK)
+        np.testing.assert_allclose(fk_position(ghost.q, robot.links), [1.5, -1.0, 2.5], atol=1e-8)

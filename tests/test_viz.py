@@ -14,7 +14,7 @@ from rrrr_pin.errors import InvalidInput, ViewerError
 from rrrr_pin.model import load
 from rrrr_pin.urdf import LINK_COLOURS
 from rrrr_pin.viz import GHOST_OPACITY, MAX_FRAMES, Arm, Scene, draw, export_html, serve, thin
-from rrrr_pin.viz_server import LoopbackServer, connect
+from rrrr_pin.viz_server import THREAD_NAME, LoopbackServer, connect
 
 Q_A = np.radians([30.0, 20.0, -40.0, 60.0])
 Q_B = np.radians([-100.0, 60.0, 30.0, -50.0])
@@ -39,7 +39,7 @@ def chromium():
 
 
 def _server_threads():
-    return [t for t in threading.enumerate() if t.name == "rrrr-pin-meshcat" and t.is_alive()]
+    return [t for t in threading.enumerate() if t.name == THREAD_NAME and t.is_alive()]
 
 
 def _open_html(chromium, tmp_path, html: str):
@@ -127,8 +127,8 @@ def test_static_html_draws_the_arm_at_q(chromium, robot, tmp_path):
         np.testing.assert_allclose(_arm_point(page, "rrrr/target"), target, atol=1e-5)
         # The arm is really painted: hiding it changes many pixels.
         with_arm = browser.screenshot(page)
-        page.evaluate("() => { window.viewer.scene_tree.find(['meshcat', 'rrrr', 'arm']).object.visible = false;"
-                      " window.viewer.set_dirty(); }")
+        page.evaluate("() => { const arm = window.viewer.scene_tree.find(['meshcat', 'rrrr', 'arm']);"
+                      " arm.object.visible = false; window.viewer.set_dirty(); }")
         without_arm = browser.screenshot(page)
         assert browser.changed_pixels(with_arm, without_arm) > 2000
     finally:
@@ -141,7 +141,8 @@ def test_ghosts_are_transparent_labelled_and_placed(chromium, robot, tmp_path):
     try:
         for i, ghost in enumerate(ghosts):
             meshes = [o for o in browser.scene_objects(page, f"rrrr/ghost{i}/") if o["type"] == "Mesh"]
-            assert meshes and all(o["transparent"] and abs(o["opacity"] - GHOST_OPACITY) < 1e-6 for o in meshes)
+            assert meshes
+            assert all(o["transparent"] and abs(o["opacity"] - GHOST_OPACITY) < 1e-6 for o in meshes)
             np.testing.assert_allclose(_arm_point(page, f"rrrr/ghost{i}/visuals/endpoint_0"),
                                        fk_position(ghost.q, robot.links), atol=1e-5)
         labels = [o for o in browser.scene_objects(page, "rrrr/labels/") if o["type"] == "Sprite"]
@@ -155,11 +156,13 @@ def test_animation_plays_the_iterates_thinned(chromium, robot, tmp_path):
     iterates = np.linspace(start, end, 1000)  # like a long paper-mode solve
     page = _open_html(chromium, tmp_path, export_html(robot, Scene(Arm(end), iterates=iterates)))
     try:
-        times = page.evaluate("() => window.viewer.animator.actions.map((a) => a._clip.tracks[0].times.length)")
+        times = page.evaluate("() => window.viewer.animator.actions.map("
+                              "(a) => a._clip.tracks[0].times.length)")
         assert times and max(times) <= MAX_FRAMES
         browser.seek(page, 0.0)
         np.testing.assert_allclose(_arm_point(page, ENDPOINT), fk_position(start, robot.links), atol=1e-4)
-        np.testing.assert_allclose(_arm_point(page, "rrrr/trail/tip"), fk_position(start, robot.links), atol=1e-4)
+        np.testing.assert_allclose(_arm_point(page, "rrrr/trail/tip"), fk_position(start, robot.links),
+                                   atol=1e-4)
         browser.seek(page, 1.0)
         np.testing.assert_allclose(_arm_point(page, ENDPOINT), fk_position(end, robot.links), atol=1e-4)
         trail = [o for o in browser.scene_objects(page, "rrrr/trail/") if o["type"] in ("Line", "Points")]

@@ -47,7 +47,7 @@ def register(sub) -> None:
                         help="initial guess in degrees (default: the paper's -30 0 -30 60)")
     add_robot_options(parser)
     parser.add_argument("--all-branches", action="store_true",
-                        help="also show the family's closest solution on each of the four branches, as ghosts")
+                        help="also show the closest solution on each of the four branches, as ghosts")
     parser.add_argument("--animate", action="store_true",
                         help="play the solver's iterates (newton or paper; paper thinned to 100 frames)")
     parser.add_argument("--html", metavar="FILE", help="write a self-contained HTML scene here and exit")
@@ -70,16 +70,18 @@ def scene_for(robot, result: SolveResult, *, all_branches: bool = False, animate
     if all_branches:
         for branch in family.BRANCHES:
             try:
-                q = np.asarray(family.closest(result.target, result.q, robot.links, branch=branch).q, dtype=float)
+                member = family.closest(result.target, result.q, robot.links, branch=branch)
             except NoSolution:
                 continue  # no member of this branch reaches the target
+            q = np.asarray(member.q, dtype=float)
             if result.branch == branch and np.allclose(q, result.q, atol=1e-6):
                 continue  # the chosen arm is drawn solid
             ghosts.append(Arm(q, str(branch)))
     iterates = None
     if animate:
         if result.iterates is None:
-            raise InvalidInput("--animate", result.method, f"needs an iterative method ({' or '.join(ITERATIVE)})")
+            need = " or ".join(ITERATIVE)
+            raise InvalidInput("--animate", result.method, f"needs an iterative method ({need})")
         iterates = result.iterates
     return Scene(Arm(result.q, _label(result)), target=result.target, ghosts=tuple(ghosts), iterates=iterates)
 

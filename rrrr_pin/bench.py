@@ -1,0 +1,241 @@
+"""The benchmark: every solver of rrrr-pin and its peers, timed on the same targets in one run.
+
+Figures are per solve (batch rows: per target) in microseconds; a row's success rate
+counts answers whose FK error (eq. 1, independent of the solver) is within the row's
+accuracy bound. Nothing here prints: :func:`run` returns a :class:`BenchReport` and
+the CLI (``rrrr-pin bench``) formats it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from . import family, geometric, paper, peers
+from .batch import newton_batch
+from .dh import fk_position
+from .errors import NoSolution
+from .model import load
+from .newton import newton
+from .urdf import DEFAULT_URDF
+from .workspace import sample_reachable
+
+__all__ = ["BenchRow", "BenchReport", "machine_info", "run", "BATCH_SIZES"]
+
+BATCH_SIZES = (1, 100, 10_000, 1_000_000)
+NEWTON_ACCURACY = 1e-10  # m: the corrected solvers' bound
+PAPER_ACCURACY = 1e-5  # m: what the paper's 1e-6 deg step stop allows
+PEER_ACCURACY = 1e-6  # m: the accuracy the peers are asked for
+
+
+@dataclass(frozen=True)
+class BenchRow:
+    """One benchmark row (times in microseconds per solve or per target)."""
+
+    solver: str
+    n: int
+    median_us: float
+    p95_us: float
+    success_rate: float
+    max_error_m: float
+    accuracy_m: float
+    note: str = ""
+
+    def as_json(self) -> dict:
+        """The row as the ``--json`` contract's object."""
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class BenchReport:
+    """A whole run: the machine, the rows, and how noisy the machine was."""
+
+    machine: dict
+    rows: tuple[BenchRow, ...]
+    noise: dict = field(default_factory=dict)
+
+    def row(self, solver: str) -> BenchRow | None:
+        """The row named ``solver`` (or None)."""
+        return next((r for r in self.rows if r.solver == solver), None)
+
+
+def machine_info() -> dict:
+    """What the figures were measured on."""
+    import pinocchio
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as handle:
+            for line in handle:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "pinocchio": pinocchio.__version__,
+        "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+    }
+
+
+def _time_each(fn: Callable, cases, *, warmup: int = 20):
+    """Call ``fn(*case)`` for each case; return (answers, times in us). Warm-up calls are untimed."""
+    for case in cases[:warmup]:
+        fn(*case)
+    clock = time.perf_counter_ns
+    answers, times = [], np.empty(len(cases))
+    for i, case in enumerate(cases):
+        start = clock()
+        answers.append(fn(*case))
+        times[i] = (clock() - start) / 1e3
+    return answers, times
+
+
+def _row(name, times, errors, accuracy, note="", *, n=None) -> BenchRow:
+    errors = np.asarray(errors, dtype=float)
+    ok = errors <= accuracy
+    return BenchRow(
+        solver=name,
+        n=int(len(errors) if n is None else n),
+        median_us=float(np.median(times)),
+        p95_us=float(np.percentile(times, 95)),
+        success_rate=float(ok.mean()) if len(ok) else 0.0,
+        max_error_m=float(errors[ok].max()) if ok.any() else math.inf,
+        accuracy_m=accuracy,
+        note=note,
+    )
+
+
+def _errors(qs, targets, links) -> np.ndarray:
+    qs = np.array([np.full(4, np.nan) if q is None else q for q in qs], dtype=float)
+    err = np.linalg.norm(fk_position(qs, links) - np.asarray(targets), axis=1)
+    return np.where(np.isfinite(err), err, np.inf)
+
+
+def _repeat_batch(fn: Callable, n: int, repeats: int):
+    """Time ``fn()`` (a whole batch of n) ``repeats`` times; per-target us of each repeat."""
+    fn()  # warm up
+    out, per_target = None, []
+    for _ in range(repeats):
+        start = time.perf_counter_ns()
+        out = fn()
+        per_target.append((time.perf_counter_ns() - start) / 1e3 / n)
+    return out, np.array(per_target)
+
+
+def run(*, quick: bool = False, seed: int = 0, progress: Callable[[str], None] | None = None) -> BenchReport:
+    """Run the benchmark and return its report.
+
+    Args:
+        quick: fewer targets for the single-solve rows (every row is kept; the batch
+            rows keep their sizes) so that the run takes well under a minute.
+        seed: seed of the random targets and seeds (fixed: reruns use the same ones).
+        progress: called with a short message before each slow part.
+    """
+    say = progress or (lambda message: None)
+    robot = load()
+    links, model, data, frame = robot.links, robot.model, robot.data, robot.frame_id
+    rng = np.random.default_rng(seed)
+    n_single = 1_000 if quick else 10_000
+    targets = sample_reachable(n_single, links, rng=rng)
+    seeds_random = rng.uniform(-math.pi, math.pi, (n_single, 4))
+    cases_paper = [(np.array(r.target), np.radians(r.guess_deg)) for r in paper.TABLE2]
+    newton_cases = cases_paper + [(t, np.zeros(4)) for t in targets] + list(zip(targets, seeds_random))
+    rows: list[BenchRow] = []
+    noise: dict = {}
+
+    def calibrate(label):
+        _, t = _time_each(lambda p, s: newton(model, data, frame, p, s), newton_cases[:2000], warmup=50)
+        noise[label] = float(np.median(t))
+
+    say("calibrating (the corrected Newton on 2,000 targets)")
+    calibrate("start")
+
+    n_paper = 20 if quick else 200
+    paper_cases = [(np.array(r.target), np.array(r.guess_deg)) for r in paper.TABLE2]
+    paper_cases += [(t, np.array(paper_default)) for t, paper_default in
+                    zip(targets[:n_paper], [(-30.0, 0.0, -30.0, 60.0)] * n_paper)]
+    say(f"paper method as printed on {len(paper_cases)} targets (~800 iterations each)")
+    res, times = _time_each(lambda p, g: paper.paper_newton(model, data, frame, p, g), paper_cases, warmup=2)
+    errors = [r.position_error if r.converged else math.inf for r in res]
+    rows.append(_row("paper", times, errors, PAPER_ACCURACY, "InvKin_Newton.m on Pinocchio; 6 paper cases + random"))
+
+    say(f"corrected Newton on {len(newton_cases)} solves")
+    res, times = _time_each(lambda p, s: newton(model, data, frame, p, s), newton_cases)
+    errors = _errors([r.q if r.converged else None for r in res], [c[0] for c in newton_cases], links)
+    rows.append(_row("newton", times, errors, NEWTON_ACCURACY, "paper cases + random targets from q=0 and random seeds"))
+    iterations = np.array([r.iterations for r in res])
+    noise["newton_iterations_median"] = float(np.median(iterations))
+    noise["newton_iterations_p95"] = float(np.percentile(iterations, 95))
+
+    say("closed-form solvers")
+    single = [
+        ("geometric", lambda p: _or_none(geometric.paper_geometric, p, links), "InvKin_Geometric.m (one branch)"),
+        ("closest", lambda p, s: family.closest(p, s, links).q, "family member nearest a random seed"),
+        ("min-norm", lambda p: family.min_norm(p, links).q, "least-norm family member"),
+        ("family-at-pitch", lambda p: _or_none(family.solve_at_pitch, p, 0.0, links,
+                                                branch=family.BRANCHES[0]), "one branch at pitch 0"),
+    ]
+    for name, fn, note in single:
+        cases = list(zip(targets, seeds_random)) if name == "closest" else [(t,) for t in targets]
+        answers, times = _time_each(fn, cases)
+        rows.append(_row(name, times, _errors(answers, targets, links), NEWTON_ACCURACY, note))
+
+    for peer in peers.available_peers(DEFAULT_URDF):
+        count = len(newton_cases) if peer.name != "ikpy" else (50 if quick else 300)
+        cases = newton_cases[:count]
+        say(f"{peer.name} {peer.version} on {count} solves")
+        answers, times = _time_each(peer.solve, cases, warmup=5)
+        errors = _errors(answers, [c[0] for c in cases], links)
+        rows.append(_row(peer.name, times, errors, PEER_ACCURACY, f"{peer.note}; v{peer.version}"))
+        within = float(np.mean(errors <= NEWTON_ACCURACY))
+        noise[f"{peer.name}_within_1e-10"] = within
+
+    big = sample_reachable(max(BATCH_SIZES), links, rng=np.random.default_rng(seed + 1))
+    for n in BATCH_SIZES:
+        part = big[:n]
+        repeats = 3 if n >= 1_000_000 else (5 if n >= 10_000 else 50)
+        say(f"batch solvers at N = {n:,}")
+        (q, valid), per = _repeat_batch(lambda: family.solve_at_pitch_batch(part, 0.0, links), n, repeats)
+        err = np.linalg.norm(fk_position(q, links) - part[:, None, :], axis=2)
+        solved = valid.any(axis=1)
+        worst = float(np.nanmax(np.where(valid, err, np.nan))) if solved.any() else math.inf
+        rows.append(BenchRow(f"batch-family@{n}", n, float(np.median(per)), float(np.max(per)),
+                             float(solved.mean()), worst, NEWTON_ACCURACY,
+                             "all four branches at pitch 0; success = some branch exists"))
+        out, per = _repeat_batch(lambda: newton_batch(part, np.zeros(4), links), n, repeats)
+        err = np.linalg.norm(fk_position(out.q, links) - part, axis=1)
+        rows.append(_row(f"batch-newton@{n}", per, np.where(out.converged, err, np.inf), NEWTON_ACCURACY,
+                         "from q=0; per target", n=n))
+    for name, fn in (("batch-min-norm", family.min_norm_batch), ("batch-closest", None)):
+        n = 10_000
+        part = big[:n]
+        if fn is None:
+            out, per = _repeat_batch(lambda: family.closest_batch(part, np.zeros(4), links), n, 3)
+        else:
+            out, per = _repeat_batch(lambda: fn(part, links), n, 3)
+        err = np.linalg.norm(fk_position(out.q, links) - part, axis=1)
+        rows.append(_row(f"{name}@{n}", per, np.where(out.ok, err, np.inf), NEWTON_ACCURACY, "per target", n=n))
+
+    say("calibrating again")
+    calibrate("end")
+    noise["calibration_spread"] = abs(noise["end"] - noise["start"]) / min(noise["start"], noise["end"])
+    return BenchReport(machine=machine_info(), rows=tuple(rows), noise=noise)
+
+
+def _or_none(fn, *args, **kwargs):
+    try:
+        return fn(*args, **kwargs)
+    except NoSolution:
+        return None
