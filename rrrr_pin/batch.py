@@ -93,6 +93,7 @@ def _newton_chunk(q, targets, links, tol, max_iter, damping):
             dr = tuple(v[keep] for v in dr)
             dz = tuple(v[keep] for v in dz)
         _step(qa, x, y, c1, s1, dr, dz, ex, ey, ez, damping * err2)
+        np.clip(qa, -BOUND, BOUND, out=qa)  # a near-singular step cannot run off to inf
     return q, iterations, error
 
 
@@ -125,6 +126,9 @@ def _step(qa, x, y, c1, s1, dr, dz, ex, ey, ez, lam):
     qa[:, 2] += common * dr[1] + dz[1] * y2
     qa[:, 3] += common * dr[2] + dz[2] * y2
 
+
+BOUND = 1e6
+"""rad: iterates are clipped to [-BOUND, BOUND] (cos and sin stay exact enough there)."""
 
 CHUNK = 4096
 """Targets per chunk: small enough that a chunk's temporaries stay in the CPU cache."""

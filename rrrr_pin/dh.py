@@ -128,8 +128,12 @@ def as_vector(value, *, size: int, what: str) -> np.ndarray:
     """``value`` as a float array whose last axis has ``size`` finite entries.
 
     Raises :class:`InvalidInput` naming ``what`` for non-numeric, NaN/inf or
-    wrongly shaped input.
+    wrongly shaped input. A float64 vector of the right size is returned as it is.
     """
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (size,):
+        if all(map(math.isfinite, value.tolist())):  # the hot path: no temporaries
+            return value
+        raise InvalidInput(what, value, "has NaN or infinite entries")
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError):

@@ -80,13 +80,13 @@ def wrap_angles(q: np.ndarray, model: pin.Model) -> np.ndarray:
 
     A coordinate is left as it is when its wrapped value would leave the model's limits.
     """
-    out = np.array(q, dtype=float)
-    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
+    out = np.array(q, dtype=float).tolist()
+    lower, upper = model.lowerPositionLimit.tolist(), model.upperPositionLimit.tolist()
     for i in _revolute_indices(model):
         wrapped = math.atan2(math.sin(out[i]), math.cos(out[i]))
         if lower[i] - 1e-12 <= wrapped <= upper[i] + 1e-12:
             out[i] = wrapped
-    return out
+    return np.array(out)
 
 
 def _check_options(tol: float, max_iter: int, damping: float) -> None:

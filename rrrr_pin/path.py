@@ -1,4 +1,4 @@
-"""Continuous Cartesian paths: targets along a line, circle, polyline or CSV, solved point by point.
+"""Continuous Cartesian paths: targets along a line, circle, polyline, solved point by point.
 
 :func:`solve_path` walks the targets in order; each point is the member of the
 closed-form family (:mod:`rrrr_pin.family`) on the current branch nearest the previous
@@ -17,7 +17,6 @@ joint change); positions are metres, angles radians.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 
@@ -29,11 +28,11 @@ from .errors import InvalidInput, NoSolution
 from .workspace import RELATIVE_SLACK
 
 __all__ = ["PITCH_POLICIES", "BREAK_KINDS", "DEFAULT_MAX_JOINT_STEP", "PathBreak", "PathSolution",
-           "CrossCheck", "line_path", "circle_path", "polyline_path", "read_points_csv", "solve_path",
+           "CrossCheck", "line_path", "circle_path", "polyline_path", "solve_path",
            "cross_check"]
 
 PITCH_POLICIES = ("min-motion", "constant")
-BREAK_KINDS = ("unreachable", "branch", "jump", "pitch")
+BREAK_KINDS = ("unreachable", "branch", "jump", "pitch", "cross-check")
 DEFAULT_MAX_JOINT_STEP = math.radians(10.0)
 """Default threshold [rad] above which a joint step is reported as a ``"jump"``."""
 _TWO_PI = 2.0 * math.pi
@@ -155,37 +154,6 @@ def polyline_path(vertices, *, spacing: float) -> np.ndarray:
     return np.vstack(out)
 
 
-def read_points_csv(handle, source: str = "points file") -> np.ndarray:
-    """Targets (N >= 1, 3) [m] from a CSV text handle with the header ``x,y,z``.
-
-    Blank lines are skipped. Raises :class:`InvalidInput` naming ``source`` and the line
-    for an empty file, a missing header, a row without 3 finite numbers, or no rows.
-    """
-    reader = csv.reader(handle)
-    header = next(reader, None)
-    if header is None:
-        raise InvalidInput("points file", source, "is empty (it needs a header x,y,z)")
-    if [h.strip().lower() for h in header] != ["x", "y", "z"]:
-        raise InvalidInput("points file", source, f"must start with the header x,y,z, got {header}")
-    rows = []
-    for row in reader:
-        if not any(cell.strip() for cell in row):
-            continue
-        where = f"{source} line {reader.line_num}"
-        if len(row) != 3:
-            raise InvalidInput(where, row, f"must have 3 values x,y,z, got {len(row)}")
-        try:
-            values = [float(cell) for cell in row]
-        except ValueError:
-            raise InvalidInput(where, row, "is not 3 numbers") from None
-        if not all(math.isfinite(v) for v in values):
-            raise InvalidInput(where, row, "has NaN or infinite entries")
-        rows.append(values)
-    if not rows:
-        raise InvalidInput("points file", source, "has a header but no rows")
-    return np.array(rows)
-
-
 # ----------------------------------------------------------------------------- the local solver
 
 
@@ -252,59 +220,60 @@ def _plane(point, shoulder: float, q1_prev: float):
     return _fix(math.atan2(shoulder * y, shoulder * x)), shoulder * rho
 
 
-def _clamp_offset(t: float, side: float, low: float, high: float) -> tuple[float, float]:
-    """The window offset t >= 0 on ``side`` moved into [low, high], crossing psi or psi+pi
-    onto the other piece where the two pieces join (low == 0, high == pi)."""
-    if t < low:
-        if low == 0.0:
-            return -t, -side
-        return low, side
-    if t > high:
-        if high == math.pi:
-            return _TWO_PI - t, -side
-        return high, side
-    return t, side
-
-
 def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: bool):
-    """The member of ``branch`` nearest ``prev`` (or, with ``hold``, at the pitch nearest phi0)."""
+    """The member of ``branch`` nearest ``prev`` (q, pitch, pitch_moved) from the start pitch
+    ``phi0`` [rad]; with ``hold``, the member at the feasible pitch nearest phi0.
+
+    The pitch is phi = psi + side * t with t the offset into the window; where the two
+    window pieces join (B = 0 or A = pi) t runs on across the join. The search is a
+    safeguarded secant/Gauss-Newton on df/dt with a shrinking bracket (bisection when a
+    step leaves it), so it converges to the local minimum the warm start descends into.
+    """
     shoulder = 1.0 if branch.shoulder == "front" else -1.0
     q1, rho = _plane(point, shoulder, prev[0])
     zz = float(point[2]) - arm.a1
     psi, high, low = arm.window(rho, zz)
     delta = _diff(_fix(math.atan2(math.sin(phi0), math.cos(phi0))), _fix(psi))
-    side = 1.0 if delta >= 0.0 else -1.0
-    t, side = _clamp_offset(abs(delta), side, low, high)
+    side, t = (1.0 if delta >= 0.0 else -1.0), abs(delta)
     sign = branch.sign
+    if hold:
+        t_held = min(max(t, low), high)
+        q2, q3, q4, _, _ = arm.member(rho, zz, psi + side * t_held, sign)
+        phi = _fix(math.atan2(math.sin(psi + side * t_held), math.cos(psi + side * t_held)))
+        return (q1, _fix(q2), _fix(q3), _fix(q4)), phi, t_held != t
+    eps = 1e-14 * (high - low)
+    bl = -high if low == 0.0 else low + eps
+    bh = _TWO_PI - low if high == math.pi else high - eps
+    if low == 0.0 and high == math.pi:
+        bl, bh = t - math.pi, t + math.pi
+    t = min(max(t, bl), bh)
     p2, p3, p4 = prev[1], prev[2], prev[3]
     t_old = g_old = None
-    nudged = False
-    for _ in range(30):
+    for _ in range(60):
         q2, q3, q4, d2, d3 = arm.member(rho, zz, psi + side * t, sign)
-        if hold:
+        if d2 is None:  # numerically on a window end
             break
-        if d2 is None:  # on a window end (elbow straight or folded): look just inside, once
-            if nudged or high - low < 1e-9:
-                break
-            nudged, t_old = True, None
-            t = t - 1e-7 * (high - low) if t >= 0.5 * (low + high) else t + 1e-7 * (high - low)
-            continue
         e2, e3, e4 = _diff(q2, p2), _diff(q3, p3), _diff(q4, p4)
         d4 = 1.0 - d2 - d3
         g = side * (e2 * d2 + e3 * d3 + e4 * d4)  # (1/2) df/dt
-        if t_old is not None and (g - g_old) * (t - t_old) > 0.0:
-            step = -g * (t - t_old) / (g - g_old)  # secant, where the slope says convex
+        if g > 0.0:
+            bh = t
+        elif g < 0.0:
+            bl = t
         else:
-            step = -g / (d2 * d2 + d3 * d3 + d4 * d4)  # Gauss-Newton
-        t_old, g_old = t, g
-        t_new, side_new = _clamp_offset(t + step, side, low, high)
-        if side_new != side:
-            t_old = g_old = None
-        if abs(t_new - t) < 1e-13 and side_new == side:
             break
-        t, side = t_new, side_new
-    q = (q1, _fix(q2), _fix(q3), _fix(q4))
-    return q, _fix(math.atan2(math.sin(psi + side * t), math.cos(psi + side * t))), t != abs(delta) and hold
+        if t_old is not None and (g - g_old) * (t - t_old) > 0.0:
+            t_new = t - g * (t - t_old) / (g - g_old)  # secant, where the slope says convex
+        else:
+            t_new = t - g / (d2 * d2 + d3 * d3 + d4 * d4)  # Gauss-Newton
+        if not bl < t_new < bh:
+            t_new = 0.5 * (bl + bh)
+        t_old, g_old = t, g
+        if abs(t_new - t) < 1e-13 or bh - bl < 1e-13:
+            break
+        t = t_new
+    phi = _fix(math.atan2(math.sin(psi + side * t), math.cos(psi + side * t)))
+    return (q1, _fix(q2), _fix(q3), _fix(q4)), phi, False
 
 
 def _step(q, prev) -> float:
@@ -430,3 +399,57 @@ def solve_path(targets, links: LinkLengths, *, seed=None, pitch_policy: str = "m
     breaks.sort(key=lambda b: (b.index, BREAK_KINDS.index(b.kind)))
     return PathSolution(points, q_out, tuple(branches), pitch_out, step_out, tuple(breaks), pitch_policy,
                         pitch if hold else None, seed)
+
+
+@dataclass(frozen=True)
+class CrossCheck:
+    """The corrected Newton re-solving each point of a :class:`PathSolution`.
+
+    Attributes:
+        q: (N, 4) [rad], Newton's answer seeded from the previous family point (the
+            path's seed for the first); NaN at unreachable points.
+        converged: (N,) bool, Newton met its tolerance.
+        deviation: (N,) [rad], ||wrap(q_newton - q_family)||.
+        agrees: (N,) bool: converged, and Newton's answer is within the family step
+            (+1e-7 rad) of the family's; for the first point: converged, and the family
+            answer is no farther from the seed than Newton's (the family's is the closest).
+        breaks: a ``"cross-check"`` :class:`PathBreak` for each point that disagrees.
+    """
+
+    q: np.ndarray
+    converged: np.ndarray
+    deviation: np.ndarray
+    agrees: np.ndarray
+    breaks: tuple[PathBreak, ...]
+
+
+def _norm_wrapped(a, b) -> float:
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    return float(np.linalg.norm(np.arctan2(np.sin(d), np.cos(d))))
+
+
+def cross_check(path: PathSolution, model, data, frame: int, *, tol: float = 1e-10) -> CrossCheck:
+    """Re-solve every solved point of ``path`` by :func:`rrrr_pin.newton.newton` (no restarts)
+    seeded from the previous family point, and compare (``tol`` [m] is Newton's)."""
+    from .newton import newton
+
+    n = len(path.targets)
+    q_n, deviation = np.full((n, 4), np.nan), np.full(n, np.nan)
+    converged, agrees = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    breaks, seed, first = [], path.seed, True
+    for i in np.nonzero(path.reachable)[0]:
+        result = newton(model, data, frame, path.targets[i], seed, tol=tol, restarts=0)
+        q_f = path.q[i]
+        q_n[i], converged[i] = result.q, result.converged
+        deviation[i] = _norm_wrapped(result.q, q_f)
+        family_step = _norm_wrapped(q_f, seed)
+        if first:
+            ok = path.held_pitch is not None or family_step <= _norm_wrapped(result.q, seed) + 1e-9
+        else:
+            ok = deviation[i] <= family_step + 1e-7
+        agrees[i] = result.converged and ok
+        if not agrees[i]:
+            breaks.append(PathBreak(int(i), "cross-check", f"point {i}: Newton ({result.status}) lands "
+                                    f"{math.degrees(deviation[i]):.4g} deg from the family answer"))
+        seed, first = q_f, False
+    return CrossCheck(q_n, converged, deviation, agrees, tuple(breaks))

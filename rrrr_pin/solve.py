@@ -21,13 +21,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import family, geometric, newton, paper
+from .batch import newton_batch
 from .dh import as_vector
-from .errors import InvalidInput
+from .errors import InvalidInput, RrrrPinError
 from .model import Robot, endpoint_position
 from .validate import Validation, validate
 from .workspace import check_reachable
 
-__all__ = ["METHODS", "PAPER_GUESS", "SolveResult", "solve"]
+__all__ = ["METHODS", "PAPER_GUESS", "PAPER_GUESS_DEG", "SolveResult", "solve", "solve_all"]
 
 METHODS = ("newton", "paper", "geometric", "closest", "min-norm")
 PAPER_GUESS_DEG = (-30.0, 0.0, -30.0, 60.0)
@@ -151,14 +152,20 @@ def solve(
         q, converged = family.closest(target, seed, links).q, True
     else:
         q, converged = family.min_norm(target, links).q, True
-    position_error = float(np.linalg.norm(endpoint_position(model, data, q, frame) - target))
+    return _result(robot, method, target, q, converged, status, iterations, abs_err, iterates, check)
+
+
+def _result(robot, method, target, q, converged, status, iterations, abs_err, iterates, check) -> SolveResult:
+    """The uniform result: Pinocchio's FK error and the family's verdict on ``q``."""
+    q = np.asarray(q, dtype=float)
+    position_error = float(np.linalg.norm(endpoint_position(robot.model, robot.data, q, robot.frame_id) - target))
     # The paper's answers are only as exact as its 1e-6 deg step stop allows.
-    loose = method == "paper"
-    verdict = validate(q, target, links, q_tol=1e-5 if loose else 1e-9, p_tol=1e-5 if loose else 1e-9) if check else None
+    tol = 1e-5 if method == "paper" else 1e-9
+    verdict = validate(q, target, robot.links, q_tol=tol, p_tol=tol) if check else None
     return SolveResult(
         method=method,
         target=target,
-        q=np.asarray(q, dtype=float),
+        q=q,
         converged=bool(converged),
         status=status,
         iterations=iterations,
@@ -170,3 +177,67 @@ def solve(
         validation=verdict,
         iterates=iterates,
     )
+
+
+def solve_all(
+    robot: Robot,
+    targets,
+    *,
+    method: str = "newton",
+    guesses_deg=None,
+    tol: float | None = None,
+    max_iter: int | None = None,
+    respect_limits: bool = False,
+    check: bool = True,
+) -> list[SolveResult | RrrrPinError]:
+    """Solve many targets; one entry per target: its result, or the error it raised.
+
+    ``newton`` runs the vectorised :func:`rrrr_pin.batch.newton_batch` (targets it does
+    not converge are retried by the single solver with its restarts); ``closest`` and
+    ``min-norm`` run the family's batch searches; ``paper`` and ``geometric`` go one by
+    one. A bad target does not stop the others.
+
+    Args:
+        targets: (N, 3) [m].
+        guesses_deg: (N, 4) or (4,) seeds [deg] (default: the paper's guess).
+        Other arguments as :func:`solve`.
+    """
+    if method not in METHODS:
+        raise InvalidInput("method", method, f"is not one of {', '.join(METHODS)}")
+    points = as_vector(targets, size=3, what="targets").reshape(-1, 3)
+    n = len(points)
+    guesses = np.broadcast_to(
+        as_vector(PAPER_GUESS_DEG if guesses_deg is None else guesses_deg, size=4, what="guesses"), (n, 4)
+    )
+    out: list = [None] * n
+    reachable = []
+    for i, point in enumerate(points):
+        try:
+            check_reachable(point, robot.links)
+            reachable.append(i)
+        except RrrrPinError as exc:
+            out[i] = exc
+    idx = np.array(reachable, dtype=int)
+    links = robot.links
+    if method == "newton" and not respect_limits and len(idx):
+        batch = newton_batch(points[idx], np.radians(guesses[idx]), links,
+                             tol=newton.DEFAULT_TOL if tol is None else tol,
+                             max_iter=newton.DEFAULT_MAX_ITER if max_iter is None else max_iter)
+        for k, i in enumerate(idx):
+            if batch.converged[k]:
+                out[i] = _result(robot, method, points[i], batch.q[k], True, "converged",
+                                 int(batch.iterations[k]), None, None, check)
+        idx = np.array([i for i in idx if out[i] is None], dtype=int)
+    elif method in ("closest", "min-norm") and len(idx):
+        found = (family.closest_batch(points[idx], np.radians(guesses[idx]), links) if method == "closest"
+                 else family.min_norm_batch(points[idx], links))
+        for k, i in enumerate(idx):
+            out[i] = _result(robot, method, points[i], found.q[k], True, "converged", None, None, None, check)
+        idx = idx[:0]
+    for i in idx:
+        try:
+            out[i] = solve(robot, points[i], method=method, guess_deg=guesses[i], tol=tol, max_iter=max_iter,
+                           respect_limits=respect_limits, check=check)
+        except RrrrPinError as exc:
+            out[i] = exc
+    return out

@@ -188,3 +188,29 @@ def test_json_path_that_is_a_folder_is_refused_before_any_work(tmp_path):
 def test_non_positive_counts_are_refused(tmp_path, option):
     code, _, stderr = _run(["reproduce", "--out", str(tmp_path), option, "0"])
     assert code == 2 and stderr.startswith("error: ") and "'0'" in stderr
+
+
+def test_markdown_tables_are_well_formed(report):
+    table = []
+    for line in report["markdown"].splitlines() + [""]:
+        if line.startswith("|"):
+            table.append(line.replace("\\|", ""))
+            continue
+        if table:
+            assert len({row.count("|") for row in table}) == 1, table[0]
+            assert set(table[1].replace("|", "").split()) == {"---"}
+            table = []
+
+
+def test_markdown_into_a_marked_report_keeps_its_prose(report, tmp_path):
+    document = tmp_path / "REPORT.md"
+    document.write_text(
+        "# Prose before\n<!-- reproduce:begin -->\nstale\n<!-- reproduce:end -->\nprose after\n")
+    argv = ["reproduce", "--out", str(tmp_path / "f"), "--markdown", str(document), "--repeats", "1",
+            "--samples", "1000"]
+    code, _, _ = _run(argv)
+    text = document.read_text()
+    assert code == 0
+    assert text.startswith("# Prose before\n<!-- reproduce:begin -->\n") and text.endswith(
+        "<!-- reproduce:end -->\nprose after\n")
+    assert "stale" not in text and "### Table 2" in text

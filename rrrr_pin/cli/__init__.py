@@ -1,8 +1,10 @@
 """The ``rrrr-pin`` command line: one sub-command per module in this package.
 
 Every failure the user can cause ends as one line ``error: ...`` on stderr and a
-non-zero exit (2 for bad input, 1 for a solve that did not succeed), never a traceback.
-Set ``RRRR_PIN_DEBUG=1`` to see the traceback of an internal error.
+non-zero exit, never a traceback. Exit codes (``docs/ERRORS.md``): 0 ok, 1 not solved
+(iteration cap, stall, joint limit, no solution on the asked branch), 2 bad input,
+3 internal error, 130 interrupted. Set ``RRRR_PIN_DEBUG=1`` to see the traceback of an
+internal error.
 """
 
 from __future__ import annotations
@@ -10,10 +12,11 @@ from __future__ import annotations
 import os
 import sys
 
-from ..errors import RrrrPinError
+from ..errors import NoSolution, NotConverged, RrrrPinError
 from . import _common
+from ._common import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_NOT_SOLVED
 
-__all__ = ["main", "COMMANDS"]
+__all__ = ["main", "COMMANDS", "exit_code"]
 
 COMMANDS = ("urdf", "solve", "view", "reproduce", "bench", "path")
 
@@ -36,6 +39,16 @@ def build_parser() -> _common.Parser:
     return parser
 
 
+def exit_code(exc: RrrrPinError) -> int:
+    """The exit code of an rrrr-pin error: 1 when a valid input was not solved, else 2."""
+    return EXIT_NOT_SOLVED if isinstance(exc, (NoSolution, NotConverged)) else EXIT_BAD_INPUT
+
+
+def _os_message(exc: OSError) -> str:
+    where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+    return f"{exc.strerror or type(exc).__name__}{where}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI with ``argv`` (default: ``sys.argv[1:]``) and return the exit code."""
     try:
@@ -43,17 +56,35 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
         return int(args.func(args) or 0)
     except _common.UsageError as exc:
-        return _common.fail(str(exc), code=2)
+        return _common.fail(str(exc), code=EXIT_BAD_INPUT)
     except RrrrPinError as exc:
-        return _common.fail(str(exc), code=2)
+        return _common.fail(str(exc), code=exit_code(exc))
     except KeyboardInterrupt:
-        return _common.fail("interrupted", code=130)
-    except BrokenPipeError:
+        return _common.fail("interrupted", code=EXIT_INTERRUPTED)
+    except BrokenPipeError:  # the reader went away (`rrrr-pin urdf | head`): not an error
+        _silence_stdout()
         return 0
+    except SystemExit as exc:  # --help (argparse's only exit left): keep its code in-process
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else EXIT_BAD_INPUT)
+    except OSError as exc:  # the file system refused something the user asked for
+        if os.environ.get("RRRR_PIN_DEBUG"):
+            raise
+        return _common.fail(_os_message(exc), code=EXIT_BAD_INPUT)
     except Exception as exc:  # an internal error: still one line unless debugging
         if os.environ.get("RRRR_PIN_DEBUG"):
             raise
-        return _common.fail(f"internal error: {type(exc).__name__}: {exc} (set RRRR_PIN_DEBUG=1 for the traceback)", code=3)
+        return _common.fail(f"internal error: {type(exc).__name__}: {exc} (set RRRR_PIN_DEBUG=1 for the traceback)",
+                            code=EXIT_INTERNAL)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so that the interpreter's final flush does not complain."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # no real stdout (captured in-process)
+        pass
 
 
 if __name__ == "__main__":

@@ -11,7 +11,19 @@ from ..dh import LinkLengths
 from ..errors import RrrrPinError
 
 __all__ = ["Parser", "UsageError", "fail", "finite_float", "positive_float", "positive_int",
-           "add_robot_options", "robot_from_args", "print_json"]
+           "add_robot_options", "robot_from_args", "print_json", "EXIT_OK", "EXIT_NOT_SOLVED",
+           "EXIT_BAD_INPUT", "EXIT_INTERNAL", "EXIT_INTERRUPTED"]
+
+EXIT_OK = 0
+"""Everything asked for was done (every target solved)."""
+EXIT_NOT_SOLVED = 1
+"""The input was fine but a target was not solved (iteration cap, stall, joint limit, no branch)."""
+EXIT_BAD_INPUT = 2
+"""Bad input: a malformed command line, value, file, output path, or a busy port."""
+EXIT_INTERNAL = 3
+"""An internal error (a bug): please report it, with ``RRRR_PIN_DEBUG=1`` for the traceback."""
+EXIT_INTERRUPTED = 130
+"""Interrupted by Ctrl-C (SIGINT)."""
 
 
 class UsageError(Exception):

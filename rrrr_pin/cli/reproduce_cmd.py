@@ -4,8 +4,9 @@ Prints the tables (the paper's printed value, ours at the same precision, and a 
 cell), the corrected Newton, the true least-norm solutions, the iteration-count prediction,
 the normalizer's effect and the geometric branch's coverage; writes the figures (PNG) into
 ``--out`` (default ``reproduction/``), optionally the results as JSON (``--json FILE``) and
-the tables as Markdown (``--markdown FILE``), each atomically. Angles in degrees, positions
-in metres, runtimes in ms on this machine. Progress goes to stderr.
+the tables as Markdown (``--markdown FILE``; into an existing file only between its
+:data:`MARKERS` lines, so a hand-written report keeps its prose), each atomically.
+Angles in degrees, positions in metres, runtimes in ms on this machine. Progress goes to stderr.
 """
 
 from __future__ import annotations
@@ -34,6 +35,8 @@ from ._common import positive_int
 __all__ = ["register", "run", "sections", "reproduction_object", "DEFAULT_OUT"]
 
 DEFAULT_OUT = "reproduction"
+MARKERS = ("<!-- reproduce:begin -->", "<!-- reproduce:end -->")
+"""A ``--markdown`` file holding these lines gets only the text between them replaced."""
 
 
 def register(sub) -> None:
@@ -48,7 +51,9 @@ def register(sub) -> None:
         help=f"folder for the PNG figures, created if missing (default: {DEFAULT_OUT}/)",
     )
     parser.add_argument("--json", metavar="FILE", help="also write the computed results as JSON here")
-    parser.add_argument("--markdown", metavar="FILE", help="also write the printed tables as Markdown here")
+    parser.add_argument("--markdown", metavar="FILE",
+                        help="also write the printed tables as Markdown here (only between the lines "
+                             f"{MARKERS[0]} and {MARKERS[1]} if the file has them)")
     parser.add_argument(
         "--repeats",
         type=positive_int,
@@ -212,9 +217,8 @@ def _render_markdown(secs, figures: dict[str, str]) -> str:
     for title, notes, header, rows in secs:
         lines += [f"### {title}", ""] + [f"{n}" for n in notes] + ([""] if notes else [])
         if header:
-            lines.append("| " + " | ".join(header) + " |")
-            lines.append("|" + "|".join("---" for _ in header) + "|")
-            lines += ["| " + " | ".join(cell.replace("|", "\\|") for cell in row) + " |" for row in rows]
+            for row in [header, ["---"] * len(header), *rows]:
+                lines.append("| " + " | ".join(cell.replace("|", "\\|") for cell in row) + " |")
             lines.append("")
     if figures:
         lines += ["### Figures", ""] + [f"![{name}]({path})" for name, path in figures.items()] + [""]
@@ -258,6 +262,19 @@ def reproduction_object(rep) -> dict:
     return out
 
 
+def _splice(path: str, generated: str) -> str:
+    """Put ``generated`` between the :data:`MARKERS` of the existing file ``path`` (else return it alone)."""
+    try:
+        old = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return generated
+    begin, end = MARKERS
+    start, stop = old.find(begin), old.find(end)
+    if start < 0 or stop < start:
+        return generated
+    return old[: start + len(begin)] + "\n" + generated + old[stop:]
+
+
 def _out_dir(text: str) -> Path:
     path = Path(text)
     if path.exists() and not path.is_dir():
@@ -296,6 +313,6 @@ def run(args) -> int:
         links = {
             name: Path(os.path.relpath(path.resolve(), base)).as_posix() for name, path in written.items()
         }
-        write_atomic(args.markdown, _render_markdown(secs, links))
+        write_atomic(args.markdown, _splice(args.markdown, _render_markdown(secs, links)))
     progress("done")
     return 0

@@ -14,7 +14,7 @@ import math
 import sys
 
 from ..errors import InvalidInput, RrrrPinError
-from ..solve import METHODS, PAPER_GUESS_DEG, SolveResult, solve
+from ..solve import METHODS, PAPER_GUESS_DEG, SolveResult, solve, solve_all
 from ._common import (
     add_robot_options,
     error_object,
@@ -153,39 +153,35 @@ def _run_batch(args) -> int:
     robot = robot_from_args(args)
     default_guess = list(PAPER_GUESS_DEG) if args.guess is None else args.guess
     if args.batch == "-":
-        handle, close = sys.stdin, False
+        rows = list(read_batch(sys.stdin, "<stdin>"))
     else:
         try:
-            handle, close = open(args.batch, newline="", encoding="utf-8"), True
+            with open(args.batch, newline="", encoding="utf-8") as handle:
+                rows = list(read_batch(handle, args.batch))
         except OSError as exc:
             raise InvalidInput("batch file", args.batch, f"cannot be read ({exc.strerror})") from None
-    failures = 0
-    rows = 0
-    try:
-        for line, target, guess, problem in read_batch(handle, args.batch):
-            rows += 1
-            if problem is None:
-                try:
-                    result = _solve_one(robot, args, target, guess or default_guess)
-                except RrrrPinError as exc:
-                    problem = f"line {line}: {exc}"
-                    kind = type(exc).__name__
-                else:
-                    ok = _emit(result, args, line)
-                    failures += not ok
-                    continue
-            else:
-                kind = "InvalidInput"
-            failures += 1
-            if args.json:
-                obj = {"error": {"type": kind, "message": problem}, "line": line}
-                print_json(obj)
-            print(f"error: {problem}", file=sys.stderr)
-    finally:
-        if close:
-            handle.close()
-    if rows == 0:
+    if not rows:
         return fail(f"batch file {args.batch!r} has a header but no rows", code=2)
+    good = [row for row in rows if row[3] is None]
+    solved = iter(solve_all(
+        robot, [row[1] for row in good], method=args.method,
+        guesses_deg=[row[2] or default_guess for row in good],
+        tol=args.tol, max_iter=args.max_iter, respect_limits=args.respect_limits,
+    ) if good else [])
+    failures = 0
+    for line, _, _, problem in rows:
+        if problem is None:
+            result = next(solved)
+            if not isinstance(result, RrrrPinError):
+                failures += not _emit(result, args, line)
+                continue
+            problem, kind = f"line {line}: {result}", type(result).__name__
+        else:
+            kind = "InvalidInput"
+        failures += 1
+        if args.json:
+            print_json({"error": {"type": kind, "message": problem}, "line": line})
+        print(f"error: {problem}", file=sys.stderr)
     return 0 if failures == 0 else 1
 
 

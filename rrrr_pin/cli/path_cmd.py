@@ -1,0 +1,346 @@
+"""``rrrr-pin path line|circle|csv ...``: a Cartesian path solved into a continuous joint trajectory.
+
+Positions in metres, angles (``--guess``, ``--max-joint-step``, ``--pitch``, every
+``*_deg`` field) in degrees. ``--json`` prints one object ``{"points": [{"index",
+"target", "q_deg", "branch": {"shoulder", "elbow"}, "joint_step_deg", "pitch_deg",
+"newton_deviation_deg"}, ...], "breaks": [{"index", "kind", "message"}, ...], ...}``
+(a contract: fields are added, never renamed; unreachable points have null q_deg,
+branch and joint_step_deg). Exit 0 when every point is solved and the Newton
+cross-check agrees, 1 otherwise (an unreachable point), 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import sys
+
+import numpy as np
+
+from .. import path as paths
+from ..errors import InvalidInput, RrrrPinError
+from ..io import check_output_path, write_atomic
+from ._common import (
+    Parser,
+    add_robot_options,
+    error_object,
+    finite_float,
+    positive_float,
+    print_json,
+    robot_from_args,
+)
+
+__all__ = ["register", "run", "read_points_csv", "path_object", "trajectory_csv", "plot_trajectory", "path_scene"]
+
+DEFAULT_STEPS = 100
+PLOT_FORMATS = (".png", ".svg", ".pdf")
+
+
+def _steps(text: str) -> int:
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 2 (points on the path)")
+    return value
+
+
+def _common_options() -> Parser:
+    common = Parser(add_help=False)
+    add_robot_options(common)
+    common.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
+                        help="guess for the first point, degrees (default: the paper's -30 0 -30 60)")
+    common.add_argument("--pitch-policy", choices=paths.PITCH_POLICIES, default="min-motion",
+                        help="min-motion: each point nearest the previous one; constant: hold the pitch "
+                             "q2+q3+q4 (default min-motion)")
+    common.add_argument("--pitch", type=finite_float, metavar="DEG",
+                        help="constant policy: the pitch to hold, degrees (default: the first point's)")
+    common.add_argument("--max-joint-step", type=positive_float, metavar="DEG",
+                        default=math.degrees(paths.DEFAULT_MAX_JOINT_STEP),
+                        help="a joint step above this many degrees is reported as a jump (default 10)")
+    common.add_argument("--no-check", action="store_true", help="skip the Newton cross-check of every point")
+    common.add_argument("--json", action="store_true", help="print the trajectory as one JSON object")
+    common.add_argument("--csv", metavar="FILE", dest="csv_out", help="write the trajectory as CSV (atomically)")
+    common.add_argument("--plot", metavar="FILE", help="plot the joint angles along the path (.png/.svg/.pdf)")
+    common.add_argument("--view", action="store_true", help="animate the path in a live meshcat viewer on 127.0.0.1")
+    common.add_argument("--html", metavar="FILE", help="write the animated path as a self-contained HTML page")
+    common.add_argument("--port", type=int, default=7000, help="port of the live viewer (default 7000)")
+    return common
+
+
+def register(sub) -> None:
+    """Add the ``path`` sub-command and its ``line``, ``circle`` and ``csv`` shapes."""
+    parser = sub.add_parser("path", help="solve a Cartesian path (line, circle, CSV of points) into joint angles")
+    shapes = parser.add_subparsers(dest="shape", metavar="SHAPE", parser_class=Parser)
+    shapes.required = True
+    common = _common_options()
+    line = shapes.add_parser("line", parents=[common], help="a line segment X0 Y0 Z0 -> X1 Y1 Z1 [m]")
+    line.add_argument("ends", nargs=6, type=finite_float, metavar="X0 Y0 Z0 X1 Y1 Z1", help="ends [m]")
+    line.add_argument("--steps", type=_steps, default=DEFAULT_STEPS, help="points on the line (>= 2)")
+    circle = shapes.add_parser("circle", parents=[common], help="a closed circle: centre CX CY CZ [m], radius R [m]")
+    circle.add_argument("circle", nargs=4, type=finite_float, metavar="CX CY CZ R", help="centre and radius [m]")
+    circle.add_argument("--normal", nargs=3, type=finite_float, default=[0.0, 0.0, 1.0],
+                        metavar=("NX", "NY", "NZ"), help="normal of the circle's plane (default 0 0 1)")
+    circle.add_argument("--steps", type=_steps, default=DEFAULT_STEPS, help="points on the circle (>= 2)")
+    points = shapes.add_parser("csv", parents=[common], help="the points of a CSV file with header x,y,z [m]")
+    points.add_argument("file", metavar="FILE", help="CSV with header x,y,z ('-' = stdin)")
+    for shape in (line, circle, points):
+        shape.set_defaults(func=run)
+
+
+def read_points_csv(handle, source: str = "points file") -> np.ndarray:
+    """Targets (N >= 1, 3) [m] from a CSV text handle with the header ``x,y,z``.
+
+    Blank lines are skipped. Raises :class:`InvalidInput` naming ``source`` (and the line)
+    for an empty file, a missing header, a row that is not 3 finite numbers, or no rows.
+    """
+    reader = csv.reader(handle)
+    header = next(reader, None)
+    if header is None:
+        raise InvalidInput("points file", source, "is empty (it needs a header x,y,z)")
+    if [h.strip().lower() for h in header] != ["x", "y", "z"]:
+        raise InvalidInput("points file", source, f"must start with the header x,y,z, got {header}")
+    rows = []
+    for row in reader:
+        if not any(cell.strip() for cell in row):
+            continue
+        where = f"{source} line {reader.line_num}"
+        if len(row) != 3:
+            raise InvalidInput(where, row, f"must have 3 values x,y,z, got {len(row)}")
+        try:
+            values = [float(cell) for cell in row]
+        except ValueError:
+            raise InvalidInput(where, row, "is not 3 numbers") from None
+        if not all(math.isfinite(v) for v in values):
+            raise InvalidInput(where, row, "has NaN or infinite entries")
+        rows.append(values)
+    if not rows:
+        raise InvalidInput("points file", source, "has a header but no rows")
+    return np.array(rows)
+
+
+def _targets(args) -> np.ndarray:
+    if args.shape == "line":
+        return paths.line_path(args.ends[:3], args.ends[3:], steps=args.steps)
+    if args.shape == "circle":
+        return paths.circle_path(args.circle[:3], args.circle[3], normal=args.normal, steps=args.steps)
+    if args.file == "-":
+        return read_points_csv(sys.stdin, "stdin")
+    try:
+        with open(args.file, newline="", encoding="utf-8") as handle:
+            return read_points_csv(handle, args.file)
+    except OSError as exc:
+        raise InvalidInput("points file", args.file, f"cannot be read ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise InvalidInput("points file", args.file, "is not UTF-8 text") from None
+
+
+def _deg(values) -> list[float]:
+    return [math.degrees(float(v)) for v in values]
+
+
+def path_object(solution: paths.PathSolution, check: paths.CrossCheck | None = None) -> dict:
+    """The JSON object of a solved path (the CLI contract)."""
+    points = []
+    for i, target in enumerate(solution.targets):
+        solved = bool(solution.reachable[i])
+        branch = solution.branch[i]
+        points.append({
+            "index": i,
+            "target": [float(v) for v in target],
+            "q_deg": _deg(solution.q[i]) if solved else None,
+            "branch": {"shoulder": branch.shoulder, "elbow": branch.elbow} if solved else None,
+            "joint_step_deg": math.degrees(solution.joint_step[i]) if solved else None,
+            "pitch_deg": math.degrees(solution.pitch[i]) if solved else None,
+            "newton_deviation_deg": (math.degrees(check.deviation[i]) if check is not None and solved else None),
+        })
+    breaks = sorted((*solution.breaks, *(check.breaks if check is not None else ())), key=lambda b: b.index)
+    return {
+        "points": points,
+        "breaks": [{"index": b.index, "kind": b.kind, "message": b.message,
+                    **({"last_index": b.last_index} if b.last_index is not None else {})} for b in breaks],
+        "pitch_policy": solution.policy,
+        "held_pitch_deg": None if solution.held_pitch is None else math.degrees(solution.held_pitch),
+        "max_joint_step_deg": math.degrees(solution.max_joint_step),
+        "all_reachable": bool(solution.reachable.all()),
+        "cross_check_agrees": None if check is None else bool(check.agrees[solution.reachable].all()),
+    }
+
+
+def trajectory_csv(solution: paths.PathSolution) -> str:
+    """The trajectory as CSV text: target [m], q [deg], branch, pitch and joint step [deg]."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(["index", "x", "y", "z", "q1_deg", "q2_deg", "q3_deg", "q4_deg", "shoulder", "elbow",
+                     "pitch_deg", "joint_step_deg"])
+    for i, target in enumerate(solution.targets):
+        row = [i, *(repr(float(v)) for v in target)]
+        if solution.reachable[i]:
+            b = solution.branch[i]
+            row += [repr(v) for v in _deg(solution.q[i])] + [b.shoulder, b.elbow,
+                                                              repr(math.degrees(solution.pitch[i])),
+                                                              repr(math.degrees(solution.joint_step[i]))]
+        else:
+            row += [""] * 8
+        writer.writerow(row)
+    return out.getvalue()
+
+
+def _human(solution: paths.PathSolution, check, breaks) -> str:
+    solved = int(solution.reachable.sum())
+    used = sorted({str(b) for b in solution.branch if b is not None})
+    lines = [f"points          {len(solution.targets)} ({solved} solved)",
+             f"pitch policy    {solution.policy}",
+             f"max joint step  {math.degrees(solution.max_joint_step):.4g} deg",
+             f"branches        {', '.join(used) or '-'}"]
+    if check is not None:
+        later = check.deviation[np.nonzero(solution.reachable)[0][1:]]
+        lines.append(f"newton check    {'agrees' if check.agrees[solution.reachable].all() else 'DISAGREES'} "
+                     f"(largest deviation after the first point {math.degrees(later.max(initial=0.0)):.3g} deg)")
+    lines.append(f"breaks          {len(breaks) or 'none'}")
+    lines += [f"  [{b.kind}] {b.message}" for b in breaks]
+    return "\n".join(lines)
+
+
+def _check_outputs(args) -> None:
+    for name in ("csv_out", "plot", "html"):
+        if getattr(args, name):
+            check_output_path(getattr(args, name))
+    if args.plot and not args.plot.lower().endswith(PLOT_FORMATS):
+        raise InvalidInput("--plot", args.plot, f"must end in one of {', '.join(PLOT_FORMATS)}")
+    if args.pitch is not None and args.pitch_policy != "constant":
+        raise InvalidInput("--pitch", args.pitch, "needs --pitch-policy constant")
+
+
+def run(args) -> int:
+    """Build the path, solve it, write/show what was asked; the exit code is the contract above."""
+    try:
+        _check_outputs(args)
+        targets = _targets(args)
+        robot = robot_from_args(args)
+        solution = paths.solve_path(
+            targets, robot.links, seed=None if args.guess is None else np.radians(args.guess),
+            pitch_policy=args.pitch_policy, pitch=None if args.pitch is None else math.radians(args.pitch),
+            max_joint_step=math.radians(args.max_joint_step))
+    except RrrrPinError as exc:
+        if args.json:
+            print_json(error_object(exc))
+        raise
+    check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
+    obj = path_object(solution, check)
+    if args.csv_out:
+        write_atomic(args.csv_out, trajectory_csv(solution))
+    if args.plot:
+        write_atomic(args.plot, plot_trajectory(solution, fmt=args.plot.rsplit(".", 1)[-1].lower()))
+    if args.json:
+        print_json(obj)
+    else:
+        breaks = sorted((*solution.breaks, *(check.breaks if check else ())), key=lambda b: b.index)
+        print(_human(solution, check, breaks))
+    ok = obj["all_reachable"] and obj["cross_check_agrees"] is not False
+    if args.html or args.view:
+        _show(robot, solution, args)
+    if not ok and not args.json:
+        missing = np.nonzero(~solution.reachable)[0]
+        why = (f"{len(missing)} point(s) out of reach, the first at index {missing[0]}" if len(missing)
+               else "the Newton cross-check disagrees")
+        print(f"error: the path is not fully solved: {why}", file=sys.stderr)
+    return 0 if ok else 1
+
+
+_KIND_STYLE = {"unreachable": ("tab:red", "-"), "branch": ("tab:purple", "--"), "jump": ("tab:orange", ":"),
+               "pitch": ("tab:gray", "-."), "cross-check": ("black", "-")}
+
+
+def plot_trajectory(solution: paths.PathSolution, *, fmt: str = "png") -> bytes:
+    """The joint angles [deg] (top) and joint steps [deg] (bottom) against the point index,
+    breaks marked by vertical lines; the figure's bytes in ``fmt`` (png, svg or pdf)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    index = np.arange(len(solution.targets))
+    fig = Figure(figsize=(8.0, 5.5), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1))
+    for k in range(4):
+        top.plot(index, np.degrees(solution.q[:, k]), lw=1.4, label=f"q{k + 1}")
+    bottom.plot(index, np.degrees(solution.joint_step), color="tab:blue", lw=1.0)
+    bottom.axhline(math.degrees(solution.max_joint_step), color="tab:blue", lw=0.6, ls=":")
+    seen = set()
+    for b in solution.breaks:
+        colour, style = _KIND_STYLE.get(b.kind, ("black", "-"))
+        for ax in (top, bottom):
+            ax.axvline(b.index, color=colour, ls=style, lw=0.9, label=None if b.kind in seen or ax is bottom
+                       else b.kind)
+        seen.add(b.kind)
+    top.set_ylabel("joint angle [deg]")
+    top.set_title(f"joint angles along the path ({solution.policy}, {len(index)} points, "
+                  f"{len(solution.breaks)} breaks)")
+    top.legend(loc="upper right", fontsize=8, ncols=2)
+    top.grid(alpha=0.3)
+    bottom.set_ylabel("joint step [deg]")
+    bottom.set_xlabel("point index")
+    bottom.grid(alpha=0.3)
+    out = io.BytesIO()
+    fig.savefig(out, format=fmt, dpi=110)
+    return out.getvalue()
+
+
+PATH_COLOUR = 0x3070D0
+UNREACHABLE_COLOUR = 0xE02020
+
+
+def path_scene(solution: paths.PathSolution, *, max_frames: int = 200):
+    """The :class:`~rrrr_pin.viz.Scene` of a path: the arm played through the solved points
+    (thinned to ``max_frames``), the last solved point drawn solid, the endpoint's trail."""
+    from ..viz import Arm, Scene
+
+    solved = solution.q[solution.reachable]
+    if len(solved) == 0:
+        raise InvalidInput("path", "every point", "is out of reach; nothing to show")
+    return Scene(Arm(solved[-1], f"{solution.policy} path"), iterates=solved, max_frames=max_frames, fps=25.0)
+
+
+def _draw_targets(vis, solution: paths.PathSolution) -> None:
+    """The planned path (every target, a blue line) and its unreachable targets (red points)."""
+    import meshcat.geometry as mg
+
+    points = solution.targets.T.astype(np.float32)
+    vis["rrrr/path/line"].set_object(mg.Line(mg.PointsGeometry(points),
+                                             mg.LineBasicMaterial(color=PATH_COLOUR, linewidth=2)))
+    bad = solution.targets[~solution.reachable]
+    if len(bad):
+        vis["rrrr/path/unreachable"].set_object(mg.Points(
+            mg.PointsGeometry(bad.T.astype(np.float32)), mg.PointsMaterial(size=0.05, color=UNREACHABLE_COLOUR)))
+
+
+def _show(robot, solution: paths.PathSolution, args) -> None:
+    from ..viz import draw, serve
+    from ..viz_server import LoopbackServer, connect
+    from .view_cmd import _wait_for_stop
+
+    scene = path_scene(solution)
+    if args.html:
+        with LoopbackServer() as server:
+            vis = connect(server)
+            try:
+                draw(vis, robot, scene)
+                _draw_targets(vis, solution)
+                write_atomic(args.html, vis.static_html())
+            finally:
+                vis.window.close()
+        print(f"wrote {args.html}")
+    if args.view:
+        server, vis = serve(robot, scene, port=args.port)
+        try:
+            _draw_targets(vis, solution)
+            print(f"meshcat viewer at {server.web_url} (Ctrl-C to stop)", flush=True)
+            _wait_for_stop()
+        finally:
+            vis.window.close()
+            server.close()

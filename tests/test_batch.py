@@ -1,0 +1,87 @@
+"""The vectorised Newton: every answer checked against Pinocchio's FK and the single solver."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rrrr_pin import model as rmodel
+from rrrr_pin.batch import CHUNK, newton_batch
+from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.errors import InvalidInput
+from rrrr_pin.newton import newton
+from rrrr_pin.workspace import sample_reachable
+
+
+def _pinocchio_errors(robot, q, targets):
+    errors = []
+    for qi, target in zip(q, targets):
+        errors.append(np.linalg.norm(rmodel.endpoint_position(robot.model, robot.data, qi, robot.frame_id) - target))
+    return np.array(errors)
+
+
+@pytest.mark.parametrize("links", [PAPER_LINKS, LinkLengths(0.3, 0.7, 0.45, 0.2)], ids=["paper", "other"])
+@pytest.mark.parametrize("seeds", ["zero", "random"])
+def test_batch_answers_reach_their_targets_in_pinocchio(links, seeds):
+    robot = rmodel.load(links=links)
+    rng = np.random.default_rng(4)
+    n = 2 * CHUNK + 123  # several chunks, the last one partial
+    targets = sample_reachable(n, links, rng=rng)
+    q0 = np.zeros(4) if seeds == "zero" else rng.uniform(-math.pi, math.pi, (n, 4))
+    result = newton_batch(targets, q0, links)
+    assert result.q.shape == (n, 4) and result.iterations.shape == (n,)
+    solved = result.converged
+    assert solved.mean() > 0.995  # no restarts in the batch: a few local minima may remain
+    errors = _pinocchio_errors(robot, result.q, targets)
+    assert np.all(errors[solved] < 1e-10)
+    assert np.allclose(errors[solved], result.position_error[solved], atol=1e-12)
+    # Unconverged targets say so, with their true residual.
+    assert np.all(result.position_error[~solved] >= 1e-10)
+    assert np.all(np.abs(result.q) <= math.pi)
+    assert np.median(result.iterations[solved]) <= 10
+
+
+def test_batch_equals_the_single_solver_step_for_step():
+    robot = rmodel.load()
+    rng = np.random.default_rng(8)
+    targets = sample_reachable(200, robot.links, rng=rng)
+    batch = newton_batch(targets, np.zeros(4), robot.links)
+    for i, target in enumerate(targets):
+        single = newton(robot.model, robot.data, robot.frame_id, target, np.zeros(4), restarts=0)
+        if single.converged and batch.converged[i]:
+            # Same algorithm, same seed: the same iteration count and answer (up to rounding).
+            assert abs(single.iterations - batch.iterations[i]) <= 1
+            d = np.arctan2(np.sin(single.q - batch.q[i]), np.cos(single.q - batch.q[i]))
+            assert np.max(np.abs(d)) < 1e-6
+
+
+def test_iteration_cap_is_per_target_and_honest():
+    targets = fk_position(np.random.default_rng(1).uniform(-3, 3, (50, 4)))
+    result = newton_batch(targets, np.zeros(4), PAPER_LINKS, max_iter=2)
+    assert not result.converged.all()
+    assert np.all(result.iterations <= 2)
+    true = np.linalg.norm(fk_position(result.q) - targets, axis=1)
+    assert np.allclose(true, result.position_error, rtol=1e-9, atol=1e-15)
+
+
+def test_unreachable_targets_do_not_converge():
+    targets = np.array([[1.5, -1.0, 2.5], [9.0, 0.0, 2.0]])
+    result = newton_batch(targets, np.zeros(4), PAPER_LINKS)
+    assert result.converged.tolist() == [True, False]
+    assert result.position_error[1] > 6.0
+
+
+@pytest.mark.parametrize(
+    "targets, seeds, kwargs",
+    [
+        ([[1.0, math.nan, 2.0]], np.zeros(4), {}),
+        ([[1.0, 2.0]], np.zeros(4), {}),
+        ([[1.0, 0.0, 2.0]], np.zeros(3), {}),
+        ([[1.0, 0.0, 2.0]], np.zeros((2, 4)), {}),
+        ([[1.0, 0.0, 2.0]], np.zeros(4), {"tol": 0.0}),
+        ([[1.0, 0.0, 2.0]], np.zeros(4), {"max_iter": 0}),
+    ],
+)
+def test_bad_input_raises(targets, seeds, kwargs):
+    with pytest.raises(InvalidInput):
+        newton_batch(targets, seeds, PAPER_LINKS, **kwargs)
