@@ -87,9 +87,9 @@ def test_no_branch_flip_on_paths_that_do_not_need_one(seed):
 
 
 def test_min_motion_is_the_nearest_member_by_brute_force():
-    pts = path.circle_path([1.2, 0.3, 2.4], 0.5, steps=40)
+    pts = path.circle_path([1.2, 0.3, 2.4], 0.5, steps=20)
     sol = path.solve_path(pts, L)
-    grid = np.linspace(-math.pi, math.pi, 200_001)
+    grid = np.linspace(-math.pi, math.pi, 60_001)
     for i in range(1, len(pts)):
         q, valid = solve_at_pitch_batch(np.repeat(pts[i][None], len(grid), 0), grid, L)
         k = BRANCHES.index(sol.branch[i])

@@ -96,8 +96,8 @@ def files(tmp_path_factory):
         (root / name).write_text(text, encoding="utf-8")
     (root / "a_dir").mkdir()
     (root / "a_dir" / "keep.txt").write_text("keep\n")
-    assert "JointModelP" not in good and "limited" not in good  # the edits above did change something
-    assert contents["limited.urdf"] != good and contents["prismatic.urdf"] != good
+    for name in ("prismatic.urdf", "missing_joint.urdf", "no_endpoint.urdf", "limited.urdf"):
+        assert contents[name] != good, name  # the edit did change something
     return root
 
 
@@ -292,9 +292,9 @@ BAD = [
     Bad("reproduce-out-is-a-file", None, InvalidInput, "", ("reproduce", "--out", "{files}/a_file"),
         "is a file"),
     Bad("reproduce-json-directory", None, InvalidInput, "",
-        ("reproduce", "--out", "{files}/figs", "--json", "{files}/a_dir"), "is a directory"),
+        ("reproduce", "--out", "{files}/a_dir", "--json", "{files}/a_dir"), "is a directory"),
     Bad("reproduce-markdown-directory", None, InvalidInput, "",
-        ("reproduce", "--out", "{files}/figs", "--markdown", "{files}/a_dir"), "is a directory"),
+        ("reproduce", "--out", "{files}/a_dir", "--markdown", "{files}/a_dir"), "is a directory"),
     Bad("bench-json-directory", None, InvalidInput, "", ("bench", "--json", "{files}/a_dir"), "a_dir"),
     Bad("path-csv-directory", None, InvalidInput, "", ("path", "--csv", "{files}/a_dir"), "a_dir"),
     # the viewer
@@ -419,7 +419,7 @@ def _cli_cases():
         if "newton" in broken:
             marks = pytest.mark.xfail(strict=True, reason="bug: solve() marks the boundary answer validated=False "
                                       "(rrrr_pin/validate.py), so `rrrr-pin solve` exits 1")
-        args = [f"{v!r}" for v in target] + ([] if links == PAPER_LINKS else HOLE_ARGS)
+        args = [repr(float(v)) for v in target] + ([] if links == PAPER_LINKS else HOLE_ARGS)
         yield pytest.param(args, marks=marks, id=name)
 
 

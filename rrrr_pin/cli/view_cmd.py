@@ -41,7 +41,8 @@ def _port(text: str) -> int:
 def register(sub) -> None:
     """Add the ``view`` sub-command."""
     parser = sub.add_parser("view", help="show a solve in meshcat (live on 127.0.0.1, or --html FILE)")
-    parser.add_argument("xyz", nargs=3, type=finite_float, metavar="X Y Z", help="target position [m]")
+    for axis in "xyz":
+        parser.add_argument(axis, type=finite_float, metavar=axis.upper(), help=f"target {axis} [m]")
     parser.add_argument("--method", choices=METHODS, default="newton", help="IK method (default: newton)")
     parser.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
                         help="initial guess in degrees (default: the paper's -30 0 -30 60)")
@@ -114,9 +115,9 @@ def run(args) -> int:
     robot = robot_from_args(args)
     guess = None if args.guess is None else [math.radians(v) for v in args.guess]
     if args.method == "paper" and args.guess is not None:
-        result = solve(robot, args.xyz, method="paper", guess_deg=args.guess, record=args.animate)
+        result = solve(robot, (args.x, args.y, args.z), method="paper", guess_deg=args.guess, record=args.animate)
     else:
-        result = solve(robot, args.xyz, method=args.method, guess=guess, record=args.animate)
+        result = solve(robot, (args.x, args.y, args.z), method=args.method, guess=guess, record=args.animate)
     scene = scene_for(robot, result, all_branches=args.all_branches, animate=args.animate)
     q_deg = " ".join(f"{v:.6g}" for v in np.degrees(result.q))
     summary = f"{_label(result)}: q = [{q_deg}] deg, position error {result.position_error:.3g} m"

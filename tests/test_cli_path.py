@@ -1,0 +1,148 @@
+"""``rrrr-pin path``: the JSON contract, exit codes, CSV in and out, the plot, the HTML scene, errors."""
+
+import base64
+import csv
+import json
+import math
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import umsgpack
+import numpy as np
+import pytest
+
+from rrrr_pin.cli import main
+from rrrr_pin.dh import PAPER_LINKS, fk_position
+from rrrr_pin.workspace import reachable_mask
+
+ROOT = Path(__file__).resolve().parents[1]
+CIRCLE = ["circle", "1.2", "0.3", "2.4", "0.4", "--steps", "40"]
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_line_error(code, err):
+    return code == 2 and err.startswith("error: ") and err.count("\n") == 1
+
+
+def test_json_contract(capsys):
+    code, out, err = run(capsys, "path", *CIRCLE, "--normal", "0", "1", "1", "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    assert len(obj["points"]) == 40 and obj["breaks"] == []
+    for i, point in enumerate(obj["points"]):
+        assert {"index", "target", "q_deg", "branch", "joint_step_deg"} <= set(point)
+        assert point["index"] == i
+        assert set(point["branch"]) == {"shoulder", "elbow"}
+        q = np.radians(point["q_deg"])
+        assert np.linalg.norm(fk_position(q, PAPER_LINKS) - point["target"]) < 1e-10
+    steps = [p["joint_step_deg"] for p in obj["points"]]
+    assert steps[0] == 0 and max(steps) == pytest.approx(obj["max_joint_step_deg"])
+
+
+def test_unreachable_point_exits_non_zero_and_is_named(capsys):
+    code, out, err = run(capsys, "path", "line", "1", "0", "2.5", "4", "0", "2.5", "--steps", "20", "--json")
+    assert code == 1
+    obj = json.loads(out)
+    targets = np.array([p["target"] for p in obj["points"]])
+    first = int(np.argmin(reachable_mask(targets, PAPER_LINKS)))
+    unreachable = [b for b in obj["breaks"] if b["kind"] == "unreachable"]
+    assert unreachable[0]["index"] == first and str(first) in unreachable[0]["message"]
+    assert obj["points"][first]["q_deg"] is None and obj["points"][first]["branch"] is None
+    code, out, err = run(capsys, "path", "line", "1", "0", "2.5", "4", "0", "2.5", "--steps", "20")
+    assert code == 1 and err.startswith("error: ") and f"index {first}" in err
+
+
+def test_csv_in_and_out(tmp_path, capsys):
+    src = tmp_path / "points.csv"
+    pts = [[1.0, 0.5, 2.2], [1.05, 0.52, 2.25], [1.1, 0.55, 2.3], [1.12, 0.6, 2.35]]
+    src.write_text("x,y,z\n" + "".join(f"{x},{y},{z}\n" for x, y, z in pts) + "\n", encoding="utf-8")
+    out_csv = tmp_path / "traj.csv"
+    code, out, err = run(capsys, "path", "csv", str(src), "--csv", str(out_csv), "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    rows = list(csv.DictReader(out_csv.open(encoding="utf-8")))
+    assert len(rows) == 4 and sorted(p.name for p in tmp_path.iterdir()) == ["points.csv", "traj.csv"]
+    for row, point, target in zip(rows, obj["points"], pts):
+        q = np.radians([float(row[f"q{k}_deg"]) for k in range(1, 5)])
+        assert np.linalg.norm(fk_position(q, PAPER_LINKS) - target) < 1e-10
+        assert [float(row[k]) for k in "xyz"] == target
+        assert row["shoulder"] == point["branch"]["shoulder"]
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("", "empty"),
+    ("1,2,3\n", "header"),
+    ("x,y,z\n", "no rows"),
+    ("x,y,z\n1,0,2\n1,0\n", "line 3"),
+    ("x,y,z\n1,0,2\n1,zero,2\n", "line 3"),
+    ("x,y,z\n1,0,nan\n", "line 2"),
+])
+def test_bad_csv_is_one_line_error(tmp_path, capsys, text, needle):
+    src = tmp_path / "bad.csv"
+    src.write_text(text, encoding="utf-8")
+    code, out, err = run(capsys, "path", "csv", str(src), "--csv", str(tmp_path / "out.csv"))
+    assert one_line_error(code, err) and needle in err
+    assert not (tmp_path / "out.csv").exists()
+
+
+def test_missing_csv_is_one_line_error(tmp_path, capsys):
+    code, _, err = run(capsys, "path", "csv", str(tmp_path / "nope.csv"))
+    assert one_line_error(code, err) and "nope.csv" in err
+
+
+@pytest.mark.parametrize("argv", [
+    ["circle", "1", "0", "2", "0"],
+    ["circle", "1", "0", "2", "0.3", "--normal", "0", "0", "0"],
+    ["circle", "1", "0", "2", "0.3", "--steps", "1"],
+    ["line", "1", "0", "2", "1", "1", "2", "--steps", "0"],
+    ["line", "1", "0", "nan", "1", "1", "2"],
+    ["line", "1", "0", "2", "1", "1"],
+    ["line", "1", "0", "2", "1", "1", "2", "--max-joint-step", "-3"],
+    ["line", "1", "0", "2", "1", "1", "2", "--pitch", "10"],
+    ["line", "1", "0", "2", "1", "1", "2", "--plot", "plot.bmp"],
+])
+def test_bad_arguments_are_one_line_errors(capsys, argv):
+    code, out, err = run(capsys, "path", *argv)
+    assert one_line_error(code, err), err
+
+
+def test_plot_is_a_png(tmp_path, capsys):
+    out = tmp_path / "joints.png"
+    code, _, err = run(capsys, "path", *CIRCLE, "--plot", str(out))
+    assert code == 0, err
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["joints.png"]
+
+
+def test_html_scene_animates_the_path(tmp_path):
+    out = tmp_path / "path.html"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "path.py"), *CIRCLE, "--html", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    html = out.read_text(encoding="utf-8")
+    assert [p.name for p in tmp_path.iterdir()] == ["path.html"]
+    commands = [umsgpack.unpackb(base64.b64decode(blob)) for blob in
+                re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"', html)]
+    by_path = {c["path"]: c for c in commands if "path" in c}
+    assert "/meshcat/rrrr/trail/line" in by_path and any(c["type"] == "set_animation" for c in commands)
+    line = by_path["/meshcat/rrrr/path/line"]["object"]["geometries"][0]["data"]["attributes"]["position"]
+    drawn = np.frombuffer(line["array"], dtype=np.float32).reshape(-1, 3)
+    from rrrr_pin.path import circle_path
+    np.testing.assert_allclose(drawn, circle_path([1.2, 0.3, 2.4], 0.4, steps=40), atol=1e-6)
+
+
+def test_constant_policy_holds_the_given_pitch(capsys):
+    code, out, err = run(capsys, "path", "circle", "1.2", "0.3", "2.4", "0.3", "--steps", "30",
+                         "--pitch-policy", "constant", "--pitch", "20", "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    for point in obj["points"]:
+        assert point["pitch_deg"] == pytest.approx(20.0, abs=1e-9)
+        assert math.remainder(sum(point["q_deg"][1:]) - 20.0, 360.0) == pytest.approx(0.0, abs=1e-9)
