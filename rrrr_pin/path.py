@@ -24,7 +24,7 @@ import numpy as np
 
 from . import family
 from .dh import LinkLengths, as_vector
-from .errors import InvalidInput, NoSolution
+from .errors import InvalidInput
 from .workspace import RELATIVE_SLACK
 
 __all__ = ["PITCH_POLICIES", "BREAK_KINDS", "DEFAULT_MAX_JOINT_STEP", "PathBreak", "PathSolution",
@@ -41,7 +41,8 @@ _TWO_PI = 2.0 * math.pi
 @dataclass(frozen=True)
 class PathBreak:
     """A place where the trajectory is not continuous: point ``index``, ``kind`` (one of
-    :data:`BREAK_KINDS`) and a one-line ``message``; ``last_index`` ends an unreachable run."""
+    :data:`BREAK_KINDS`) and a one-line ``message``; ``last_index`` ends an unreachable run.
+    """
 
     index: int
     kind: str
@@ -63,6 +64,7 @@ class PathSolution:
         breaks: the continuity breaks, in index order.
         policy: the pitch policy; held_pitch: the pitch [rad] held by ``"constant"`` (else None).
         seed: the guess (4,) [rad] the first point was solved from.
+
     """
 
     targets: np.ndarray
@@ -140,7 +142,8 @@ def circle_path(centre, radius: float, *, normal=(0.0, 0.0, 1.0), steps: int) ->
 
 def polyline_path(vertices, *, spacing: float) -> np.ndarray:
     """Points (M, 3) [m] along the polyline through ``vertices`` (K >= 2, 3) [m], each
-    segment cut evenly into pieces no longer than ``spacing`` [m]; vertices included."""
+    segment cut evenly into pieces no longer than ``spacing`` [m]; vertices included.
+    """
     points = as_vector(vertices, size=3, what="polyline vertices")
     if points.ndim != 2 or len(points) < 2:
         raise InvalidInput("polyline vertices", points.shape, "must have shape (K, 3) with K >= 2")
@@ -148,7 +151,7 @@ def polyline_path(vertices, *, spacing: float) -> np.ndarray:
     if h <= 0.0:
         raise InvalidInput("polyline spacing", spacing, "must be > 0 m")
     out = [points[:1]]
-    for a, b in zip(points[:-1], points[1:]):
+    for a, b in zip(points[:-1], points[1:], strict=False):
         pieces = max(1, math.ceil(float(np.linalg.norm(b - a)) / h))
         out.append(a + np.linspace(0.0, 1.0, pieces + 1)[1:, None] * (b - a))
     return np.vstack(out)
@@ -162,7 +165,7 @@ class _Arm:
 
     def __init__(self, links: LinkLengths) -> None:
         self.links = links
-        a2, a3, a4 = self.a2, self.a3, self.a4 = links.a2, links.a3, links.a4
+        a2, a3, _a4 = self.a2, self.a3, self.a4 = links.a2, links.a3, links.a4
         self.a1 = links.a1
         self.hi, self.lo = a2 + a3, abs(a2 - a3)
         self.hi2, self.lo2 = self.hi**2, self.lo**2
@@ -277,7 +280,7 @@ def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: 
 
 
 def _step(q, prev) -> float:
-    return max(abs(_diff(a, b)) for a, b in zip(q, prev))
+    return max(abs(_diff(a, b)) for a, b in zip(q, prev, strict=False))
 
 
 def _held_candidates(arm, point, prev, phi):
@@ -292,7 +295,8 @@ def _held_candidates(arm, point, prev, phi):
 
 def _first(arm, point, seed, policy, pitch):
     """The first solved point (q, branch, pitch, pitch_moved): the member nearest the guess,
-    at ``pitch`` [rad] when one is held (or at the pitch nearest it when none exists there)."""
+    at ``pitch`` [rad] when one is held (or at the pitch nearest it when none exists there).
+    """
     if policy == "constant" and pitch is not None:
         _, q, branch, pitch_now = _held_candidates(arm, point, seed, pitch)
         return q, branch, pitch_now, abs(_diff(pitch_now, pitch)) > 1e-12
@@ -327,6 +331,7 @@ def solve_path(targets, links: LinkLengths, *, seed=None, pitch_policy: str = "m
 
     Unreachable points get NaN rows and one ``"unreachable"`` break per run; the next
     solved point continues from the last solved one.
+
     """
     from .solve import PAPER_GUESS
 
@@ -414,6 +419,7 @@ class CrossCheck:
             (+1e-7 rad) of the family's; for the first point: converged, and the family
             answer is no farther from the seed than Newton's (the family's is the closest).
         breaks: a ``"cross-check"`` :class:`PathBreak` for each point that disagrees.
+
     """
 
     q: np.ndarray
@@ -430,7 +436,8 @@ def _norm_wrapped(a, b) -> float:
 
 def cross_check(path: PathSolution, model, data, frame: int, *, tol: float = 1e-10) -> CrossCheck:
     """Re-solve every solved point of ``path`` by :func:`rrrr_pin.newton.newton` (no restarts)
-    seeded from the previous family point, and compare (``tol`` [m] is Newton's)."""
+    seeded from the previous family point, and compare (``tol`` [m] is Newton's).
+    """
     from .newton import newton
 
     n = len(path.targets)

@@ -9,9 +9,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-import umsgpack
 import numpy as np
 import pytest
+import umsgpack
 
 from rrrr_pin.cli import main
 from rrrr_pin.dh import PAPER_LINKS, fk_position
@@ -69,7 +69,7 @@ def test_csv_in_and_out(tmp_path, capsys):
     obj = json.loads(out)
     rows = list(csv.DictReader(out_csv.open(encoding="utf-8")))
     assert len(rows) == 4 and sorted(p.name for p in tmp_path.iterdir()) == ["points.csv", "traj.csv"]
-    for row, point, target in zip(rows, obj["points"], pts):
+    for row, point, target in zip(rows, obj["points"], pts, strict=False):
         q = np.radians([float(row[f"q{k}_deg"]) for k in range(1, 5)])
         assert np.linalg.norm(fk_position(q, PAPER_LINKS) - target) < 1e-10
         assert [float(row[k]) for k in "xyz"] == target
@@ -133,7 +133,7 @@ def test_html_scene_animates_the_path(tmp_path):
     by_path = {c["path"]: c for c in commands if "path" in c}
     assert "/meshcat/rrrr/trail/line" in by_path and any(c["type"] == "set_animation" for c in commands)
     line = by_path["/meshcat/rrrr/path/line"]["object"]["geometries"][0]["data"]["attributes"]["position"]
-    drawn = np.frombuffer(line["array"], dtype=np.float32).reshape(-1, 3)
+    drawn = np.frombuffer(line["array"].data, dtype=np.float32).reshape(-1, 3)
     from rrrr_pin.path import circle_path
     np.testing.assert_allclose(drawn, circle_path([1.2, 0.3, 2.4], 0.4, steps=40), atol=1e-6)
 

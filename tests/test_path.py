@@ -72,7 +72,7 @@ def test_joint_step_is_bounded_by_the_jacobian_and_halves_with_the_step(seed):
         bound = h / _sigma_min(sol.q[1:])
         assert np.all(sol.joint_step[1:] <= 1.3 * bound + 1e-12)
         largest.append(sol.max_joint_step)
-    for coarse, fine in zip(largest, largest[1:]):
+    for coarse, fine in zip(largest, largest[1:], strict=False):
         assert 0.4 < fine / coarse < 0.6
 
 

@@ -170,7 +170,10 @@ BAD = [
     # targets
     Bad("target-nan", lambda c: solve(c.robot, [NAN, 0, 1]), InvalidInput, "nan", ("solve", "nan", "0", "1")),
     Bad("target-inf", lambda c: solve(c.robot, [INF, 0, 1]), InvalidInput, "inf", ("solve", "inf", "0", "1")),
-    Bad("target-huge", lambda c: solve(c.robot, [1e400, 0, 1]), InvalidInput, "inf", ("solve", "1e400", "0", "1")),
+    Bad("target-huge", lambda c: solve(c.robot, [1e400, 0, 1]), InvalidInput, "inf", ("solve", "1e400", "0", "1"),
+        "'1e400' is not a finite"),
+    Bad("target-minus-inf", lambda c: solve(c.robot, [0, -INF, 1]), InvalidInput, "-inf",
+        ("solve", "0", "-inf", "1"), "'-inf' is not a finite"),
     Bad("target-text", lambda c: solve(c.robot, ["a", 0, 1]), InvalidInput, "'a'", ("solve", "a", "0", "1")),
     Bad("target-none", lambda c: solve(c.robot, [None, 0, 1]), InvalidInput, "None", None),
     Bad("target-2-values", lambda c: solve(c.robot, [1, 2]), InvalidInput, "[1, 2]", ("solve", "1", "2"),
@@ -634,9 +637,11 @@ def test_help_returns_zero_in_process(capsys):
     assert main(["solve", "--help"]) == 0 and "--max-iter" in capsys.readouterr().out
 
 
-def test_negative_numbers_are_values_not_options(capsys):
-    code, out, err = run_cli(capsys, ["solve", "-1.8", "0.5", "1.5", "--guess", "-90", "-60", "-30", "0"])
+@pytest.mark.parametrize("x", ["-1.8", "-1.8e0", "-18E-1", "-1.80"])
+def test_negative_numbers_are_values_not_options(x, capsys):
+    code, out, err = run_cli(capsys, ["solve", x, "0.5", "1.5", "--guess", "-90", "-6e1", "-30", "0", "--json"])
     assert code == 0, err
+    assert '"target": [-1.8, 0.5, 1.5]' in out
 
 
 # ---------------------------------------------------------------------------------- real processes

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 
 from ..dh import LinkLengths
@@ -30,8 +31,20 @@ class UsageError(Exception):
     """A command line that argparse cannot take."""
 
 
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+"""What argparse must read as a negative value, not an option: -2, -.5, -1e-9, -inf."""
+
+
 class Parser(argparse.ArgumentParser):
-    """An ArgumentParser that raises :class:`UsageError` instead of printing usage and exiting."""
+    """An ArgumentParser that raises :class:`UsageError` instead of printing usage and exiting.
+
+    Negative numbers in any float spelling (``-1e-9``, ``-inf``) are values, so that
+    ``--tol -1e-9`` is refused for its value, and ``solve 1 -1e-3 2`` is a target.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str):  # noqa: D102
         raise UsageError(f"{self.prog}: {message}")

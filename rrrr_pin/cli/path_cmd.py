@@ -258,7 +258,8 @@ _KIND_STYLE = {"unreachable": ("tab:red", "-"), "branch": ("tab:purple", "--"), 
 
 def plot_trajectory(solution: paths.PathSolution, *, fmt: str = "png") -> bytes:
     """The joint angles [deg] (top) and joint steps [deg] (bottom) against the point index,
-    breaks marked by vertical lines; the figure's bytes in ``fmt`` (png, svg or pdf)."""
+    breaks marked by vertical lines; the figure's bytes in ``fmt`` (png, svg or pdf).
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -297,7 +298,8 @@ UNREACHABLE_COLOUR = 0xE02020
 
 def path_scene(solution: paths.PathSolution, *, max_frames: int = 200):
     """The :class:`~rrrr_pin.viz.Scene` of a path: the arm played through the solved points
-    (thinned to ``max_frames``), the last solved point drawn solid, the endpoint's trail."""
+    (thinned to ``max_frames``), the last solved point drawn solid, the endpoint's trail.
+    """
     from ..viz import Arm, Scene
 
     solved = solution.q[solution.reachable]
