@@ -40,8 +40,10 @@ _TWO_PI = 2.0 * math.pi
 
 @dataclass(frozen=True)
 class PathBreak:
-    """A place where the trajectory is not continuous: point ``index``, ``kind`` (one of
-    :data:`BREAK_KINDS`) and a one-line ``message``; ``last_index`` ends an unreachable run.
+    """A place where the trajectory is not continuous.
+
+    Point ``index``, ``kind`` (one of :data:`BREAK_KINDS`) and a one-line ``message``;
+    ``last_index`` is the last point of an unreachable run (else None).
     """
 
     index: int
@@ -141,8 +143,9 @@ def circle_path(centre, radius: float, *, normal=(0.0, 0.0, 1.0), steps: int) ->
 
 
 def polyline_path(vertices, *, spacing: float) -> np.ndarray:
-    """Points (M, 3) [m] along the polyline through ``vertices`` (K >= 2, 3) [m], each
-    segment cut evenly into pieces no longer than ``spacing`` [m]; vertices included.
+    """Points (M, 3) [m] along the polyline through ``vertices`` (K >= 2, 3) [m].
+
+    Each segment is cut evenly into pieces no longer than ``spacing`` [m]; vertices included.
     """
     points = as_vector(vertices, size=3, what="polyline vertices")
     if points.ndim != 2 or len(points) < 2:
@@ -224,8 +227,9 @@ def _plane(point, shoulder: float, q1_prev: float):
 
 
 def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: bool):
-    """The member of ``branch`` nearest ``prev`` (q, pitch, pitch_moved) from the start pitch
-    ``phi0`` [rad]; with ``hold``, the member at the feasible pitch nearest phi0.
+    """Return (q, pitch, pitch_moved): the member of ``branch`` nearest ``prev``, from phi0 [rad].
+
+    With ``hold``, the member at the feasible pitch nearest phi0 instead.
 
     The pitch is phi = psi + side * t with t the offset into the window; where the two
     window pieces join (B = 0 or A = pi) t runs on across the join. The search is a
@@ -294,8 +298,9 @@ def _held_candidates(arm, point, prev, phi):
 
 
 def _first(arm, point, seed, policy, pitch):
-    """The first solved point (q, branch, pitch, pitch_moved): the member nearest the guess,
-    at ``pitch`` [rad] when one is held (or at the pitch nearest it when none exists there).
+    """Return the first point's (q, branch, pitch, pitch_moved): the member nearest the guess.
+
+    At ``pitch`` [rad] when one is held (or at the pitch nearest it when none exists there).
     """
     if policy == "constant" and pitch is not None:
         _, q, branch, pitch_now = _held_candidates(arm, point, seed, pitch)
@@ -390,8 +395,9 @@ def solve_path(targets, links: LinkLengths, *, seed=None, pitch_policy: str = "m
                     q, branch, phi_new, step = alt_q, alt_branch, alt_phi, alt_step
                     moved = hold and abs(_diff(phi_new, pitch)) > 1e-12
                 if step > threshold:
-                    breaks.append(PathBreak(i, "jump", f"point {i}: a joint moves {math.degrees(step):.4g} deg, "
-                                            f"over the {math.degrees(threshold):.4g} deg threshold"))
+                    breaks.append(PathBreak(i, "jump", f"point {i}: a joint moves "
+                                            f"{math.degrees(step):.4g} deg, over the "
+                                            f"{math.degrees(threshold):.4g} deg threshold"))
             phi_prev, phi = phi, phi_new
         if hold and moved and held_ok:
             breaks.append(PathBreak(i, "pitch", f"point {i}: the pitch {math.degrees(pitch):.6g} deg cannot "
@@ -435,8 +441,9 @@ def _norm_wrapped(a, b) -> float:
 
 
 def cross_check(path: PathSolution, model, data, frame: int, *, tol: float = 1e-10) -> CrossCheck:
-    """Re-solve every solved point of ``path`` by :func:`rrrr_pin.newton.newton` (no restarts)
-    seeded from the previous family point, and compare (``tol`` [m] is Newton's).
+    """Re-solve every solved point of ``path`` by :func:`rrrr_pin.newton.newton` and compare.
+
+    Newton (no restarts, tolerance ``tol`` [m]) is seeded from the previous family point.
     """
     from .newton import newton
 

@@ -35,10 +35,13 @@ class Validation:
         ok: both checks passed.
         branch: the family branch of q.
         pitch: q2+q3+q4, wrapped [rad].
-        q_closed_form: the family's solution at that branch and pitch [rad], or None.
+        q_closed_form: the family member q was compared with [rad], or None.
         joint_difference: max |wrap(q - q_closed_form)| [rad] (inf if none).
         position_error: |eq.1 FK(q) - target| [m].
         correction: |pinv(J) e|, the first-order joint change the residual implies [rad].
+        singular: q is at (or next to) a singularity, where joints are only determined
+            to about sqrt(residual / reach) (see :func:`validate`).
+        joint_tolerance: the bound joint_difference was held to [rad].
     """
 
     ok: bool
@@ -48,6 +51,8 @@ class Validation:
     joint_difference: float
     position_error: float
     correction: float
+    singular: bool = False
+    joint_tolerance: float = 0.0
 
 
 def angle_distance(a, b) -> np.ndarray:
@@ -56,33 +61,61 @@ def angle_distance(a, b) -> np.ndarray:
     return np.arctan2(np.sin(d), np.cos(d))
 
 
+SINGULAR = 1e-3
+"""A configuration whose smallest Jacobian singular value is below SINGULAR * reach [m/rad] is singular."""
+
+
+def _difference(q, closed, target, links) -> float:
+    if closed is None:
+        return math.inf
+    diff = angle_distance(q, closed)
+    if math.hypot(target[0], target[1]) < 1e-12 * links.reach:
+        diff[0] = 0.0  # on the base axis q1 is free
+    return float(np.max(np.abs(diff)))
+
+
 def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Validation:
-    """Check the answer ``q`` [rad] for ``target`` [m] against the closed-form family."""
+    """Check the answer ``q`` [rad] for ``target`` [m] against the closed-form family.
+
+    Regular configurations: q, after the first-order correction of its residual, must
+    equal the family member at its branch and pitch to ``q_tol`` [rad], and FK(q) must
+    be within ``p_tol`` * max(1, reach) [m] of the target.
+
+    Singular configurations (the outer and inner workspace boundaries, a stretched or
+    folded elbow): there a residual e moves the joints by about sqrt(|e| / reach), and
+    even the closed form is only that exact in floating point, so q must instead be
+    within ``q_tol + 10 sqrt((|e| + 1e-15 reach) / reach)`` of the nearest family member
+    on its branch; the verdict says ``singular=True``.
+    """
     q = np.asarray(q, dtype=float)
     target = np.asarray(target, dtype=float)
     residual = target - fk_position(q, links)
     error = float(np.linalg.norm(residual))
-    step = np.linalg.lstsq(jacobian(q, links), residual, rcond=1e-12)[0]
-    q = q + step
-    branch, pitch = family.identify(q, links)
+    jac = jacobian(q, links)
+    step = np.linalg.lstsq(jac, residual, rcond=1e-12)[0]
+    corrected = q + step
+    branch, pitch = family.identify(corrected, links)
     try:
-        closed = family.solve_at_pitch(target, pitch, links, branch=branch)
+        closed = family.solve_at_pitch(target, pitch, links, branch=branch, seed=corrected)
     except NoSolution:
         closed = None
-    if closed is None:
-        difference = math.inf
-    else:
-        diff = angle_distance(q, closed)
-        if math.hypot(target[0], target[1]) < 1e-12 * links.reach:
-            diff[0] = 0.0  # on the base axis q1 is free
-        difference = float(np.max(np.abs(diff)))
+    difference = _difference(corrected, closed, target, links)
+    tolerance, singular = q_tol, False
+    if difference > q_tol and np.linalg.svd(jac, compute_uv=False)[-1] < SINGULAR * links.reach:
+        singular = True
+        tolerance = q_tol + 10.0 * math.sqrt((error + 1e-15 * links.reach) / links.reach)
+        nearest = family.closest(target, q, links, branch=branch)
+        closed, pitch = nearest.q, nearest.pitch
+        difference = _difference(q, closed, target, links)
     tol_p = p_tol * max(1.0, links.reach)
     return Validation(
-        ok=difference <= q_tol and error <= tol_p,
+        ok=difference <= tolerance and error <= tol_p,
         branch=branch,
         pitch=pitch,
         q_closed_form=closed,
         joint_difference=difference,
         position_error=error,
         correction=float(np.linalg.norm(step)),
+        singular=singular,
+        joint_tolerance=tolerance,
     )

@@ -37,7 +37,8 @@ def main() -> int:
     for policy in path.PITCH_POLICIES:
         sol = path.solve_path(targets, PAPER_LINKS, pitch_policy=policy)
         err = np.abs(fk_position(sol.q, PAPER_LINKS) - targets).max()
-        us = per_point(lambda p=policy: path.solve_path(targets, PAPER_LINKS, pitch_policy=p), len(targets), args.runs)
+        us = per_point(lambda p=policy: path.solve_path(targets, PAPER_LINKS, pitch_policy=p),
+                       len(targets), args.runs)
         print(f"solve_path {policy:10s} {len(targets)}-point circle: {us:6.2f} us/point "
               f"(median of {args.runs}; max FK error {err:.1e} m; {len(sol.breaks)} breaks)")
     few = targets[:200]

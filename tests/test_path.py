@@ -127,7 +127,8 @@ def test_a_gap_out_of_reach_is_one_break_and_the_path_goes_on():
     pts = path.line_path([0.5, 0.5, 2.0], [0.5, 0.5, 6.0], steps=41)[::-1]  # comes down into reach
     mask = reachable_mask(pts, L)
     sol = path.solve_path(np.vstack([pts[mask][:5], pts[~mask][:3], pts[mask][5:10]]), L)
-    assert [(b.index, b.kind, b.last_index) for b in sol.breaks if b.kind == "unreachable"] == [(5, "unreachable", 7)]
+    gaps = [(b.index, b.last_index) for b in sol.breaks if b.kind == "unreachable"]
+    assert gaps == [(5, 7)]
     assert sol.reachable.sum() == 10
 
 

@@ -666,3 +666,39 @@ def test_console_script_errors_have_no_traceback(files, busy_port):
         out, err = proc.communicate(timeout=60)
         assert proc.returncode == code, (argv, err)
         assert_one_error_line(err, needle)
+
+
+# ---------------------------------------------------------------------------------- found by the properties
+
+@pytest.mark.parametrize("target", [(0.0, 0.0, 3.0), (0.0, 0.0, 2.5)])
+def test_on_axis_target_is_solved(target, robot):
+    result = solve(robot, target)
+    assert result.converged and result.validated and _true_error(result.q, target) < 1e-10
+
+
+@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/newton.py newton() stalls ~5e-10 m from a target 6e-10 m "
+                   "off the base axis, even with its restarts (status 'stalled')")
+def test_near_axis_target_converges(robot):
+    result = solve(robot, (6e-10, 0.0, 2.5))
+    assert result.converged, (result.status, result.position_error)
+
+
+@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/validate.py validate() requires q1 = atan2(y, x) for a "
+                   "target within the residual of the base axis, where q1 is free")
+@pytest.mark.parametrize("target", [(1e-8, 0.0, 3.0), (1e-9, 0.0, 3.0), (0.0, 1e-10, 3.0)])
+def test_near_axis_answer_is_validated(target, robot):
+    result = solve(robot, target)
+    assert result.converged and _true_error(result.q, target) < 1e-10  # a correct answer ...
+    assert result.validated, result.validation  # ... that validate() should accept
+
+
+@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/validate.py validate() rejects an exact answer with a "
+                   "straight elbow (q3 = 0): family.solve_at_pitch is sqrt(eps) ~ 3e-8 rad off there, over q_tol 1e-9")
+@pytest.mark.parametrize("method", ["newton", "closest"])
+def test_straight_elbow_answer_is_validated(method):
+    links = LinkLengths(1.0, 1.0, 1.0, 1.0)
+    q = np.array([0.0, 1.0, 0.0, 1.0])
+    target = fk_position(q, links)
+    result = solve(load(links=links), target, method=method, guess=q)
+    assert result.converged and _true_error(result.q, target, links) < 1e-12
+    assert result.validated, result.validation

@@ -31,7 +31,8 @@ from ._common import (
     robot_from_args,
 )
 
-__all__ = ["register", "run", "read_points_csv", "path_object", "trajectory_csv", "plot_trajectory", "path_scene"]
+__all__ = ["register", "run", "read_points_csv", "path_object", "trajectory_csv", "plot_trajectory",
+           "path_scene"]
 
 DEFAULT_STEPS = 100
 PLOT_FORMATS = (".png", ".svg", ".pdf")
@@ -64,25 +65,32 @@ def _common_options() -> Parser:
                         help="a joint step above this many degrees is reported as a jump (default 10)")
     common.add_argument("--no-check", action="store_true", help="skip the Newton cross-check of every point")
     common.add_argument("--json", action="store_true", help="print the trajectory as one JSON object")
-    common.add_argument("--csv", metavar="FILE", dest="csv_out", help="write the trajectory as CSV (atomically)")
-    common.add_argument("--plot", metavar="FILE", help="plot the joint angles along the path (.png/.svg/.pdf)")
-    common.add_argument("--view", action="store_true", help="animate the path in a live meshcat viewer on 127.0.0.1")
-    common.add_argument("--html", metavar="FILE", help="write the animated path as a self-contained HTML page")
+    common.add_argument("--csv", metavar="FILE", dest="csv_out",
+                        help="write the trajectory as CSV (atomically)")
+    common.add_argument("--plot", metavar="FILE",
+                        help="plot the joint angles along the path (.png/.svg/.pdf)")
+    common.add_argument("--view", action="store_true",
+                        help="animate the path in a live meshcat viewer on 127.0.0.1")
+    common.add_argument("--html", metavar="FILE",
+                        help="write the animated path as a self-contained HTML page")
     common.add_argument("--port", type=int, default=7000, help="port of the live viewer (default 7000)")
     return common
 
 
 def register(sub) -> None:
     """Add the ``path`` sub-command and its ``line``, ``circle`` and ``csv`` shapes."""
-    parser = sub.add_parser("path", help="solve a Cartesian path (line, circle, CSV of points) into joint angles")
+    parser = sub.add_parser("path",
+                            help="solve a Cartesian path (line, circle, CSV of points) into joint angles")
     shapes = parser.add_subparsers(dest="shape", metavar="SHAPE", parser_class=Parser)
     shapes.required = True
     common = _common_options()
     line = shapes.add_parser("line", parents=[common], help="a line segment X0 Y0 Z0 -> X1 Y1 Z1 [m]")
     line.add_argument("ends", nargs=6, type=finite_float, metavar="X0 Y0 Z0 X1 Y1 Z1", help="ends [m]")
     line.add_argument("--steps", type=_steps, default=DEFAULT_STEPS, help="points on the line (>= 2)")
-    circle = shapes.add_parser("circle", parents=[common], help="a closed circle: centre CX CY CZ [m], radius R [m]")
-    circle.add_argument("circle", nargs=4, type=finite_float, metavar="CX CY CZ R", help="centre and radius [m]")
+    circle = shapes.add_parser("circle", parents=[common],
+                               help="a closed circle: centre CX CY CZ [m], radius R [m]")
+    circle.add_argument("circle", nargs=4, type=finite_float, metavar="CX CY CZ R",
+                        help="centre and radius [m]")
     circle.add_argument("--normal", nargs=3, type=finite_float, default=[0.0, 0.0, 1.0],
                         metavar=("NX", "NY", "NZ"), help="normal of the circle's plane (default 0 0 1)")
     circle.add_argument("--steps", type=_steps, default=DEFAULT_STEPS, help="points on the circle (>= 2)")
@@ -156,7 +164,7 @@ def path_object(solution: paths.PathSolution, check: paths.CrossCheck | None = N
             "branch": {"shoulder": branch.shoulder, "elbow": branch.elbow} if solved else None,
             "joint_step_deg": math.degrees(solution.joint_step[i]) if solved else None,
             "pitch_deg": math.degrees(solution.pitch[i]) if solved else None,
-            "newton_deviation_deg": (math.degrees(check.deviation[i]) if check is not None and solved else None),
+            "newton_deviation_deg": None if check is None or not solved else math.degrees(check.deviation[i]),
         })
     breaks = sorted((*solution.breaks, *(check.breaks if check is not None else ())), key=lambda b: b.index)
     return {
@@ -200,7 +208,8 @@ def _human(solution: paths.PathSolution, check, breaks) -> str:
     if check is not None:
         later = check.deviation[np.nonzero(solution.reachable)[0][1:]]
         lines.append(f"newton check    {'agrees' if check.agrees[solution.reachable].all() else 'DISAGREES'} "
-                     f"(largest deviation after the first point {math.degrees(later.max(initial=0.0)):.3g} deg)")
+                     f"(largest deviation after the first point "
+                     f"{math.degrees(later.max(initial=0.0)):.3g} deg)")
     lines.append(f"breaks          {len(breaks) or 'none'}")
     lines += [f"  [{b.kind}] {b.message}" for b in breaks]
     return "\n".join(lines)
@@ -257,8 +266,9 @@ _KIND_STYLE = {"unreachable": ("tab:red", "-"), "branch": ("tab:purple", "--"), 
 
 
 def plot_trajectory(solution: paths.PathSolution, *, fmt: str = "png") -> bytes:
-    """The joint angles [deg] (top) and joint steps [deg] (bottom) against the point index,
-    breaks marked by vertical lines; the figure's bytes in ``fmt`` (png, svg or pdf).
+    """Plot the joint angles [deg] (top) and joint steps [deg] (bottom) against the point index.
+
+    Breaks are marked by vertical lines; returns the figure's bytes in ``fmt`` (png, svg or pdf).
     """
     import matplotlib
 
@@ -268,8 +278,11 @@ def plot_trajectory(solution: paths.PathSolution, *, fmt: str = "png") -> bytes:
     index = np.arange(len(solution.targets))
     fig = Figure(figsize=(8.0, 5.5), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1))
+    shown = solution.q.copy()  # unwrapped over the solved points, so a pass through +-180 deg is not a jump
+    ok = solution.reachable
+    shown[ok] = np.unwrap(shown[ok], axis=0)
     for k in range(4):
-        top.plot(index, np.degrees(solution.q[:, k]), lw=1.4, label=f"q{k + 1}")
+        top.plot(index, np.degrees(shown[:, k]), lw=1.4, label=f"q{k + 1}")
     bottom.plot(index, np.degrees(solution.joint_step), color="tab:blue", lw=1.0)
     bottom.axhline(math.degrees(solution.max_joint_step), color="tab:blue", lw=0.6, ls=":")
     seen = set()
@@ -279,7 +292,7 @@ def plot_trajectory(solution: paths.PathSolution, *, fmt: str = "png") -> bytes:
             ax.axvline(b.index, color=colour, ls=style, lw=0.9, label=None if b.kind in seen or ax is bottom
                        else b.kind)
         seen.add(b.kind)
-    top.set_ylabel("joint angle [deg]")
+    top.set_ylabel("joint angle [deg], unwrapped")
     top.set_title(f"joint angles along the path ({solution.policy}, {len(index)} points, "
                   f"{len(solution.breaks)} breaks)")
     top.legend(loc="upper right", fontsize=8, ncols=2)
@@ -297,8 +310,10 @@ UNREACHABLE_COLOUR = 0xE02020
 
 
 def path_scene(solution: paths.PathSolution, *, max_frames: int = 200):
-    """The :class:`~rrrr_pin.viz.Scene` of a path: the arm played through the solved points
-    (thinned to ``max_frames``), the last solved point drawn solid, the endpoint's trail.
+    """Build the :class:`~rrrr_pin.viz.Scene` of a path.
+
+    The arm plays through the solved points (thinned to ``max_frames``) with the
+    endpoint's trail; the last solved point is drawn solid.
     """
     from ..viz import Arm, Scene
 
@@ -318,7 +333,8 @@ def _draw_targets(vis, solution: paths.PathSolution) -> None:
     bad = solution.targets[~solution.reachable]
     if len(bad):
         vis["rrrr/path/unreachable"].set_object(mg.Points(
-            mg.PointsGeometry(bad.T.astype(np.float32)), mg.PointsMaterial(size=0.05, color=UNREACHABLE_COLOUR)))
+            mg.PointsGeometry(bad.T.astype(np.float32)),
+            mg.PointsMaterial(size=0.05, color=UNREACHABLE_COLOUR)))
 
 
 def _show(robot, solution: paths.PathSolution, args) -> None:

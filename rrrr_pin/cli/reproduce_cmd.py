@@ -291,8 +291,13 @@ def run(args) -> int:
     from ..figures import write_figures
     from ..model import load
 
-    out = _out_dir(args.out)  # first: --json / --markdown may point into it
-    for option in ("json", "markdown"):
+    folder = Path(args.out).resolve()
+    for option in ("json", "markdown"):  # checked before the folder is made: a failure leaves nothing
+        target = getattr(args, option)
+        if target and not Path(target).resolve().parent.is_relative_to(folder):
+            check_output_path(target)
+    out = _out_dir(args.out)
+    for option in ("json", "markdown"):  # those inside the new folder, now that it exists
         if getattr(args, option):
             check_output_path(getattr(args, option))
     start = time.perf_counter()
