@@ -1,5 +1,6 @@
 # Two commands do all the set-up on a fresh machine (see README):
-#   make demo   install into .venv, solve the paper's case with every method, write its 3-D view
+#   make demo   install into .venv, solve the paper's case (driver.m: P = (-1.8, 0.5, 1.5), guess
+#               [-30 0 -30 60] deg) as printed and corrected, and write its 3-D view
 #   make test   install into .venv (with the test tools and headless Chromium) and run the tests
 PYTHON ?= python3
 VENV   ?= .venv
@@ -11,14 +12,23 @@ OUT    ?= out
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e .
+	touch $@
+
+$(BIN)/.installed-test: $(BIN)/.installed
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $@
 
 demo: $(BIN)/.installed
 	mkdir -p $(OUT)
-	$(BIN)/rrrr-pin solve 1.5 -1 2.5
-	$(BIN)/rrrr-pin view 1.5 -1 2.5 --all-branches --html $(OUT)/rrrr_view.html
-	@echo "open $(OUT)/rrrr_view.html in a browser to see the arm, the target and the four branches"
+	@echo "== the paper's InvKin_Newton.m, as printed (Table 2, Test 2, Simulation 3) =="
+	$(BIN)/rrrr-pin solve -1.8 0.5 1.5 --method paper
+	@echo "== the same case, corrected Newton =="
+	$(BIN)/rrrr-pin solve -1.8 0.5 1.5
+	@echo "== the paper's InvKin_Geometric.m (Table 3, Test 4) =="
+	$(BIN)/rrrr-pin solve -1.8 0.5 1.5 --method geometric
+	$(BIN)/rrrr-pin view -1.8 0.5 1.5 --all-branches --animate --html $(OUT)/rrrr_view.html
+	@echo "open $(OUT)/rrrr_view.html in a browser: the arm, the target, the Newton iterates and the other branches"
 
 # Headless Chromium for the viewer tests (Debian's package; needs root or sudo).
 browser:
@@ -26,14 +36,16 @@ browser:
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
 	  $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium fonts-dejavu-core >/dev/null; }
 
-test: $(BIN)/.installed browser
+test: $(BIN)/.installed-test browser
 	$(BIN)/python -m pytest -q
 
-bench: $(BIN)/.installed
-	$(BIN)/rrrr-pin bench
+bench: $(BIN)/.installed-test
+	$(BIN)/python -m pip install --quiet -e '.[bench]'
+	$(BIN)/rrrr-pin bench --json $(OUT)/bench.json
 
-reproduce: $(BIN)/.installed
-	$(BIN)/rrrr-pin reproduce --out docs/reproduction
+reproduce: $(BIN)/.installed-test
+	$(BIN)/rrrr-pin reproduce --out docs/reproduction --markdown docs/REPRODUCTION.md \
+	    --json docs/reproduction/results.json
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache .hypothesis build *.egg-info

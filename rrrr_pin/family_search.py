@@ -10,6 +10,7 @@ by :mod:`rrrr_pin.family`, whose branch conventions apply.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,17 +23,21 @@ from .family import (
     BRANCHES,
     Branch,
     _constants,
+    _fix,
     _per_target,
     _reach_ok,
     _targets,
+    _window_params,
     _wrap_array,
+    wrap,
 )
-from .workspace import check_reachable
+from .workspace import reachable_xyz
 
 __all__ = ["FamilySolution", "FamilyBatch", "closest", "min_norm", "closest_batch", "min_norm_batch"]
 
 _GRID = 96
 _PHI_TOL = 1e-13
+_SIGN_OF = tuple(b.sign for b in BRANCHES)
 
 
 @dataclass(frozen=True)
@@ -227,23 +232,29 @@ def _branch_ids(branch) -> tuple[int, ...]:
     return (BRANCHES.index(branch),)
 
 
+def _seed(seed) -> list[float]:
+    seed = as_vector(seed, size=4, what="seed")
+    if seed.shape != (4,):
+        raise InvalidInput("seed", seed, f"must have shape (4,), got {seed.shape}")
+    return [wrap(a) for a in seed.tolist()]
+
+
 def closest(target, seed, links: LinkLengths, *, branch: Branch | None = None) -> FamilySolution:
     """The family member nearest ``seed`` (4,) [rad] in ||wrap(q - seed)||, for ``target`` [m].
 
     Searches every branch (or only ``branch``) over its whole pitch window,
     window ends included. Raises :class:`Unreachable` outside the workspace.
     """
-    point = check_reachable(target, links)
-    seed = as_vector(seed, size=4, what="seed")
-    if seed.shape != (4,):
-        raise InvalidInput("seed", seed, f"must have shape (4,), got {seed.shape}")
-    q, b, pitch, distance = _closest_block(point[None, :], seed[None, :], links, _branch_ids(branch))
-    return FamilySolution(q[0], BRANCHES[int(b[0])], float(pitch[0]), float(distance[0]))
+    point = reachable_xyz(target, links)
+    seed = _seed(seed)
+    q, b, pitch, distance = _closest_scalar(point, seed, links, _branch_ids(branch))
+    return FamilySolution(np.array(q), BRANCHES[b], pitch, distance)
 
 
 def min_norm(target, links: LinkLengths) -> FamilySolution:
     """The family member of least ||q|| [rad] (angles wrapped to (-pi, pi]) for ``target`` [m]."""
-    return closest(target, np.zeros(4), links)
+    q, b, pitch, distance = _closest_scalar(reachable_xyz(target, links), [0.0] * 4, links, (0, 1, 2, 3))
+    return FamilySolution(np.array(q), BRANCHES[b], pitch, distance)
 
 
 def closest_batch(targets, seeds, links: LinkLengths, *, branch: Branch | None = None) -> FamilyBatch:
@@ -257,3 +268,261 @@ def min_norm_batch(targets, links: LinkLengths) -> FamilyBatch:
     """Vectorised :func:`min_norm`: targets (N, 3) [m]."""
     points = _targets(targets)
     return _closest_many(points, np.zeros((len(points), 4)), links, tuple(range(4)))
+
+
+# ----------------------------------------------------------------------------- scalar path
+# One target: plain ``math`` on floats (numpy's per-call overhead dominates for one target).
+# Each window interval [lo, hi] (both ends genuine window ends, where q ~ sqrt of the distance
+# to the end) is parametrised as phi = c + h sin(theta), theta in [-pi/2, pi/2], which makes
+# q(theta) smooth up to the ends; the full circle is phi = c + theta, theta in [-pi, pi].
+# A coarse theta grid is subdivided until no joint moves more than _CHORD between
+# neighbouring samples; every discrete local minimum whose Lipschitz lower bound
+# (D is 1-Lipschitz in q) could beat the best so far is refined by the derivative's root.
+
+_COARSE = 17
+"""Grid samples per window interval before subdivision."""
+_CHORD = 0.25
+"""Largest change [rad] of any joint between neighbouring samples after subdivision."""
+_MIN_STEP = 1e-9
+"""Smallest theta step [rad] the subdivision makes (q may turn fast near w = 0)."""
+_ARC = 1.5
+"""Bound on (arc length of q) / (largest joint change) between neighbouring samples (norm of 3 joints)."""
+_PI, _TAU = math.pi, 2.0 * math.pi
+
+
+def _wrapped(d: float) -> float:
+    """d [rad] wrapped to (-pi, pi] by adding multiples of 2 pi (|d| up to a few turns)."""
+    while d > _PI:
+        d -= _TAU
+    while d <= -_PI:
+        d += _TAU
+    return d
+
+
+def _link_constants(links):
+    a2, a3 = links.a2, links.a3
+    hi2, lo2, _, _ = _constants(links)
+    return a2, a3, links.a4, hi2, lo2, 1.0 / (4.0 * a2 * a3), 1.0 / (2.0 * a2 * a3)
+
+
+def _pair(r, zz, phi, s2, s3, s4, k):
+    """Both elbows at pitch phi [rad]: (f, df/dphi, e2, e3, e4) for sign -1, then for sign +1."""
+    a2, a3, a4, hi2, lo2, i4, i2 = k
+    c, s = math.cos(phi), math.sin(phi)
+    wx, wz = r - a4 * c, zz - a4 * s
+    w2 = wx * wx + wz * wz
+    u, v = hi2 - w2, w2 - lo2
+    u, v = (u if u > 0.0 else 0.0), (v if v > 0.0 else 0.0)
+    c3, m3 = (v - u) * i4, math.sqrt(u * v) * i2
+    t3 = math.atan2(m3, c3)
+    k1, k2 = a2 + a3 * c3, a3 * m3
+    ea, eb, ec, ed = wz * k1, wx * k2, wx * k1, wz * k2
+    p, q = s * wx - c * wz, s * wz + c * wx
+    l1 = a3 + a2 * c3
+    det = a2 * m3
+    out = []
+    for sg in (-1.0, 1.0):
+        q2 = math.atan2(ea - sg * eb, ec + sg * ed)
+        e2, e3 = _wrapped(q2 - s2), _wrapped(sg * t3 - s3)
+        e4 = _wrapped(phi - q2 - sg * t3 - s4)
+        if det > 0.0 and w2 > 0.0:
+            dq3 = -a4 * p / (a3 * sg * det)
+            dq2 = a4 * (l1 * p / (sg * det) - q) / w2
+            g = 2.0 * (e2 * dq2 + e3 * dq3 + e4 * (1.0 - dq2 - dq3))
+        else:
+            g = math.nan
+        out.append((e2 * e2 + e3 * e3 + e4 * e4, g, e2, e3, e4))
+    return out
+
+
+def _intervals(r, zz, links):
+    """[(c, h, periodic)]: the shoulder's pitch window as phi = c + h sin(theta) (or c + theta)."""
+    psi, big, small = _window_params(r, zz, links)
+    if small == 0.0 and big == _PI:
+        return [(psi, 1.0, True)]
+    if small == 0.0:
+        return [(psi, big, False)]
+    if big == _PI:
+        return [(psi + _PI, _PI - small, False)]
+    mid, half = 0.5 * (big + small), 0.5 * (big - small)
+    return [(psi + mid, half, False), (psi - mid, half, False)]
+
+
+def _moves(a, b):
+    """Largest joint change [rad] between two samples, over both elbows."""
+    m = 0.0
+    for j in (0, 1):
+        x, y = a[2][j], b[2][j]
+        for i in (2, 3, 4):
+            d = abs(_wrapped(y[i] - x[i]))
+            m = d if d > m else m
+    return m
+
+
+def _samples(r, zz, c, h, periodic, seed, k):
+    """Subdivided grid [(theta, phi, (elbow -1, elbow +1))] over one interval, ends included."""
+    s2, s3, s4 = seed[1], seed[2], seed[3]
+    lo = -_PI if periodic else -0.5 * _PI
+    step = -2.0 * lo / (_COARSE - 1)
+
+    def at(th):
+        phi = c + th if periodic else c + h * math.sin(th)
+        return th, phi, _pair(r, zz, phi, s2, s3, s4, k)
+
+    if h == 0.0:
+        return [at(0.0)]
+    grid = [at(lo + i * step) for i in range(_COARSE - 1)] + [at(-lo)]
+    i = 0
+    while i < len(grid) - 1:
+        if grid[i + 1][0] - grid[i][0] > _MIN_STEP and _moves(grid[i], grid[i + 1]) > _CHORD:
+            grid.insert(i + 1, at(0.5 * (grid[i][0] + grid[i + 1][0])))
+        else:
+            i += 1
+    return grid
+
+
+def _one(r, zz, phi, sg, seed, k):
+    """(f, df/dphi) of one elbow at pitch phi [rad]."""
+    return _pair(r, zz, phi, seed[1], seed[2], seed[3], k)[sg > 0.0][:2]
+
+
+def _single(r, zz, phi, sg, seed, k):
+    """(f, df/dphi, q2, q3, q4) of the elbow of sign ``sg`` at pitch phi [rad]; q4 as in :func:`_evaluate`."""
+    a2, a3, a4, hi2, lo2, i4, i2 = k
+    c, s = math.cos(phi), math.sin(phi)
+    wx, wz = r - a4 * c, zz - a4 * s
+    w2 = wx * wx + wz * wz
+    u, v = hi2 - w2, w2 - lo2
+    u, v = (u if u > 0.0 else 0.0), (v if v > 0.0 else 0.0)
+    c3, s3 = (v - u) * i4, sg * math.sqrt(u * v) * i2
+    q3 = math.atan2(s3, c3)
+    k1, k2 = a2 + a3 * c3, a3 * s3
+    q2 = math.atan2(wz * k1 - wx * k2, wx * k1 + wz * k2)
+    l1, l2 = a3 + a2 * c3, -a2 * s3
+    pr, pim = wx * l1 + wz * l2, wx * l2 - wz * l1
+    q4 = math.atan2(s * pr + c * pim, c * pr - s * pim) if w2 != 0.0 else _wrapped(phi - q2 - q3)
+    e2, e3, e4 = _wrapped(q2 - seed[1]), _wrapped(q3 - seed[2]), _wrapped(q4 - seed[3])
+    det = a2 * s3
+    if det != 0.0 and w2 > 0.0:
+        p = s * wx - c * wz
+        dq3 = -a4 * p / (a3 * det)
+        dq2 = a4 * (l1 * p / det - (s * wz + c * wx)) / w2
+        g = 2.0 * (e2 * dq2 + e3 * dq3 + e4 * (1.0 - dq2 - dq3))
+    else:
+        g = math.nan
+    return e2 * e2 + e3 * e3 + e4 * e4, g, q2, q3, q4
+
+
+def _root(lo, hi, glo, ghi, slope_of, h):
+    """Bracketed root in theta of slope_of (Illinois regula falsi, bisection when it stalls)."""
+    side = 0
+    for it in range(120):
+        if (hi - lo) * h <= _PHI_TOL:
+            break
+        x = (lo * ghi - hi * glo) / (ghi - glo)
+        if it >= 60 or not lo < x < hi:  # also NaN (an infinite end slope)
+            x = 0.5 * (lo + hi)
+        gx = slope_of(x)
+        if gx < 0.0:
+            if side < 0:
+                ghi *= 0.5
+            lo, glo, side = x, gx, -1
+        elif gx > 0.0:
+            if side > 0:
+                glo *= 0.5
+            hi, ghi, side = x, gx, 1
+        else:
+            return x
+    return 0.5 * (lo + hi)
+
+
+def _chord(a, b, j):
+    return math.sqrt(sum(_wrapped(b[2][j][i] - a[2][j][i]) ** 2 for i in (2, 3, 4)))
+
+
+def _candidates(grid, periodic, h, j):
+    """Discrete local minima of elbow j: [(index, partner index, theta offset of partner)]."""
+    n = len(grid)
+    last = n - 2 if periodic else n - 1
+    found = []
+    for i in range(last + 1):
+        fi = grid[i][2][j][0]
+        left = i - 1 if i > 0 else (n - 2 if periodic and n > 2 else -1)
+        right = i + 1 if i < n - 1 else -1
+        if (left >= 0 and grid[left][2][j][0] < fi) or (right >= 0 and grid[right][2][j][0] < fi):
+            continue
+        found.append((i, left, right))
+    return found
+
+
+def _closest_scalar(point, seed, links, branch_ids):
+    """(q (4 floats), branch index, pitch, distance) [rad] for one reachable target; seed wrapped."""
+    k = _link_constants(links)
+    x, y, z = point
+    zz = z - links.a1
+    rho = math.sqrt(x * x + y * y)
+    best_d, best = math.inf, None
+    pending = []
+    for shoulder in (0, 1):
+        ids = [b for b in branch_ids if b // 2 == shoulder]
+        if not ids:
+            continue
+        if rho == 0.0:
+            q1, r = seed[0], (0.0 if shoulder == 0 else -0.0)
+        else:
+            q1 = _fix(math.atan2(y, x) if shoulder == 0 else math.atan2(-y, -x))
+            r = rho if shoulder == 0 else -rho
+        f1 = _wrapped(q1 - seed[0]) ** 2
+        for c, h, periodic in _intervals(r, zz, links):
+            grid = _samples(r, zz, c, h, periodic, seed, k)
+            n = len(grid)
+            for b in ids:
+                sg = _SIGN_OF[b]
+                j = 1 if sg > 0.0 else 0
+                for i, left, right in _candidates(grid, periodic, h, j):
+                    th, phi, pair = grid[i]
+                    fi, gi = pair[j][0], pair[j][1]
+                    d = math.sqrt(fi + f1)
+                    if d < best_d:
+                        best_d, best = d, (b, phi, r, sg, q1)
+                    if n == 1:
+                        continue
+                    if not periodic and (i == 0 or i == n - 1):
+                        gi = -math.inf if i == 0 else math.inf
+                    else:
+                        gi *= 1.0 if periodic else h * math.cos(th)
+                    partner = right if gi < 0.0 else (left if gi > 0.0 else -1)
+                    if partner < 0:
+                        continue
+                    tp, _, pp = grid[partner]
+                    if periodic and i == 0 and partner == n - 2:
+                        tp -= _TAU
+                    gp = pp[j][1]
+                    if not periodic and (partner == 0 or partner == n - 1):
+                        gp = -math.inf if partner == 0 else math.inf
+                    else:
+                        gp *= 1.0 if periodic else h * math.cos(tp)
+                    lo, hi, glo, ghi = (th, tp, gi, gp) if partner == right else (tp, th, gp, gi)
+                    if not glo < 0.0 < ghi:
+                        continue
+                    bound = 0.5 * (d + math.sqrt(pp[j][0] + f1) - _ARC * _chord(grid[i], grid[partner], j))
+                    pending.append((d, bound, b, r, sg, q1, f1, c, h, periodic, lo, hi, glo, ghi))
+    pending.sort(key=lambda item: item[0])
+    for d, bound, b, r, sg, q1, f1, c, h, periodic, lo, hi, glo, ghi in pending:
+        if bound >= best_d:
+            continue
+
+        def slope_of(th, r=r, sg=sg, c=c, h=h, periodic=periodic):
+            if periodic:
+                return _single(r, zz, c + th, sg, seed, k)[1]
+            return _single(r, zz, c + h * math.sin(th), sg, seed, k)[1] * h * math.cos(th)
+
+        th = _root(lo, hi, glo, ghi, slope_of, 1.0 if periodic else h)
+        phi = c + th if periodic else c + h * math.sin(th)
+        dist = math.sqrt(_single(r, zz, phi, sg, seed, k)[0] + f1)
+        if dist < best_d:
+            best_d, best = dist, (b, phi, r, sg, q1)
+    b, phi, r, sg, q1 = best
+    q = [q1, *(_fix(a) for a in _single(r, zz, phi, sg, seed, k)[2:])]
+    distance = math.sqrt(sum(_wrapped(a - s) ** 2 for a, s in zip(q, seed, strict=True)))
+    return q, b, wrap(phi), distance

@@ -298,8 +298,12 @@ BAD = [
         ("reproduce", "--out", "{files}/a_dir", "--json", "{files}/a_dir"), "is a directory"),
     Bad("reproduce-markdown-directory", None, InvalidInput, "",
         ("reproduce", "--out", "{files}/a_dir", "--markdown", "{files}/a_dir"), "is a directory"),
-    Bad("bench-json-directory", None, InvalidInput, "", ("bench", "--json", "{files}/a_dir"), "a_dir"),
-    Bad("path-csv-directory", None, InvalidInput, "", ("path", "--csv", "{files}/a_dir"), "a_dir"),
+    Bad("bench-json-directory", None, InvalidInput, "", ("bench", "--json", "{files}/a_dir"),
+        "a_dir' is a directory"),
+    Bad("path-csv-directory", None, InvalidInput, "", ("path", "line", *PS, "1.5", "-0.5", "2.5", "--csv",
+                                                       "{files}/a_dir"), "a_dir' is a directory"),
+    Bad("path-html-directory", None, InvalidInput, "", ("path", "line", *PS, "1.5", "-0.5", "2.5", "--html",
+                                                        "{files}/a_dir"), "a_dir' is a directory"),
     # the viewer
     Bad("busy-port", _serve, ViewerError, "{port}", ("view", *PS, "--port", "{port}"), "port {port}"),
     Bad("port-out-of-range", None, InvalidInput, "", ("view", *PS, "--port", "70000"), "'70000'"),
@@ -361,21 +365,20 @@ def test_unreachable_carries_its_numbers(robot, hole_robot):
 # ---------------------------------------------------------------------------------- must solve
 
 SHOULDER = np.array([0.0, 0.0, 2.0])
-# Boundary and base-axis targets: (name, links, target, methods whose answer validate() rejects today).
-# validate() compares joints to 1e-9 rad, but on the boundary the family is one point and a
-# 1e-10 m residual moves the joints by ~sqrt(1e-10) ~ 1e-5 rad: see the xfail below.
+# Boundary and base-axis targets (name, links, target [m]). On the boundary the family is one
+# point and a 1e-10 m residual moves the joints by ~sqrt(1e-10) ~ 1e-5 rad; validate() allows it.
 MUST_SOLVE = [
-    ("outer-boundary-x", PAPER_LINKS, (2.5, 0.0, 2.0), {"newton"}),
-    ("outer-boundary-diagonal", PAPER_LINKS, tuple(SHOULDER + 2.5 * np.array([0.6, -0.8, 0.0])), {"newton"}),
-    ("outer-boundary-top", PAPER_LINKS, (0.0, 0.0, 4.5), {"newton"}),
-    ("outer-boundary-bottom", PAPER_LINKS, (0.0, 0.0, -0.5), {"newton"}),
-    ("inner-boundary", HOLE, (0.05, 0.0, 0.3), {"newton", "closest", "min-norm"}),
-    ("inner-boundary-on-axis", HOLE, (0.0, 0.0, 0.35), {"newton"}),
-    ("hole-outer-boundary", HOLE, (1.35, 0.0, 0.3), {"newton"}),
-    ("base-axis-above", PAPER_LINKS, (0.0, 0.0, 3.0), set()),
-    ("base-axis-shoulder-level", PAPER_LINKS, (0.0, 0.0, 2.0), set()),
-    ("base-axis-below", PAPER_LINKS, (0.0, 0.0, 0.0), set()),
-    ("base-axis-hole-links", HOLE, (0.0, 0.0, 1.0), set()),
+    ("outer-boundary-x", PAPER_LINKS, (2.5, 0.0, 2.0)),
+    ("outer-boundary-diagonal", PAPER_LINKS, tuple(SHOULDER + 2.5 * np.array([0.6, -0.8, 0.0]))),
+    ("outer-boundary-top", PAPER_LINKS, (0.0, 0.0, 4.5)),
+    ("outer-boundary-bottom", PAPER_LINKS, (0.0, 0.0, -0.5)),
+    ("inner-boundary", HOLE, (0.05, 0.0, 0.3)),
+    ("inner-boundary-on-axis", HOLE, (0.0, 0.0, 0.35)),
+    ("hole-outer-boundary", HOLE, (1.35, 0.0, 0.3)),
+    ("base-axis-above", PAPER_LINKS, (0.0, 0.0, 3.0)),
+    ("base-axis-shoulder-level", PAPER_LINKS, (0.0, 0.0, 2.0)),
+    ("base-axis-below", PAPER_LINKS, (0.0, 0.0, 0.0)),
+    ("base-axis-hole-links", HOLE, (0.0, 0.0, 1.0)),
 ]
 SOLVERS = [m for m in METHODS if m != "geometric"]  # geometric: one branch, may not exist (NoSolution)
 
@@ -385,8 +388,8 @@ def _robot_for(links, robot, hole_robot):
 
 
 @pytest.mark.parametrize("method", [*SOLVERS, "geometric"])
-@pytest.mark.parametrize("name, links, target, _", MUST_SOLVE, ids=[c[0] for c in MUST_SOLVE])
-def test_hard_but_valid_targets_are_solved(name, links, target, _, method, robot, hole_robot):
+@pytest.mark.parametrize("name, links, target", MUST_SOLVE, ids=[c[0] for c in MUST_SOLVE])
+def test_hard_but_valid_targets_are_solved(name, links, target, method, robot, hole_robot):
     arm = _robot_for(links, robot, hole_robot)
     try:
         result = solve(arm, target, method=method)
@@ -399,38 +402,19 @@ def test_hard_but_valid_targets_are_solved(name, links, target, _, method, robot
     assert result.position_error == pytest.approx(np.linalg.norm(fk_position(result.q, links) - target), abs=1e-12)
 
 
-def _validated_cases():
-    for name, links, target, broken in MUST_SOLVE:
-        for method in SOLVERS:
-            marks = ()
-            if method in broken:
-                marks = pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/validate.py validate() rejects a "
-                                          "correct answer on the workspace boundary (joint tolerance 1e-9 rad "
-                                          "vs sqrt-sensitive joints)")
-            yield pytest.param(links, target, method, marks=marks, id=f"{name}-{method}")
-
-
-@pytest.mark.parametrize("links, target, method", list(_validated_cases()))
-def test_boundary_target_is_validated(links, target, method, robot, hole_robot):
+@pytest.mark.parametrize("method", SOLVERS)
+@pytest.mark.parametrize("name, links, target", [c[:3] for c in MUST_SOLVE], ids=[c[0] for c in MUST_SOLVE])
+def test_boundary_and_axis_answers_are_validated(name, links, target, method, robot, hole_robot):
     result = solve(_robot_for(links, robot, hole_robot), target, method=method)
     assert result.converged and result.validated, result.validation
 
 
-def _cli_cases():
-    for name, links, target, broken in MUST_SOLVE:
-        marks = ()
-        if "newton" in broken:
-            marks = pytest.mark.xfail(strict=True, reason="bug: solve() marks the boundary answer validated=False "
-                                      "(rrrr_pin/validate.py), so `rrrr-pin solve` exits 1")
-        args = [repr(float(v)) for v in target] + ([] if links == PAPER_LINKS else HOLE_ARGS)
-        yield pytest.param(args, marks=marks, id=name)
-
-
-@pytest.mark.parametrize("args", list(_cli_cases()))
-def test_cli_solves_boundary_and_axis_targets(args, capsys):
+@pytest.mark.parametrize("name, links, target", [c[:3] for c in MUST_SOLVE], ids=[c[0] for c in MUST_SOLVE])
+def test_cli_solves_boundary_and_axis_targets(name, links, target, capsys):
+    args = [repr(float(v)) for v in target] + ([] if links == PAPER_LINKS else HOLE_ARGS)
     code, out, err = run_cli(capsys, ["solve", *args, "--json"])
     assert code == 0, err
-    assert err == ""
+    assert err == "" and '"validated": true' in out
 
 
 SINGULAR_SEEDS_DEG = {
@@ -581,8 +565,6 @@ def test_directory_output_is_untouched(files, capsys):
     assert _tree(files / "a_dir") == before
 
 
-@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/cli/reproduce_cmd.py run() creates --out before it "
-                   "checks --json/--markdown, so a failing command leaves an empty folder behind")
 def test_failed_reproduce_creates_no_folder(tmp_path, capsys):
     figures = tmp_path / "figs"
     code, _, err = run_cli(capsys, ["reproduce", "--out", figures, "--json", tmp_path / "missing" / "r.json"])
@@ -692,9 +674,13 @@ def test_near_axis_answer_is_validated(target, robot):
     assert result.validated, result.validation  # ... that validate() should accept
 
 
-@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/validate.py validate() rejects an exact answer with a "
-                   "straight elbow (q3 = 0): family.solve_at_pitch is sqrt(eps) ~ 3e-8 rad off there, over q_tol 1e-9")
-@pytest.mark.parametrize("method", ["newton", "closest"])
+STRAIGHT_ELBOW_BUG = pytest.mark.xfail(
+    strict=True, reason="bug: rrrr_pin/validate.py validate() rejects the exact answer q = (0, 1, 0, 1) rad of "
+    "links 1 1 1 1 (straight elbow, q3 = 0, Jacobian full rank so not 'singular'): family.solve_at_pitch is "
+    "sqrt(eps) ~ 3e-8 rad off there, over q_tol 1e-9")
+
+
+@pytest.mark.parametrize("method", [pytest.param("newton", marks=STRAIGHT_ELBOW_BUG), "closest"])
 def test_straight_elbow_answer_is_validated(method):
     links = LinkLengths(1.0, 1.0, 1.0, 1.0)
     q = np.array([0.0, 1.0, 0.0, 1.0])
