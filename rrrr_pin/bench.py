@@ -48,8 +48,8 @@ class BenchRow:
     note: str = ""
 
     def as_json(self) -> dict:
-        """The row as the ``--json`` contract's object."""
-        return asdict(self)
+        """The row as the ``--json`` contract's object (non-finite numbers as null)."""
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in asdict(self).items()}
 
 
 @dataclass(frozen=True)
@@ -134,7 +134,15 @@ def _repeat_batch(fn: Callable, n: int, repeats: int):
     return out, np.array(per_target)
 
 
-def run(*, quick: bool = False, seed: int = 0, progress: Callable[[str], None] | None = None) -> BenchReport:
+def run(
+    *,
+    quick: bool = False,
+    seed: int = 0,
+    progress: Callable[[str], None] | None = None,
+    targets: int | None = None,
+    batch_sizes: tuple[int, ...] = BATCH_SIZES,
+    with_peers: bool = True,
+) -> BenchReport:
     """Run the benchmark and return its report.
 
     Args:
@@ -142,12 +150,15 @@ def run(*, quick: bool = False, seed: int = 0, progress: Callable[[str], None] |
             rows keep their sizes) so that the run takes well under a minute.
         seed: seed of the random targets and seeds (fixed: reruns use the same ones).
         progress: called with a short message before each slow part.
+        targets: override the number of random targets of the single-solve rows.
+        batch_sizes: the N of the batch rows.
+        with_peers: time the installed peers (roboticstoolbox, ikpy).
     """
     say = progress or (lambda message: None)
     robot = load()
     links, model, data, frame = robot.links, robot.model, robot.data, robot.frame_id
     rng = np.random.default_rng(seed)
-    n_single = 1_000 if quick else 10_000
+    n_single = targets or (1_000 if quick else 10_000)
     targets = sample_reachable(n_single, links, rng=rng)
     seeds_random = rng.uniform(-math.pi, math.pi, (n_single, 4))
     cases_paper = [(np.array(r.target), np.radians(r.guess_deg)) for r in paper.TABLE2]
@@ -156,13 +167,13 @@ def run(*, quick: bool = False, seed: int = 0, progress: Callable[[str], None] |
     noise: dict = {}
 
     def calibrate(label):
-        _, t = _time_each(lambda p, s: newton(model, data, frame, p, s), newton_cases[:2000], warmup=50)
+        _, t = _time_each(lambda p, s: newton(model, data, frame, p, s), newton_cases[:2000], warmup=20)
         noise[label] = float(np.median(t))
 
     say("calibrating (the corrected Newton on 2,000 targets)")
     calibrate("start")
 
-    n_paper = 20 if quick else 200
+    n_paper = min(n_single, 20 if quick else 200)
     paper_cases = [(np.array(r.target), np.array(r.guess_deg)) for r in paper.TABLE2]
     paper_cases += [(t, np.array(paper_default)) for t, paper_default in
                     zip(targets[:n_paper], [(-30.0, 0.0, -30.0, 60.0)] * n_paper)]
@@ -192,8 +203,8 @@ def run(*, quick: bool = False, seed: int = 0, progress: Callable[[str], None] |
         answers, times = _time_each(fn, cases)
         rows.append(_row(name, times, _errors(answers, targets, links), NEWTON_ACCURACY, note))
 
-    for peer in peers.available_peers(DEFAULT_URDF):
-        count = len(newton_cases) if peer.name != "ikpy" else (50 if quick else 300)
+    for peer in peers.available_peers(DEFAULT_URDF) if with_peers else []:
+        count = len(newton_cases) if peer.name != "ikpy" else min(len(newton_cases), 50 if quick else 300)
         cases = newton_cases[:count]
         say(f"{peer.name} {peer.version} on {count} solves")
         answers, times = _time_each(peer.solve, cases, warmup=5)
@@ -202,8 +213,8 @@ def run(*, quick: bool = False, seed: int = 0, progress: Callable[[str], None] |
         within = float(np.mean(errors <= NEWTON_ACCURACY))
         noise[f"{peer.name}_within_1e-10"] = within
 
-    big = sample_reachable(max(BATCH_SIZES), links, rng=np.random.default_rng(seed + 1))
-    for n in BATCH_SIZES:
+    big = sample_reachable(max(batch_sizes), links, rng=np.random.default_rng(seed + 1))
+    for n in batch_sizes:
         part = big[:n]
         repeats = 3 if n >= 1_000_000 else (5 if n >= 10_000 else 50)
         say(f"batch solvers at N = {n:,}")
@@ -219,7 +230,7 @@ def run(*, quick: bool = False, seed: int = 0, progress: Callable[[str], None] |
         rows.append(_row(f"batch-newton@{n}", per, np.where(out.converged, err, np.inf), NEWTON_ACCURACY,
                          "from q=0; per target", n=n))
     for name, fn in (("batch-min-norm", family.min_norm_batch), ("batch-closest", None)):
-        n = 10_000
+        n = min(10_000, max(batch_sizes))
         part = big[:n]
         if fn is None:
             out, per = _repeat_batch(lambda: family.closest_batch(part, np.zeros(4), links), n, 3)

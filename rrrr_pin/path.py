@@ -8,8 +8,8 @@ from the previous pitch, clamped to the branch's pitch window) or at the held pi
 than ``max_joint_step``; then the global :func:`~rrrr_pin.family.closest` decides.
 Every place where continuity breaks is reported as a :class:`PathBreak`
 (``"unreachable"``, ``"branch"``, ``"jump"``, ``"pitch"``), never hidden.
-:func:`cross_check` re-solves every point with the corrected Newton
-(:func:`rrrr_pin.newton.newton`) seeded from the previous point.
+:func:`cross_check` (:mod:`rrrr_pin.path_check`) re-solves every point with the
+corrected Newton (:func:`rrrr_pin.newton.newton`) seeded from the previous point.
 
 The joint step of a point is max_k |wrap(q_k - q_prev_k)| [rad] (the largest single
 joint change); positions are metres, angles radians.
@@ -412,58 +412,5 @@ def solve_path(targets, links: LinkLengths, *, seed=None, pitch_policy: str = "m
                         pitch if hold else None, seed)
 
 
-@dataclass(frozen=True)
-class CrossCheck:
-    """The corrected Newton re-solving each point of a :class:`PathSolution`.
-
-    Attributes:
-        q: (N, 4) [rad], Newton's answer seeded from the previous family point (the
-            path's seed for the first); NaN at unreachable points.
-        converged: (N,) bool, Newton met its tolerance.
-        deviation: (N,) [rad], ||wrap(q_newton - q_family)||.
-        agrees: (N,) bool: converged, and Newton's answer is within the family step
-            (+1e-7 rad) of the family's; for the first point: converged, and the family
-            answer is no farther from the seed than Newton's (the family's is the closest).
-        breaks: a ``"cross-check"`` :class:`PathBreak` for each point that disagrees.
-
-    """
-
-    q: np.ndarray
-    converged: np.ndarray
-    deviation: np.ndarray
-    agrees: np.ndarray
-    breaks: tuple[PathBreak, ...]
-
-
-def _norm_wrapped(a, b) -> float:
-    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
-    return float(np.linalg.norm(np.arctan2(np.sin(d), np.cos(d))))
-
-
-def cross_check(path: PathSolution, model, data, frame: int, *, tol: float = 1e-10) -> CrossCheck:
-    """Re-solve every solved point of ``path`` by :func:`rrrr_pin.newton.newton` and compare.
-
-    Newton (no restarts, tolerance ``tol`` [m]) is seeded from the previous family point.
-    """
-    from .newton import newton
-
-    n = len(path.targets)
-    q_n, deviation = np.full((n, 4), np.nan), np.full(n, np.nan)
-    converged, agrees = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-    breaks, seed, first = [], path.seed, True
-    for i in np.nonzero(path.reachable)[0]:
-        result = newton(model, data, frame, path.targets[i], seed, tol=tol, restarts=0)
-        q_f = path.q[i]
-        q_n[i], converged[i] = result.q, result.converged
-        deviation[i] = _norm_wrapped(result.q, q_f)
-        family_step = _norm_wrapped(q_f, seed)
-        if first:
-            ok = path.held_pitch is not None or family_step <= _norm_wrapped(result.q, seed) + 1e-9
-        else:
-            ok = deviation[i] <= family_step + 1e-7
-        agrees[i] = result.converged and ok
-        if not agrees[i]:
-            breaks.append(PathBreak(int(i), "cross-check", f"point {i}: Newton ({result.status}) lands "
-                                    f"{math.degrees(deviation[i]):.4g} deg from the family answer"))
-        seed, first = q_f, False
-    return CrossCheck(q_n, converged, deviation, agrees, tuple(breaks))
+# re-exported so that the whole path API lives in one namespace
+from .path_check import CrossCheck, cross_check  # noqa: E402

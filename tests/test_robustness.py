@@ -304,6 +304,8 @@ BAD = [
                                                        "{files}/a_dir"), "a_dir' is a directory"),
     Bad("path-html-directory", None, InvalidInput, "", ("path", "line", *PS, "1.5", "-0.5", "2.5", "--html",
                                                         "{files}/a_dir"), "a_dir' is a directory"),
+    Bad("path-plot-directory", None, InvalidInput, "", ("path", "line", *PS, "1.5", "-0.5", "2.5", "--plot",
+                                                        "{files}/a_dir"), "a_dir' is a directory"),
     # the viewer
     Bad("busy-port", _serve, ViewerError, "{port}", ("view", *PS, "--port", "{port}"), "port {port}"),
     Bad("port-out-of-range", None, InvalidInput, "", ("view", *PS, "--port", "70000"), "'70000'"),

@@ -16,6 +16,7 @@ def register(sub) -> None:
     parser.add_argument("--quick", action="store_true", help="fewer targets (every row kept); under a minute")
     parser.add_argument("--json", metavar="FILE", help="also write the results as JSON (atomically)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random targets (default 0)")
+    parser.add_argument("--plot", metavar="PNG", help="also plot time per target against batch size (atomically)")
     parser.set_defaults(func=run)
 
 
@@ -50,16 +51,51 @@ def format_table(report) -> str:
     return "\n".join(lines)
 
 
+def batch_plot(report) -> bytes:
+    """PNG: time per target [us] against batch size N for the batch rows, log-log."""
+    from io import BytesIO
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.4, 4.2), dpi=120)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    for prefix, label in (("batch-family@", "closed-form family at a pitch (4 branches)"),
+                          ("batch-newton@", "corrected Newton, from q = 0")):
+        rows = sorted((r for r in report.rows if r.solver.startswith(prefix)), key=lambda r: r.n)
+        ax.plot([r.n for r in rows], [r.median_us for r in rows], "o-", label=label)
+    for name, style in (("newton", "--"), ("rtb-ik_LM", ":")):
+        row = report.row(name)
+        if row is not None:
+            ax.axhline(row.median_us, linestyle=style, color="grey")
+            ax.annotate(f"{name} (single) {row.median_us:.0f} us", (1, row.median_us), fontsize=8,
+                        xytext=(2, 3), textcoords="offset points")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("batch size N (targets per call)")
+    ax.set_ylabel("time per target [us], median")
+    ax.set_title("rrrr-pin batch solvers: time per target against batch size")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    buffer = BytesIO()
+    fig.savefig(buffer, format="png")
+    return buffer.getvalue()
+
+
 def run(args) -> int:
-    """Run the benchmark, print the table, optionally write JSON."""
+    """Run the benchmark, print the table, optionally write JSON and the plot."""
     from ..bench import run as run_bench
 
-    if args.json:
-        check_output_path(args.json)
+    for option in (args.json, args.plot):
+        if option:
+            check_output_path(option)
     report = run_bench(quick=args.quick, seed=args.seed, progress=lambda m: print(f"... {m}", file=sys.stderr))
     print(format_table(report))
     if args.json:
         payload = {"machine": report.machine, "noise": report.noise,
                    "results": [r.as_json() for r in report.rows]}
-        write_atomic(args.json, json.dumps(payload, indent=2, allow_nan=True) + "\n")
+        write_atomic(args.json, json.dumps(payload, indent=2, allow_nan=False) + "\n")
+    if args.plot:
+        write_atomic(args.plot, batch_plot(report))
     return 0
