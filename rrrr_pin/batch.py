@@ -1,10 +1,26 @@
 """Vectorised corrected Newton for many targets at once (numpy, no Python loop over targets).
 
-The same damped Newton (Levenberg-Marquardt) step as :mod:`rrrr_pin.newton`, on the
-closed-form FK (eq. 1) and Jacobian (eq. 2) of the RRRR arm evaluated for all active
-targets in one go; each target stops on its own residual, and the converged ones
-leave the active set (so late iterations cost only what is left). Memory grows
-linearly in N. Radians and metres.
+The same damped Newton (Levenberg-Marquardt) step as :mod:`rrrr_pin.newton`,
+``dq = J^T (J J^T + lambda I)^-1 e`` with ``lambda = damping |e|^2``, on the closed-form
+FK (eq. 1) and Jacobian (eq. 2) of the RRRR arm. Radians and metres. How it is fast:
+
+* The Jacobian is the base yaw ``Rz(q1)`` times a planar one, ``J = Rz(q1) J'`` with
+  rows radial ``(0, dr/dq2..4)``, tangential ``(r, 0, 0, 0)`` and vertical
+  ``(0, dz/dq2..4)``; so ``J J^T + lambda I = Rz (J' J'^T + lambda I) Rz^T`` and the 3x3
+  system splits into a 1x1 (tangential) and a 2x2 (radial, vertical) one, solved in the
+  arm plane on the rotated residual ``Rz^T e``. Mathematically the same step as the
+  single solver; only the rounding differs (~1e-16).
+* The iterate is kept as the absolute link angles ``p = (q1, q2, q2+q3, q2+q3+q4)``, so
+  FK needs exactly four (sin, cos) pairs and no addition theorems; they come from
+  :func:`rrrr_pin.fastmath.sincos_into` (numpy's float64 sin/cos are scalar here).
+* Data are stored as rows (struct of arrays), every temporary is preallocated and
+  written with ``out=``.
+* A fixed number (:data:`CHUNK`) of slots is in flight: when a target converges (or
+  reaches ``max_iter``) its answer is recorded and the next target takes its slot, so
+  the arrays stay full and no per-iteration compaction is needed; only the last
+  :data:`CHUNK` targets finish in a shrinking set.
+
+Each target's result depends only on its own target and seed. Memory is linear in N.
 """
 
 from __future__ import annotations
@@ -16,9 +32,19 @@ import numpy as np
 
 from .dh import LinkLengths, as_vector
 from .errors import InvalidInput
+from .fastmath import sincos_into
 from .newton import DEFAULT_MAX_ITER, DEFAULT_TOL
 
-__all__ = ["BatchNewtonResult", "newton_batch"]
+__all__ = ["BatchNewtonResult", "newton_batch", "CHUNK", "BOUND"]
+
+BOUND = 1e6
+"""rad: the absolute angles p are clipped to [-BOUND, BOUND] (sin and cos stay exact there)."""
+
+CHUNK = 8192
+"""Targets in flight at once: small enough that the per-iteration temporaries stay in cache."""
+
+_TWO_PI_HI = 6.28318530717958623200e00  # 2 pi = hi + lo
+_TWO_PI_LO = 2.44929359829470635445e-16
 
 
 @dataclass(frozen=True)
@@ -26,10 +52,11 @@ class BatchNewtonResult:
     """Per-target outcome of :func:`newton_batch` (arrays of length N).
 
     Attributes:
-        q: (N, 4) answers, wrapped to (-pi, pi] [rad].
+        q: (N, 4) answers, wrapped to [-pi, pi] [rad].
         converged: (N,) residual below tol.
         iterations: (N,) Newton steps each target took.
         position_error: (N,) |FK(q) - target| [m] (eq. 1).
+
     """
 
     q: np.ndarray
@@ -38,100 +65,170 @@ class BatchNewtonResult:
     position_error: np.ndarray
 
 
-def _fk_jac(q: np.ndarray, links: LinkLengths):
-    """Eq. 1 and the 3x4 entries of eq. 2 for (n, 4) angles [rad], as column arrays."""
-    a2, a3, a4 = links.a2, links.a3, links.a4
-    c = np.cos(q)
-    s = np.sin(q)
-    c1, s1 = c[:, 0], s[:, 0]
-    c2, s2 = c[:, 1], s[:, 1]
-    # Angle sums by the addition theorems: 4 sin/cos pairs instead of 8.
-    c23 = c2 * c[:, 2] - s2 * s[:, 2]
-    s23 = s2 * c[:, 2] + c2 * s[:, 2]
-    c234 = c23 * c[:, 3] - s23 * s[:, 3]
-    s234 = s23 * c[:, 3] + c23 * s[:, 3]
-    t4c, t4s = a4 * c234, a4 * s234
-    t3c, t3s = a3 * c23 + t4c, a3 * s23 + t4s
-    r = a2 * c2 + t3c
-    z = a2 * s2 + t3s
-    x = c1 * r
-    y = s1 * r
-    # dr/dq2..4 = -(a2 s2 + t3s), -t3s, -t4s ; dz/dq2..4 = r, t3c, t4c
-    dr = (-z, -t3s, -t4s)
-    dz = (r, t3c, t4c)
-    return x, y, z + links.a1, c1, s1, dr, dz
+class _Slots:
+    """State and preallocated temporaries of ``m`` targets in flight (rows of length m).
+
+    ``state`` (10, m) holds the rows p (4 absolute angles [rad]), goal (tx, ty, tx,
+    tz - a1 [m]), the target number and the iteration at which the slot took it.
+    """
+
+    def __init__(self, state: np.ndarray):
+        m = state.shape[1]
+        self.m = m
+        self.state = state
+        self.p = state[0:4]
+        self.goal = state[4:8]
+        self.start = state[9]
+        self.cs = np.empty((2, 4, m))  # cos / sin of the four absolute angles
+        self.scratch = np.empty((4, 4 * m))
+        self.t = np.empty((3, 2, m))  # (r, z), a3 (c3, s3) + a4 (c4, s4), a4 (c4, s4)
+        self.rot = np.empty((2, 2, m))  # (c1 tx, s1 ty), (c1 ty, s1 tx)
+        self.e = np.empty((3, m))  # residual in the arm plane: radial, vertical, tangential
+        self.e2 = np.empty((3, m))
+        self.den = np.empty(m)
+        self.sq = np.empty((3, 2, m))
+        self.err2 = np.empty(m)
+        self.lam = np.empty(m)
+        self.s = np.empty((2, m))
+        self.b = np.empty(m)
+        self.det = np.empty(m)
+        self.tmp = np.empty(m)
+        self.y = np.empty((2, m))
+        self.y2 = np.empty((2, m))
+        self.dq = np.empty((3, m))
+        self.dq3 = np.empty((3, m))
+        # (tx, ty) and (ty, tx) as one (2, 2, m) view of goal rows 0-2.
+        g = self.goal
+        row, col = g.strides
+        self.txy = np.lib.stride_tricks.as_strided(g, shape=(2, 2, m), strides=(row, row, col))
+
+    def residual(self, links: LinkLengths) -> None:
+        """FK (eq. 1) at p, the arm-plane residual e and err2 = |e|^2."""
+        cs, t, e = self.cs, self.t, self.e
+        sincos_into(self.p, cs[1], cs[0], self.scratch, precise=False)
+        np.multiply(cs[:, 3], links.a4, out=t[2])
+        np.multiply(cs[:, 2], links.a3, out=t[1])
+        t[1] += t[2]
+        np.multiply(cs[:, 1], links.a2, out=t[0])
+        t[0] += t[1]
+        np.multiply(cs[:, 0], self.txy, out=self.rot)  # broadcast (c1, s1) over both pairs
+        rot = self.rot
+        np.add(rot[0, 0], rot[0, 1], out=e[0])
+        e[0] -= t[0, 0]  # radial: c1 tx + s1 ty - r
+        np.subtract(self.goal[3], t[0, 1], out=e[1])  # vertical: tz - a1 - z
+        np.subtract(rot[1, 0], rot[1, 1], out=e[2])  # tangential: c1 ty - s1 tx
+        np.multiply(e, e, out=self.e2)
+        np.add(self.e2[0], self.e2[1], out=self.err2)
+        self.err2 += self.e2[2]
+
+    def step(self, damping: float) -> None:
+        """One LM step on p in place (the split 1x1 + 2x2 normal equations).
+
+        With damping > 0 a step is at most 1 / (2 sqrt(damping)) rad long (the LM bound
+        sigma / (sigma^2 + lambda) <= 1 / (2 sqrt(lambda)), lambda = damping |e|^2), so p
+        stays bounded; only undamped steps are clipped to [-BOUND, BOUND].
+        """
+        t, sq, s, e, y, y2, dq = self.t, self.sq, self.s, self.e, self.y, self.y2, self.dq
+        lam = np.multiply(self.err2, damping, out=self.lam)
+        np.multiply(t, t, out=sq)
+        np.add(sq[0], sq[1], out=s)
+        s += sq[2]  # (sum of dz^2, sum of dr^2)
+        s += lam  # (d, a): the 2x2 is [[a, -b], [-b, d]]
+        # Tangential: y_t = e_t / (r^2 + lam); dq1 = r y_t.
+        den = np.add(sq[0, 0], lam, out=self.den)
+        np.maximum(den, 1e-300, out=den)
+        np.divide(e[2], den, out=den)
+        den *= t[0, 0]
+        self.p[0] += den
+        b = np.multiply(t[:, 0], t[:, 1], out=sq[:, 0])
+        b = np.add(b[0], b[1], out=self.b)
+        b += sq[2, 0]  # b = -(dr . dz)
+        det = np.multiply(s[0], s[1], out=self.det)
+        det -= np.multiply(b, b, out=self.tmp)
+        np.maximum(det, 1e-300, out=det)
+        np.divide(1.0, det, out=det)
+        e2 = e[:2]  # (radial, vertical)
+        np.multiply(s, e2, out=y)
+        np.multiply(b, e2[::-1], out=y2)
+        y += y2
+        y *= det  # (y_radial, y_vertical)
+        # dq2..4 = dz y_vertical - (-dr) y_radial; p accumulates them.
+        np.multiply(t[:, 0], y[1], out=dq)
+        np.multiply(t[:, 1], y[0], out=self.dq3)
+        dq -= self.dq3
+        dq[1] += dq[0]
+        dq[2] += dq[1]
+        self.p[1:] += dq
+        if damping == 0.0:  # a near-singular Gauss-Newton step could run off to inf
+            np.clip(self.p, -BOUND, BOUND, out=self.p)
 
 
-def _newton_chunk(q, targets, links, tol, max_iter, damping):
-    """Solve one chunk in place; returns (q, iterations, error)."""
-    n = len(targets)
-    iterations = np.zeros(n, dtype=np.int64)
-    error = np.full(n, np.inf)
-    active = np.arange(n)
-    qa, ta = q, targets
+_ROWS = 10  # rows of the slot state (see _Slots)
+_OUT_ROWS = 6  # rows of the result: p (4), |e| [m], iterations
+
+
+def _run(new: np.ndarray, links, tol, max_iter, damping) -> np.ndarray:
+    """Stream all targets through CHUNK slots; returns the (6, N) result rows.
+
+    ``new`` (10, N) holds every target's initial slot state (see :class:`_Slots`).
+    """
+    n = new.shape[1]
+    m = min(CHUNK, n)
+    out = np.empty((_OUT_ROWS, n))
+    out_flat = out.reshape(-1)
+    out_rows = (np.arange(_OUT_ROWS) * n)[:, None]
+    slots = _Slots(new[:, :m].copy())
+    state_rows = (np.arange(_ROWS) * m)[:, None]
+    queued = m  # next target to enter
     tol2 = tol * tol
-    for it in range(max_iter + 1):
-        x, y, z, c1, s1, dr, dz = _fk_jac(qa, links)
-        ex = ta[:, 0] - x
-        ey = ta[:, 1] - y
-        ez = ta[:, 2] - z
-        err2 = ex * ex + ey * ey + ez * ez
-        done = err2 < tol2
-        if it == max_iter:
-            done[:] = True
-        if done.any():
-            idx = active[done]
-            q[idx] = qa[done]
-            error[idx] = np.sqrt(err2[done])
-            iterations[idx] = it
+    it = 0
+    while True:
+        slots.residual(links)
+        done = slots.err2 < tol2
+        if it >= max_iter:
+            done |= slots.start <= it - max_iter
+        if not done.any():
+            slots.step(damping)
+            it += 1
+            continue
+        where = np.flatnonzero(done)
+        k = len(where)
+        got = slots.state.take(where, axis=1)
+        record = np.empty((_OUT_ROWS, k))
+        record[:4] = got[:4]
+        np.sqrt(slots.err2.take(where), out=record[4])
+        np.subtract(it, got[9], out=record[5])
+        out_flat[got[8].astype(np.intp) + out_rows] = record
+        fresh = min(k, n - queued)
+        if fresh < k:  # the queue is empty: the set shrinks
             keep = ~done
+            keep[where[:fresh]] = True
             if not keep.any():
-                break
-            active, qa, ta = active[keep], qa[keep], ta[keep]
-            ex, ey, ez, err2, c1, s1 = ex[keep], ey[keep], ez[keep], err2[keep], c1[keep], s1[keep]
-            x, y = x[keep], y[keep]
-            dr = tuple(v[keep] for v in dr)
-            dz = tuple(v[keep] for v in dz)
-        _step(qa, x, y, c1, s1, dr, dz, ex, ey, ez, damping * err2)
-        np.clip(qa, -BOUND, BOUND, out=qa)  # a near-singular step cannot run off to inf
-    return q, iterations, error
+                return out
+        slots.step(damping)  # the finished slots' steps are overwritten now
+        if fresh:
+            block = new[:, queued : queued + fresh]
+            block[9] = it + 1
+            slots.state.reshape(-1)[where[:fresh] + state_rows] = block
+            queued += fresh
+        if fresh < k:
+            slots = _Slots(slots.state.compress(keep, axis=1))
+            state_rows = (np.arange(_ROWS) * slots.m)[:, None]
+        it += 1
 
 
-def _step(qa, x, y, c1, s1, dr, dz, ex, ey, ez, lam):
-    """One LM step in place: dq = J^T (J J^T + lam I)^-1 e, the 3x3 solved by its adjugate."""
-    # J rows: jx = (-y, c1 dr2, c1 dr3, c1 dr4), jy = (x, s1 dr...), jz = (0, dz2, dz3, dz4)
-    sdr2 = dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]
-    sdz2 = dz[0] * dz[0] + dz[1] * dz[1] + dz[2] * dz[2]
-    sdrdz = dr[0] * dz[0] + dr[1] * dz[1] + dr[2] * dz[2]
-    a00 = y * y + c1 * c1 * sdr2 + lam
-    a11 = x * x + s1 * s1 * sdr2 + lam
-    a01 = c1 * s1 * sdr2 - x * y
-    a02 = c1 * sdrdz
-    a12 = s1 * sdrdz
-    a22 = sdz2 + lam
-    c00 = a11 * a22 - a12 * a12
-    c01 = a02 * a12 - a01 * a22
-    c02 = a01 * a12 - a02 * a11
-    c11 = a00 * a22 - a02 * a02
-    c12 = a01 * a02 - a00 * a12
-    c22 = a00 * a11 - a01 * a01
-    det = a00 * c00 + a01 * c01 + a02 * c02
-    inv = 1.0 / np.maximum(det, 1e-300)
-    y0 = (c00 * ex + c01 * ey + c02 * ez) * inv
-    y1 = (c01 * ex + c11 * ey + c12 * ez) * inv
-    y2 = (c02 * ex + c12 * ey + c22 * ez) * inv
-    qa[:, 0] += x * y1 - y * y0
-    common = c1 * y0 + s1 * y1
-    qa[:, 1] += common * dr[0] + dz[0] * y2
-    qa[:, 2] += common * dr[1] + dz[1] * y2
-    qa[:, 3] += common * dr[2] + dz[2] * y2
-
-
-BOUND = 1e6
-"""rad: iterates are clipped to [-BOUND, BOUND] (cos and sin stay exact enough there)."""
-
-CHUNK = 4096
-"""Targets per chunk: small enough that a chunk's temporaries stay in the CPU cache."""
+def _wrap(q: np.ndarray) -> None:
+    """Wrap angles [rad] in place to [-pi, pi]: q - 2 pi rint(q / 2 pi), in cache-sized blocks."""
+    flat = q.reshape(-1)
+    k = np.empty(min(len(flat), 1 << 15))
+    for lo in range(0, len(flat), len(k)):
+        part = flat[lo : lo + len(k)]
+        kk = k[: len(part)]
+        np.multiply(part, 1.0 / (2.0 * math.pi), out=kk)
+        np.rint(kk, out=kk)
+        part -= kk * _TWO_PI_HI
+        part -= kk * _TWO_PI_LO
+        np.clip(part, -math.pi, math.pi, out=part)
 
 
 def newton_batch(
@@ -152,21 +249,43 @@ def newton_batch(
         tol: per-target residual tolerance [m].
         max_iter: iteration cap per target.
         damping: LM damping, lambda = damping * |e|^2 (as :func:`rrrr_pin.newton.newton`).
+
     """
     targets = as_vector(targets, size=3, what="targets").reshape(-1, 3)
     n = len(targets)
     seeds = as_vector(seeds, size=4, what="seeds")
-    q = np.broadcast_to(seeds, (n, 4)).astype(float, copy=True) if seeds.ndim == 1 else seeds.astype(float, copy=True)
-    if q.shape != (n, 4):
+    if seeds.ndim != 1 and seeds.shape != (n, 4):
         raise InvalidInput("seeds", seeds.shape, f"must be (4,) or ({n}, 4)")
     if not (math.isfinite(tol) and tol > 0):
         raise InvalidInput("tolerance", tol, "must be a finite number > 0 m")
     if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter <= 0:
         raise InvalidInput("iteration cap", max_iter, "must be a whole number > 0")
-    iterations = np.empty(n, dtype=np.int64)
-    error = np.empty(n)
-    for lo in range(0, n, CHUNK):
-        hi = min(lo + CHUNK, n)
-        _, iterations[lo:hi], error[lo:hi] = _newton_chunk(q[lo:hi], targets[lo:hi], links, tol, max_iter, damping)
-    q = np.arctan2(np.sin(q), np.cos(q))
+    if n == 0:
+        empty = np.empty(0)
+        return BatchNewtonResult(
+            q=np.empty((0, 4)), converged=empty > 0, iterations=np.empty(0, np.int64), position_error=empty
+        )
+    new = np.empty((_ROWS, n))
+    seeds = seeds.reshape(-1, 4)
+    new[0:2] = seeds[:, 0:2].T  # absolute angles (q1, q2, q2+q3, q2+q3+q4)
+    np.add(seeds[:, 1:2].T, seeds[:, 2:3].T, out=new[2:3])
+    np.add(new[2:3], seeds[:, 3:4].T, out=new[3:4])
+    new[4:6] = targets[:, 0:2].T
+    new[6] = targets[:, 0]
+    np.subtract(targets[:, 2], links.a1, out=new[7])
+    new[8] = np.arange(n, dtype=np.float64)
+    new[9] = 0.0  # start iteration (the first CHUNK start at 0; the others are set on entry)
+    seed_p = new[:4, :1] if len(seeds) == 1 else new[:4]
+    if seed_p.max() > BOUND or seed_p.min() < -BOUND:  # keep the FK's sin/cos accurate: wrap huge seeds
+        _wrap(new[:4])
+    with np.errstate(all="ignore"):  # a diverging target may overflow; it ends unconverged
+        out = _run(new, links, tol, int(max_iter), float(damping))
+    del new
+    p = out[:4]
+    p[3] -= p[2]  # back to joint angles
+    p[2] -= p[1]
+    _wrap(p)
+    q = p.T  # (N, 4), column-major: a C-order copy would cost a pass over 32 MB per million
+    error = out[4].copy()
+    iterations = out[5].astype(np.int64)
     return BatchNewtonResult(q=q, converged=error < tol, iterations=iterations, position_error=error)

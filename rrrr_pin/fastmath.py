@@ -52,8 +52,15 @@ _K5 = 2.08757232129817482790e-09
 _K6 = -1.13596475577881948265e-11
 
 
-def sincos_into(x: np.ndarray, sin_out: np.ndarray, cos_out: np.ndarray, scratch: np.ndarray) -> None:
-    """sin and cos of the angles ``x`` [rad] into ``sin_out`` and ``cos_out``, allocating nothing.
+def sincos_into(
+    x: np.ndarray, sin_out: np.ndarray, cos_out: np.ndarray, scratch: np.ndarray, *, precise: bool = True
+) -> None:
+    """Sin and cos of the angles ``x`` [rad] into ``sin_out`` and ``cos_out``, allocating nothing.
+
+    ``precise=False`` drops the third part of pi/2 in the range reduction (two fewer
+    array operations): the absolute error then grows to ~2e-21 |x| (1e-15 at |x| = 5e5),
+    and the ulp bound no longer holds near the zeros; fine where absolute accuracy is
+    what counts (the batch solver's FK).
 
     All arguments are C-contiguous float64 arrays: ``x``, ``sin_out`` and ``cos_out`` of
     the same shape (distinct from one another), ``scratch`` of shape (4, x.size). For the
@@ -70,8 +77,9 @@ def sincos_into(x: np.ndarray, sin_out: np.ndarray, cos_out: np.ndarray, scratch
     np.subtract(x, w, out=r)
     np.multiply(k, _C2, out=w)
     r -= w
-    np.multiply(k, _C3, out=w)
-    r -= w
+    if precise:
+        np.multiply(k, _C3, out=w)
+        r -= w
     z = k  # k is no longer needed
     np.multiply(r, r, out=z)
     # sin r = r + r z (S1 + z (S2 + ... + z S6))
@@ -112,7 +120,8 @@ def sincos(x) -> tuple[np.ndarray, np.ndarray]:
 
     Accurate to ~2 ulp for ``|x| <= MAX_ACCURATE`` (see the module docstring).
     """
-    x = np.ascontiguousarray(x, dtype=np.float64)
+    x = np.asarray(x, dtype=np.float64)
+    x = np.ascontiguousarray(x).reshape(x.shape)  # ascontiguousarray alone makes 0-d into 1-d
     s = np.empty_like(x)
     c = np.empty_like(x)
     with np.errstate(invalid="ignore", over="ignore"):  # NaN / inf propagate as NaN

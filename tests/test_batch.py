@@ -15,8 +15,9 @@ from rrrr_pin.workspace import sample_reachable
 
 def _pinocchio_errors(robot, q, targets):
     errors = []
-    for qi, target in zip(q, targets):
-        errors.append(np.linalg.norm(rmodel.endpoint_position(robot.model, robot.data, qi, robot.frame_id) - target))
+    for qi, target in zip(q, targets, strict=True):
+        position = rmodel.endpoint_position(robot.model, robot.data, qi, robot.frame_id)
+        errors.append(np.linalg.norm(position - target))
     return np.array(errors)
 
 
@@ -85,3 +86,48 @@ def test_unreachable_targets_do_not_converge():
 def test_bad_input_raises(targets, seeds, kwargs):
     with pytest.raises(InvalidInput):
         newton_batch(targets, seeds, PAPER_LINKS, **kwargs)
+
+
+def test_streamed_slots_keep_every_target_its_own_answer():
+    # More targets than slots, with unreachable ones that sit out the whole cap: each
+    # answer must still belong to its own target and agree with the single solver.
+    robot = rmodel.load()
+    rng = np.random.default_rng(11)
+    n = CHUNK + 700
+    targets = sample_reachable(n, robot.links, rng=rng)
+    far = rng.choice(n, 40, replace=False)
+    shoulder = np.array([0.0, 0.0, robot.links.a1])
+    away = targets[far] - shoulder
+    away *= (rng.uniform(5.0, 6.0, 40) / np.linalg.norm(away, axis=1))[:, None]
+    targets[far] = shoulder + away  # beyond the reach (4.5 m about the shoulder)
+    seeds = rng.uniform(-math.pi, math.pi, (n, 4))
+    result = newton_batch(targets, seeds, robot.links, max_iter=60)
+    true = np.linalg.norm(fk_position(result.q) - targets, axis=1)
+    assert np.allclose(true, result.position_error, rtol=1e-9, atol=1e-12)
+    assert not result.converged[far].any() and np.all(result.iterations[far] == 60)
+    for i in np.concatenate([far[:5], rng.choice(n, 40, replace=False)]):
+        single = newton(robot.model, robot.data, robot.frame_id, targets[i], seeds[i],
+                        max_iter=60, restarts=0)
+        if single.converged and result.converged[i]:
+            assert abs(single.iterations - result.iterations[i]) <= 1
+            d = np.arctan2(np.sin(single.q - result.q[i]), np.cos(single.q - result.q[i]))
+            assert np.max(np.abs(d)) < 1e-6
+
+
+def test_undamped_and_huge_seeds_and_empty():
+    rng = np.random.default_rng(5)
+    targets = sample_reachable(300, PAPER_LINKS, rng=rng)
+    seeds = rng.uniform(-3, 3, (300, 4))
+    plain = newton_batch(targets, seeds, PAPER_LINKS, damping=0.0)  # Gauss-Newton, clipped
+    assert np.isfinite(plain.q).all() and plain.converged.mean() > 0.9
+    solved = plain.converged
+    assert np.all(np.linalg.norm(fk_position(plain.q[solved]) - targets[solved], axis=1) < 1e-10)
+    # Seeds 2 pi k apart are the same seeds: huge ones are wrapped, not fed to sin/cos.
+    turns = 2 * math.pi * rng.integers(-10**8, 10**8, (300, 4))
+    base = newton_batch(targets, seeds, PAPER_LINKS)
+    shifted = newton_batch(targets, seeds + turns, PAPER_LINKS)
+    assert np.array_equal(base.converged, shifted.converged)
+    both = base.converged
+    assert np.all(np.abs(base.iterations[both] - shifted.iterations[both]) <= 1)
+    empty = newton_batch(np.zeros((0, 3)), np.zeros(4), PAPER_LINKS)
+    assert empty.q.shape == (0, 4) and empty.converged.shape == empty.iterations.shape == (0,)

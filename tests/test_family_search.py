@@ -141,3 +141,58 @@ def test_bad_input():
     with pytest.raises(InvalidInput):
         closest_batch(np.zeros((2, 3)), np.zeros((3, 4)), PAPER_LINKS)
     assert closest(P1, np.zeros(4), PAPER_LINKS, branch=Branch("front", "up")).branch == Branch("front", "up")
+
+
+AGREEMENT_LINKS = LINK_SETS + [LinkLengths(0.5, 1.0, 1.0, 1.5), LinkLengths(1.0, 0.4, 0.4, 0.1)]
+
+
+@pytest.mark.parametrize("links", AGREEMENT_LINKS)
+def test_single_target_path_agrees_with_the_vectorised_search(links):
+    # the scalar path (coarse smooth grid + refinement) against the dense vectorised grid
+    rng = np.random.default_rng(21)
+    targets = sample_reachable(450, links, rng=rng)
+    seeds = rng.uniform(-4, 4, (len(targets), 4))
+    seeds[::9] = rng.choice([-math.pi, 0.0, math.pi], (len(seeds[::9]), 4))
+    batch = closest_batch(targets, seeds, links)
+    norms = min_norm_batch(targets, links)
+    for i, (target, seed) in enumerate(zip(targets, seeds, strict=True)):
+        single = closest(target, seed, links)
+        assert abs(single.distance - batch.distance[i]) <= 1e-12
+        assert single.distance == pytest.approx(np.linalg.norm(wrapped(single.q - seed)), abs=1e-13)
+        np.testing.assert_allclose(fk_position(single.q, links), target, atol=1e-12 * links.reach)
+        if BRANCHES[batch.branch[i]] == single.branch:  # else a tie between branches
+            np.testing.assert_allclose(wrapped(batch.q[i] - single.q), 0.0, atol=1e-6)
+        if i % 5 == 0:
+            least = min_norm(target, links)
+            assert abs(least.distance - norms.distance[i]) <= 1e-12
+
+
+def degenerate_targets(links, rng, n):
+    """Targets on the base axis, near the outer boundary, near the inner bound and where w2 nearly
+    reaches a window bound at phi = psi or psi + pi (coinciding elbows, near-kinks of q3)."""
+    lo, hi, a4 = abs(links.a2 - links.a3), links.a2 + links.a3, links.a4
+    radii = [links.reach, links.inner_radius, a4 + lo, hi - a4, abs(a4 - lo)]
+    out = []
+    for i in range(n):
+        d = radii[i % len(radii)] + rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-9, -3)
+        d = min(max(d, links.inner_radius), links.reach)
+        u = rng.standard_normal(3)
+        if i % 4 == 0:
+            u[:2] = 0.0
+        out.append(np.array([0.0, 0.0, links.a1]) + d * u / np.linalg.norm(u))
+    return out
+
+
+@pytest.mark.parametrize("links", AGREEMENT_LINKS)
+def test_degenerate_targets_are_not_missed(links):
+    rng = np.random.default_rng(5)
+    for target in degenerate_targets(links, rng, 10):
+        seed = rng.uniform(-4, 4, 4)
+        found = closest(target, seed, links)
+        best, _, _ = brute_force(target, seed, links, n=20_001)
+        batch = closest_batch(target[None, :], seed, links)
+        # q ~ sqrt(pitch - window end) and, at w ~ 0, q2 turns in a tiny pitch range: rounding
+        # of the pitch (1e-16 rad) moves q by ~1e-8 rad on such targets
+        assert found.distance <= best + 1e-7
+        assert found.distance <= batch.distance[0] + 1e-7
+        np.testing.assert_allclose(fk_position(found.q, links), target, atol=1e-9 * links.reach)

@@ -690,3 +690,23 @@ def test_straight_elbow_answer_is_validated(method):
     result = solve(load(links=links), target, method=method, guess=q)
     assert result.converged and _true_error(result.q, target, links) < 1e-12
     assert result.validated, result.validation
+
+
+@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/family_search.py closest() returns a member at a window "
+                   "end (folded elbow, q3 = -pi) whose FK misses the target by 4e-9..1e-8 m: the closed form's "
+                   "sqrt(u v) there is only sqrt(eps) exact")
+@pytest.mark.parametrize("links", [LinkLengths(1.0, 1.0, 1.0, 1.0), PAPER_LINKS], ids=["links-1111", "paper"])
+def test_closest_at_a_folded_elbow_is_exact(links):
+    q = np.array([0.0, 1.0, math.pi, 0.0])  # the seed is itself a solution: the answer is q
+    target = fk_position(q, links)
+    near = family.closest(target, q, links)
+    assert _true_error(near.q, target, links) < 1e-12
+
+
+@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/family_search.py closest() misses the target by 9e-7 m when "
+                   "a2 and a3 differ by one ulp and the arm is folded (links 1, 2-2**-51, 2, 2; target (2, 0, 1))")
+def test_closest_with_nearly_equal_links_is_accurate():
+    links = LinkLengths(1.0, 2.0 - 2.0**-51, 2.0, 2.0)
+    target = np.array([2.0, 0.0, 1.0])
+    near = family.closest(target, np.array([0.0, 0.0, 3.0, 1.0]), links)
+    assert _true_error(near.q, target, links) < 1e-9 * links.reach
