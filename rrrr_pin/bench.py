@@ -209,7 +209,8 @@ def run(
         say(f"{peer.name} {peer.version} on {count} solves")
         answers, times = _time_each(peer.solve, cases, warmup=5)
         errors = _errors(answers, [c[0] for c in cases], links)
-        rows.append(_row(peer.name, times, errors, PEER_ACCURACY, f"{peer.note}; v{peer.version}"))
+        accuracy = NEWTON_ACCURACY if peer.name.endswith("@1e-10") else PEER_ACCURACY
+        rows.append(_row(peer.name, times, errors, accuracy, f"{peer.note}; v{peer.version}"))
         within = float(np.mean(errors <= NEWTON_ACCURACY))
         noise[f"{peer.name}_within_1e-10"] = within
 

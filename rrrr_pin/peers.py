@@ -37,7 +37,8 @@ def _version(module: str) -> str:
         return "?"
 
 
-def rtb_ik_lm(urdf: Path, *, tol: float = 1e-13, ilimit: int = 100, slimit: int = 10) -> Peer:
+def rtb_ik_lm(urdf: Path, *, tol: float = 1e-13, ilimit: int = 100, slimit: int = 10,
+              name: str = "rtb-ik_LM") -> Peer:
     """roboticstoolbox-python's C++ ``ik_LM`` on the URDF, position only (mask xyz).
 
     Its ``tol`` bounds 0.5 |e|^2 (weighted), so 1e-13 is about a 4.5e-7 m error;
@@ -47,8 +48,8 @@ def rtb_ik_lm(urdf: Path, *, tol: float = 1e-13, ilimit: int = 100, slimit: int 
     import spatialmath as sm
     from roboticstoolbox.models.URDF.URDFRobot import URDF_read
 
-    links, name, _ = URDF_read(Path(urdf))
-    robot = rtb.Robot(links, name=name)
+    elinks, robot_name, _ = URDF_read(Path(urdf))
+    robot = rtb.Robot(elinks, name=robot_name)
     mask = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 
     def solve(target: np.ndarray, seed: np.ndarray) -> np.ndarray:
@@ -57,7 +58,7 @@ def rtb_ik_lm(urdf: Path, *, tol: float = 1e-13, ilimit: int = 100, slimit: int 
                           joint_limits=False)
         return np.asarray(sol.q, dtype=float)
 
-    return Peer("rtb-ik_LM", _version("roboticstoolbox-python"), solve, f"C++ ik_LM, tol={tol:g} on 0.5|e|^2")
+    return Peer(name, _version("roboticstoolbox-python"), solve, f"C++ ik_LM, tol={tol:g} on 0.5|e|^2")
 
 
 def ikpy_solver(urdf: Path) -> Peer:
@@ -85,6 +86,8 @@ def available_peers(urdf: Path) -> list[Peer]:
         warnings.simplefilter("ignore")
         if importlib.util.find_spec("roboticstoolbox") is not None:
             peers.append(rtb_ik_lm(urdf))
+            # The same at our accuracy: 0.5 |e|^2 <= 5e-21 is |e| <= 1e-10 m.
+            peers.append(rtb_ik_lm(urdf, tol=5e-21, name="rtb-ik_LM@1e-10"))
         if importlib.util.find_spec("ikpy") is not None:
             peers.append(ikpy_solver(urdf))
     return peers

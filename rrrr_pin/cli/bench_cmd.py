@@ -23,7 +23,7 @@ def register(sub) -> None:
 def format_table(report) -> str:
     """The report as a text table with ratios to the paper's method and to the fastest peer."""
     paper = report.row("paper")
-    peer_rows = [r for r in report.rows if r.solver in ("rtb-ik_LM", "ikpy")]
+    peer_rows = [r for r in report.rows if r.solver.startswith(("rtb-ik_LM", "ikpy"))]
     fastest = min(peer_rows, key=lambda r: r.median_us) if peer_rows else None
     head = (f"{'solver':22s} {'n':>9s} {'median us':>11s} {'p95 us':>10s} {'success':>8s} "
             f"{'max err m':>10s} {'x paper':>9s} {'x ' + (fastest.solver if fastest else 'peer'):>12s}")
@@ -35,7 +35,8 @@ def format_table(report) -> str:
                      f"{r.max_error_m:10.1e} {vs_paper} {vs_peer}")
     lines.append("")
     lines.append("x paper / x peer: how many times faster than the paper's method / the fastest peer (medians).")
-    lines.append("success: FK error within the row's bound (1e-10 m ours, 1e-5 m paper, 1e-6 m peers).")
+    lines.append("success: FK error within the row's bound (1e-10 m ours and rtb-ik_LM@1e-10, 1e-5 m paper, "
+                 "1e-6 m the other peers).")
     noise = report.noise
     lines.append(
         f"noise: the same 2,000 Newton solves took {noise['start']:.1f} us (start) and {noise['end']:.1f} us (end) "
