@@ -181,17 +181,20 @@ def _solve(model, data, frame, target, q, tol, max_iter, damping, lower, upper, 
 
 
 def _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record):
-    """:func:`_solve` unrolled for four coordinates (q kept as four floats)."""
+    """:func:`_solve` unrolled for four coordinates (q kept as four floats).
+
+    The 3x3 solve and the stall test are inlined: this loop is the hot path.
+    """
     tol2 = tol * tol
     tx, ty, tz = float(target[0]), float(target[1]), float(target[2])
     placement = data.oMf[frame]
     compute = pin.computeFrameJacobian
-    array = np.array
     q0, q1, q2, q3 = q.tolist()
+    q = np.array((q0, q1, q2, q3))  # the buffer handed to Pinocchio, updated in place
     lo = None if lower is None else lower.tolist()
     hi = None if upper is None else upper.tolist()
     iterates = [q.copy()] if record else None
-    progress = _Progress()
+    best, since = math.inf, 0
     err2 = math.inf
     for it in range(max_iter + 1):
         jac = compute(model, data, q, frame, _LWA)
@@ -202,19 +205,34 @@ def _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper,
             return q, "converged", it, math.sqrt(err2), iterates
         if it == max_iter:
             break
-        if progress.stalled(err2):
-            return q, "stalled", it, math.sqrt(err2), iterates
+        if err2 < 0.98 * best:  # the stall test of _Progress, inlined
+            best, since = err2, 0
+        else:
+            since += 1
+            if since >= STALL_STEPS:
+                return q, "stalled", it, math.sqrt(err2), iterates
         (p0, p1, p2, p3), (r0, r1, r2, r3), (s0, s1, s2, s3) = jac[:3].tolist()
         lam = damping * err2
-        y0, y1, y2 = _solve3(
-            lam + p0 * p0 + p1 * p1 + p2 * p2 + p3 * p3,
-            p0 * r0 + p1 * r1 + p2 * r2 + p3 * r3,
-            p0 * s0 + p1 * s1 + p2 * s2 + p3 * s3,
-            lam + r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3,
-            r0 * s0 + r1 * s1 + r2 * s2 + r3 * s3,
-            lam + s0 * s0 + s1 * s1 + s2 * s2 + s3 * s3,
-            ex, ey, ez,
-        )
+        a00 = lam + p0 * p0 + p1 * p1 + p2 * p2 + p3 * p3
+        a01 = p0 * r0 + p1 * r1 + p2 * r2 + p3 * r3
+        a02 = p0 * s0 + p1 * s1 + p2 * s2 + p3 * s3
+        a11 = lam + r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3
+        a12 = r0 * s0 + r1 * s1 + r2 * s2 + r3 * s3
+        a22 = lam + s0 * s0 + s1 * s1 + s2 * s2 + s3 * s3
+        c00 = a11 * a22 - a12 * a12
+        c01 = a02 * a12 - a01 * a22
+        c02 = a01 * a12 - a02 * a11
+        det = a00 * c00 + a01 * c01 + a02 * c02
+        if det > 1e-300:
+            inv = 1.0 / det
+            c11 = a00 * a22 - a02 * a02
+            c12 = a01 * a02 - a00 * a12
+            c22 = a00 * a11 - a01 * a01
+            y0 = (c00 * ex + c01 * ey + c02 * ez) * inv
+            y1 = (c01 * ex + c11 * ey + c12 * ez) * inv
+            y2 = (c02 * ex + c12 * ey + c22 * ez) * inv
+        else:
+            y0, y1, y2 = _solve3(a00, a01, a02, a11, a12, a22, ex, ey, ez)
         q0 += p0 * y0 + r0 * y1 + s0 * y2
         q1 += p1 * y0 + r1 * y1 + s1 * y2
         q2 += p2 * y0 + r2 * y1 + s2 * y2
@@ -224,9 +242,9 @@ def _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper,
             q1 = min(max(q1, lo[1]), hi[1])
             q2 = min(max(q2, lo[2]), hi[2])
             q3 = min(max(q3, lo[3]), hi[3])
-        q = array((q0, q1, q2, q3))
+        q[0], q[1], q[2], q[3] = q0, q1, q2, q3
         if record:
-            iterates.append(q)
+            iterates.append(q.copy())
     return q, "max_iter", max_iter, math.sqrt(err2), iterates
 
 
