@@ -12,8 +12,9 @@ from hypothesis import HealthCheck, settings
 CI_EXAMPLES = 2000
 """Examples per property in the ``ci`` profile."""
 
-_COMMON = dict(deadline=None, derandomize=True, print_blob=True,
-               suppress_health_check=(HealthCheck.too_slow,))
+_COMMON = dict(
+    deadline=None, derandomize=True, print_blob=True, suppress_health_check=(HealthCheck.too_slow,)
+)
 settings.register_profile("default", max_examples=60, **_COMMON)
 settings.register_profile("ci", max_examples=CI_EXAMPLES, **_COMMON)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))

@@ -114,6 +114,7 @@ def close_tol(links, q=None, target=None) -> float:
 
 # ------------------------------------------------------------------ FK(IK(P)) = P
 
+
 @pytest.mark.parametrize("method", [m for m in METHODS if m != "paper"])
 @given(data=case(), seed=angles)
 def test_solve_claims_are_true(method, data, seed):
@@ -218,6 +219,7 @@ def test_newton_batch_claims_are_true(links, qs, seed):
 
 # ------------------------------------------------------------------ pitch windows are tight
 
+
 def _wrist_distance(target, links, shoulder, phi) -> float:
     rho = math.hypot(target[0], target[1]) * (1.0 if shoulder == "front" else -1.0)
     zz = target[2] - links.a1
@@ -281,6 +283,7 @@ def test_paper_method_reports_its_true_residual(q, guess):
 
 
 # ------------------------------------------------------------------ determinism
+
 
 @given(data=case(), seed=angles)
 def test_results_are_deterministic(data, seed):

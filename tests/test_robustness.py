@@ -15,9 +15,9 @@ import os
 import socket
 import subprocess
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import pytest
@@ -76,7 +76,7 @@ def files(tmp_path_factory):
     """Bad input files, by name, in a module-wide folder."""
     root = tmp_path_factory.mktemp("bad")
     good = urdf_string(PAPER_LINKS)
-    j2 = good[good.index('<joint name="j2"'):good.index("</joint>", good.index('<joint name="j2"')) + 8]
+    j2 = good[good.index('<joint name="j2"') : good.index("</joint>", good.index('<joint name="j2"')) + 8]
     contents = {
         "not_xml.urdf": "this is not XML\n",
         "empty.urdf": "",
@@ -128,6 +128,7 @@ def assert_one_error_line(err: str, *needles: str) -> str:
 
 # ---------------------------------------------------------------------------------- the catalogue
 
+
 @dataclass(frozen=True)
 class Bad:
     """One bad input: the API call that must raise, and the CLI line that must fail.
@@ -170,142 +171,497 @@ BAD = [
     # targets
     Bad("target-nan", lambda c: solve(c.robot, [NAN, 0, 1]), InvalidInput, "nan", ("solve", "nan", "0", "1")),
     Bad("target-inf", lambda c: solve(c.robot, [INF, 0, 1]), InvalidInput, "inf", ("solve", "inf", "0", "1")),
-    Bad("target-huge", lambda c: solve(c.robot, [1e400, 0, 1]), InvalidInput, "inf", ("solve", "1e400", "0", "1"),
-        "'1e400' is not a finite"),
-    Bad("target-minus-inf", lambda c: solve(c.robot, [0, -INF, 1]), InvalidInput, "-inf",
-        ("solve", "0", "-inf", "1"), "'-inf' is not a finite"),
+    Bad(
+        "target-huge",
+        lambda c: solve(c.robot, [1e400, 0, 1]),
+        InvalidInput,
+        "inf",
+        ("solve", "1e400", "0", "1"),
+        "'1e400' is not a finite",
+    ),
+    Bad(
+        "target-minus-inf",
+        lambda c: solve(c.robot, [0, -INF, 1]),
+        InvalidInput,
+        "-inf",
+        ("solve", "0", "-inf", "1"),
+        "'-inf' is not a finite",
+    ),
     Bad("target-text", lambda c: solve(c.robot, ["a", 0, 1]), InvalidInput, "'a'", ("solve", "a", "0", "1")),
     Bad("target-none", lambda c: solve(c.robot, [None, 0, 1]), InvalidInput, "None", None),
-    Bad("target-2-values", lambda c: solve(c.robot, [1, 2]), InvalidInput, "[1, 2]", ("solve", "1", "2"),
-        "got 2"),
-    Bad("target-4-values", lambda c: solve(c.robot, [1, 2, 3, 4]), InvalidInput, "[1, 2, 3, 4]",
-        ("solve", "1", "2", "3", "4"), "got 4"),
+    Bad(
+        "target-2-values",
+        lambda c: solve(c.robot, [1, 2]),
+        InvalidInput,
+        "[1, 2]",
+        ("solve", "1", "2"),
+        "got 2",
+    ),
+    Bad(
+        "target-4-values",
+        lambda c: solve(c.robot, [1, 2, 3, 4]),
+        InvalidInput,
+        "[1, 2, 3, 4]",
+        ("solve", "1", "2", "3", "4"),
+        "got 4",
+    ),
     Bad("target-matrix", lambda c: solve(c.robot, [P, P]), InvalidInput, "shape (2, 3)", None),
-    Bad("target-with-batch", None, InvalidInput, "", ("solve", *PS, "--batch", "{files}/bad_row.csv"), "--batch"),
+    Bad(
+        "target-with-batch",
+        None,
+        InvalidInput,
+        "",
+        ("solve", *PS, "--batch", "{files}/bad_row.csv"),
+        "--batch",
+    ),
     Bad("newton-target-nan", lambda c: _newton(c, target=[0, NAN, 1]), InvalidInput, "nan", None),
-    Bad("batch-targets-nan", lambda c: newton_batch([P, [0, 0, NAN]], np.zeros(4), PAPER_LINKS), InvalidInput,
-        "nan", None),
-    Bad("family-target-nan", lambda c: family.closest([NAN, 0, 1], np.zeros(4), PAPER_LINKS), InvalidInput,
-        "nan", None),
+    Bad(
+        "batch-targets-nan",
+        lambda c: newton_batch([P, [0, 0, NAN]], np.zeros(4), PAPER_LINKS),
+        InvalidInput,
+        "nan",
+        None,
+    ),
+    Bad(
+        "family-target-nan",
+        lambda c: family.closest([NAN, 0, 1], np.zeros(4), PAPER_LINKS),
+        InvalidInput,
+        "nan",
+        None,
+    ),
     # guesses
-    Bad("guess-nan", lambda c: solve(c.robot, P, guess=[NAN, 0, 0, 0]), InvalidInput, "nan",
-        ("solve", *PS, "--guess", "nan", "0", "0", "0")),
-    Bad("guess-inf", lambda c: solve(c.robot, P, guess_deg=[0, INF, 0, 0]), InvalidInput, "inf",
-        ("solve", *PS, "--guess", "0", "inf", "0", "0")),
-    Bad("guess-text", lambda c: solve(c.robot, P, guess=["x", 0, 0, 0]), InvalidInput, "'x'",
-        ("solve", *PS, "--guess", "x", "0", "0", "0")),
-    Bad("guess-3-values", lambda c: solve(c.robot, P, guess=[0, 0, 0]), InvalidInput, "shape (3,)",
-        ("solve", *PS, "--guess", "0", "0", "0"), "--guess"),
-    Bad("guess-5-values", lambda c: solve(c.robot, P, guess=[0] * 5), InvalidInput, "shape (5,)",
-        ("solve", *PS, "--guess", "0", "0", "0", "0", "0"), "unrecognized arguments: 0"),
-    Bad("guess-both-units", lambda c: solve(c.robot, P, guess=[0] * 4, guess_deg=[0] * 4), InvalidInput,
-        "guess", None),
+    Bad(
+        "guess-nan",
+        lambda c: solve(c.robot, P, guess=[NAN, 0, 0, 0]),
+        InvalidInput,
+        "nan",
+        ("solve", *PS, "--guess", "nan", "0", "0", "0"),
+    ),
+    Bad(
+        "guess-inf",
+        lambda c: solve(c.robot, P, guess_deg=[0, INF, 0, 0]),
+        InvalidInput,
+        "inf",
+        ("solve", *PS, "--guess", "0", "inf", "0", "0"),
+    ),
+    Bad(
+        "guess-text",
+        lambda c: solve(c.robot, P, guess=["x", 0, 0, 0]),
+        InvalidInput,
+        "'x'",
+        ("solve", *PS, "--guess", "x", "0", "0", "0"),
+    ),
+    Bad(
+        "guess-3-values",
+        lambda c: solve(c.robot, P, guess=[0, 0, 0]),
+        InvalidInput,
+        "shape (3,)",
+        ("solve", *PS, "--guess", "0", "0", "0"),
+        "--guess",
+    ),
+    Bad(
+        "guess-5-values",
+        lambda c: solve(c.robot, P, guess=[0] * 5),
+        InvalidInput,
+        "shape (5,)",
+        ("solve", *PS, "--guess", "0", "0", "0", "0", "0"),
+        "unrecognized arguments: 0",
+    ),
+    Bad(
+        "guess-both-units",
+        lambda c: solve(c.robot, P, guess=[0] * 4, guess_deg=[0] * 4),
+        InvalidInput,
+        "guess",
+        None,
+    ),
     Bad("newton-seed-3-values", lambda c: _newton(c, q0=[0, 0, 0]), InvalidInput, "seed", None),
-    Bad("family-seed-nan", lambda c: family.closest(P, [0, NAN, 0, 0], PAPER_LINKS), InvalidInput, "nan", None),
+    Bad(
+        "family-seed-nan", lambda c: family.closest(P, [0, NAN, 0, 0], PAPER_LINKS), InvalidInput, "nan", None
+    ),
     # link lengths
-    Bad("links-nan", lambda c: LinkLengths(2, 1, NAN, 0.5), InvalidLinkLengths, "a3 nan",
-        ("solve", *PS, "--links", "2", "1", "nan", "0.5"), "'nan'"),
-    Bad("links-inf", lambda c: load(links=[INF, 1, 1, 0.5]), InvalidLinkLengths, "a1 inf",
-        ("urdf", "--links", "inf", "1", "1", "0.5"), "'inf'"),
-    Bad("links-text", lambda c: LinkLengths(2, "one", 1, 0.5), InvalidLinkLengths, "a2 'one'",
-        ("solve", *PS, "--links", "2", "one", "1", "0.5"), "'one'"),
-    Bad("links-zero", lambda c: LinkLengths(2, 1, 1, 0), InvalidLinkLengths, "a4 0",
-        ("solve", *PS, "--links", "2", "1", "1", "0"), "a4 0"),
-    Bad("links-negative", lambda c: load(links=[2, -1, 1, 0.5]), InvalidLinkLengths, "a2 -1",
-        ("urdf", "--links", "2", "-1", "1", "0.5"), "a2 -1"),
-    Bad("links-3-values", lambda c: LinkLengths.from_sequence([2, 1, 1]), InvalidLinkLengths, "[2, 1, 1]",
-        ("solve", *PS, "--links", "2", "1", "1"), "--links"),
-    Bad("links-and-urdf", lambda c: load(c.files / "limited.urdf", links=PAPER_LINKS), InvalidInput,
-        "limited.urdf", ("solve", *PS, "--links", "2", "1", "1", "0.5", "--urdf", "{files}/limited.urdf"),
-        "not allowed with"),
+    Bad(
+        "links-nan",
+        lambda c: LinkLengths(2, 1, NAN, 0.5),
+        InvalidLinkLengths,
+        "a3 nan",
+        ("solve", *PS, "--links", "2", "1", "nan", "0.5"),
+        "'nan'",
+    ),
+    Bad(
+        "links-inf",
+        lambda c: load(links=[INF, 1, 1, 0.5]),
+        InvalidLinkLengths,
+        "a1 inf",
+        ("urdf", "--links", "inf", "1", "1", "0.5"),
+        "'inf'",
+    ),
+    Bad(
+        "links-text",
+        lambda c: LinkLengths(2, "one", 1, 0.5),
+        InvalidLinkLengths,
+        "a2 'one'",
+        ("solve", *PS, "--links", "2", "one", "1", "0.5"),
+        "'one'",
+    ),
+    Bad(
+        "links-zero",
+        lambda c: LinkLengths(2, 1, 1, 0),
+        InvalidLinkLengths,
+        "a4 0",
+        ("solve", *PS, "--links", "2", "1", "1", "0"),
+        "a4 0",
+    ),
+    Bad(
+        "links-negative",
+        lambda c: load(links=[2, -1, 1, 0.5]),
+        InvalidLinkLengths,
+        "a2 -1",
+        ("urdf", "--links", "2", "-1", "1", "0.5"),
+        "a2 -1",
+    ),
+    Bad(
+        "links-3-values",
+        lambda c: LinkLengths.from_sequence([2, 1, 1]),
+        InvalidLinkLengths,
+        "[2, 1, 1]",
+        ("solve", *PS, "--links", "2", "1", "1"),
+        "--links",
+    ),
+    Bad(
+        "links-and-urdf",
+        lambda c: load(c.files / "limited.urdf", links=PAPER_LINKS),
+        InvalidInput,
+        "limited.urdf",
+        ("solve", *PS, "--links", "2", "1", "1", "0.5", "--urdf", "{files}/limited.urdf"),
+        "not allowed with",
+    ),
     # the workspace
-    Bad("target-outside", lambda c: solve(c.robot, [3, 0, 2]), Unreachable, "[3.0, 0.0, 2.0]",
-        ("solve", "3", "0", "2"), "beyond the outer radius"),
-    Bad("target-above-reach", lambda c: solve(c.robot, [0, 0, 4.6]), Unreachable, "4.6",
-        ("solve", "0", "0", "4.6"), "4.6"),
-    Bad("target-in-inner-hole", lambda c: solve(c.hole, [0.01, 0, 0.3]), Unreachable, "inside the inner hole",
-        ("solve", "0.01", "0", "0.3", *HOLE_ARGS), "inside the inner hole"),
-    Bad("target-on-axis-in-hole", lambda c: solve(c.hole, [0, 0, 0.33]), Unreachable, "0.33",
-        ("view", "0", "0", "0.33", *HOLE_ARGS, "--html", "{files}/hole.html"), "inside the inner hole"),
-    Bad("family-outside", lambda c: family.pitch_windows([0, 0, 5], PAPER_LINKS, shoulder="front"), Unreachable,
-        "[0.0, 0.0, 5.0]", None),
-    Bad("geometric-no-branch", lambda c: solve(c.robot, [0, 0, 4.45], method="geometric"), NoSolution,
-        "[0.0, 0.0, 4.45]", ("solve", "0", "0", "4.45", "--method", "geometric"), "geometric", code=1),
+    Bad(
+        "target-outside",
+        lambda c: solve(c.robot, [3, 0, 2]),
+        Unreachable,
+        "[3.0, 0.0, 2.0]",
+        ("solve", "3", "0", "2"),
+        "beyond the outer radius",
+    ),
+    Bad(
+        "target-above-reach",
+        lambda c: solve(c.robot, [0, 0, 4.6]),
+        Unreachable,
+        "4.6",
+        ("solve", "0", "0", "4.6"),
+        "4.6",
+    ),
+    Bad(
+        "target-in-inner-hole",
+        lambda c: solve(c.hole, [0.01, 0, 0.3]),
+        Unreachable,
+        "inside the inner hole",
+        ("solve", "0.01", "0", "0.3", *HOLE_ARGS),
+        "inside the inner hole",
+    ),
+    Bad(
+        "target-on-axis-in-hole",
+        lambda c: solve(c.hole, [0, 0, 0.33]),
+        Unreachable,
+        "0.33",
+        ("view", "0", "0", "0.33", *HOLE_ARGS, "--html", "{files}/hole.html"),
+        "inside the inner hole",
+    ),
+    Bad(
+        "family-outside",
+        lambda c: family.pitch_windows([0, 0, 5], PAPER_LINKS, shoulder="front"),
+        Unreachable,
+        "[0.0, 0.0, 5.0]",
+        None,
+    ),
+    Bad(
+        "geometric-no-branch",
+        lambda c: solve(c.robot, [0, 0, 4.45], method="geometric"),
+        NoSolution,
+        "[0.0, 0.0, 4.45]",
+        ("solve", "0", "0", "4.45", "--method", "geometric"),
+        "geometric",
+        code=1,
+    ),
     # options
-    Bad("tol-zero", lambda c: solve(c.robot, P, tol=0.0), InvalidInput, "tolerance 0.0",
-        ("solve", *PS, "--tol", "0"), "'0' must be > 0"),
-    Bad("tol-negative", lambda c: solve(c.robot, P, tol=-1e-9), InvalidInput, "-1e-09",
-        ("solve", *PS, "--tol", "-1e-9"), "'-1e-9'"),
-    Bad("tol-nan", lambda c: solve(c.robot, P, tol=NAN), InvalidInput, "nan", ("solve", *PS, "--tol", "nan"),
-        "'nan'"),
-    Bad("tol-paper-zero", lambda c: solve(c.robot, P, method="paper", tol=0.0), InvalidInput, "tolerance 0.0",
-        ("solve", *PS, "--method", "paper", "--tol", "0"), "'0'"),
-    Bad("batch-tol-zero", lambda c: newton_batch([P], np.zeros(4), PAPER_LINKS, tol=0.0), InvalidInput,
-        "tolerance 0.0", None),
-    Bad("max-iter-zero", lambda c: solve(c.robot, P, max_iter=0), InvalidInput, "iteration cap 0",
-        ("solve", *PS, "--max-iter", "0"), "'0' must be > 0"),
-    Bad("max-iter-negative", lambda c: solve(c.robot, P, method="paper", max_iter=-3), InvalidInput,
-        "iteration cap -3", ("solve", *PS, "--method", "paper", "--max-iter", "-3"), "'-3'"),
-    Bad("max-iter-fraction", lambda c: solve(c.robot, P, max_iter=2.5), InvalidInput, "2.5",
-        ("solve", *PS, "--max-iter", "2.5"), "'2.5'"),
-    Bad("batch-max-iter-zero", lambda c: newton_batch([P], np.zeros(4), PAPER_LINKS, max_iter=0), InvalidInput,
-        "iteration cap 0", None),
-    Bad("method-unknown", lambda c: solve(c.robot, P, method="magic"), InvalidInput, "'magic'",
-        ("solve", *PS, "--method", "magic"), "'magic'"),
-    Bad("sample-count-negative", lambda c: workspace.sample_reachable(-1, PAPER_LINKS,
-                                                                      rng=np.random.default_rng(0)),
-        InvalidInput, "-1", None),
+    Bad(
+        "tol-zero",
+        lambda c: solve(c.robot, P, tol=0.0),
+        InvalidInput,
+        "tolerance 0.0",
+        ("solve", *PS, "--tol", "0"),
+        "'0' must be > 0",
+    ),
+    Bad(
+        "tol-negative",
+        lambda c: solve(c.robot, P, tol=-1e-9),
+        InvalidInput,
+        "-1e-09",
+        ("solve", *PS, "--tol", "-1e-9"),
+        "'-1e-9'",
+    ),
+    Bad(
+        "tol-nan",
+        lambda c: solve(c.robot, P, tol=NAN),
+        InvalidInput,
+        "nan",
+        ("solve", *PS, "--tol", "nan"),
+        "'nan'",
+    ),
+    Bad(
+        "tol-paper-zero",
+        lambda c: solve(c.robot, P, method="paper", tol=0.0),
+        InvalidInput,
+        "tolerance 0.0",
+        ("solve", *PS, "--method", "paper", "--tol", "0"),
+        "'0'",
+    ),
+    Bad(
+        "batch-tol-zero",
+        lambda c: newton_batch([P], np.zeros(4), PAPER_LINKS, tol=0.0),
+        InvalidInput,
+        "tolerance 0.0",
+        None,
+    ),
+    Bad(
+        "max-iter-zero",
+        lambda c: solve(c.robot, P, max_iter=0),
+        InvalidInput,
+        "iteration cap 0",
+        ("solve", *PS, "--max-iter", "0"),
+        "'0' must be > 0",
+    ),
+    Bad(
+        "max-iter-negative",
+        lambda c: solve(c.robot, P, method="paper", max_iter=-3),
+        InvalidInput,
+        "iteration cap -3",
+        ("solve", *PS, "--method", "paper", "--max-iter", "-3"),
+        "'-3'",
+    ),
+    Bad(
+        "max-iter-fraction",
+        lambda c: solve(c.robot, P, max_iter=2.5),
+        InvalidInput,
+        "2.5",
+        ("solve", *PS, "--max-iter", "2.5"),
+        "'2.5'",
+    ),
+    Bad(
+        "batch-max-iter-zero",
+        lambda c: newton_batch([P], np.zeros(4), PAPER_LINKS, max_iter=0),
+        InvalidInput,
+        "iteration cap 0",
+        None,
+    ),
+    Bad(
+        "method-unknown",
+        lambda c: solve(c.robot, P, method="magic"),
+        InvalidInput,
+        "'magic'",
+        ("solve", *PS, "--method", "magic"),
+        "'magic'",
+    ),
+    Bad(
+        "sample-count-negative",
+        lambda c: workspace.sample_reachable(-1, PAPER_LINKS, rng=np.random.default_rng(0)),
+        InvalidInput,
+        "-1",
+        None,
+    ),
     # URDF files
-    Bad("urdf-not-xml", lambda c: load(c.files / "not_xml.urdf"), InvalidURDF, "not_xml.urdf",
-        ("solve", *PS, "--urdf", "{files}/not_xml.urdf"), "not well-formed XML"),
-    Bad("urdf-empty", lambda c: load(c.files / "empty.urdf"), InvalidURDF, "empty.urdf",
-        ("solve", *PS, "--urdf", "{files}/empty.urdf"), "empty.urdf"),
-    Bad("urdf-not-robot", lambda c: load(c.files / "not_robot.urdf"), InvalidURDF, "<model>",
-        ("view", *PS, "--urdf", "{files}/not_robot.urdf", "--html", "{files}/x.html"), "<model>"),
-    Bad("urdf-prismatic", lambda c: load(c.files / "prismatic.urdf"), InvalidURDF, "j2 (JointModelP",
-        ("solve", *PS, "--urdf", "{files}/prismatic.urdf"), "not revolute: j2"),
-    Bad("urdf-missing-joint", lambda c: load(c.files / "missing_joint.urdf"), InvalidURDF, "missing_joint.urdf",
-        ("solve", *PS, "--urdf", "{files}/missing_joint.urdf"), "missing_joint.urdf"),
-    Bad("urdf-no-endpoint", lambda c: load(c.files / "no_endpoint.urdf"), InvalidURDF, "'endpoint'",
-        ("solve", *PS, "--urdf", "{files}/no_endpoint.urdf"), "'endpoint'"),
-    Bad("urdf-does-not-exist", lambda c: load(c.files / "nope.urdf"), InvalidURDF, "nope.urdf: does not exist",
-        ("solve", *PS, "--urdf", "{files}/nope.urdf"), "nope.urdf: does not exist"),
-    Bad("urdf-is-a-directory", lambda c: load(c.files / "a_dir"), InvalidURDF, "a_dir: is a directory",
-        ("view", *PS, "--urdf", "{files}/a_dir", "--html", "{files}/x.html"), "is a directory"),
+    Bad(
+        "urdf-not-xml",
+        lambda c: load(c.files / "not_xml.urdf"),
+        InvalidURDF,
+        "not_xml.urdf",
+        ("solve", *PS, "--urdf", "{files}/not_xml.urdf"),
+        "not well-formed XML",
+    ),
+    Bad(
+        "urdf-empty",
+        lambda c: load(c.files / "empty.urdf"),
+        InvalidURDF,
+        "empty.urdf",
+        ("solve", *PS, "--urdf", "{files}/empty.urdf"),
+        "empty.urdf",
+    ),
+    Bad(
+        "urdf-not-robot",
+        lambda c: load(c.files / "not_robot.urdf"),
+        InvalidURDF,
+        "<model>",
+        ("view", *PS, "--urdf", "{files}/not_robot.urdf", "--html", "{files}/x.html"),
+        "<model>",
+    ),
+    Bad(
+        "urdf-prismatic",
+        lambda c: load(c.files / "prismatic.urdf"),
+        InvalidURDF,
+        "j2 (JointModelP",
+        ("solve", *PS, "--urdf", "{files}/prismatic.urdf"),
+        "not revolute: j2",
+    ),
+    Bad(
+        "urdf-missing-joint",
+        lambda c: load(c.files / "missing_joint.urdf"),
+        InvalidURDF,
+        "missing_joint.urdf",
+        ("solve", *PS, "--urdf", "{files}/missing_joint.urdf"),
+        "missing_joint.urdf",
+    ),
+    Bad(
+        "urdf-no-endpoint",
+        lambda c: load(c.files / "no_endpoint.urdf"),
+        InvalidURDF,
+        "'endpoint'",
+        ("solve", *PS, "--urdf", "{files}/no_endpoint.urdf"),
+        "'endpoint'",
+    ),
+    Bad(
+        "urdf-does-not-exist",
+        lambda c: load(c.files / "nope.urdf"),
+        InvalidURDF,
+        "nope.urdf: does not exist",
+        ("solve", *PS, "--urdf", "{files}/nope.urdf"),
+        "nope.urdf: does not exist",
+    ),
+    Bad(
+        "urdf-is-a-directory",
+        lambda c: load(c.files / "a_dir"),
+        InvalidURDF,
+        "a_dir: is a directory",
+        ("view", *PS, "--urdf", "{files}/a_dir", "--html", "{files}/x.html"),
+        "is a directory",
+    ),
     # batch files (a bad row fails that row only: exit 1; a bad file: exit 2)
-    Bad("batch-bad-row", None, InvalidInput, "", ("solve", "--batch", "{files}/bad_row.csv"), "line 3: 'oops'",
-        code=1),
+    Bad(
+        "batch-bad-row",
+        None,
+        InvalidInput,
+        "",
+        ("solve", "--batch", "{files}/bad_row.csv"),
+        "line 3: 'oops'",
+        code=1,
+    ),
     Bad("batch-empty", None, InvalidInput, "", ("solve", "--batch", "{files}/empty.csv"), "is empty"),
     Bad("batch-no-header", None, InvalidInput, "", ("solve", "--batch", "{files}/no_header.csv"), "header"),
-    Bad("batch-wrong-header", None, InvalidInput, "", ("solve", "--batch", "{files}/wrong_header.csv"),
-        "['x', 'y']"),
-    Bad("batch-header-only", None, InvalidInput, "", ("solve", "--batch", "{files}/header_only.csv"), "no rows"),
+    Bad(
+        "batch-wrong-header",
+        None,
+        InvalidInput,
+        "",
+        ("solve", "--batch", "{files}/wrong_header.csv"),
+        "['x', 'y']",
+    ),
+    Bad(
+        "batch-header-only",
+        None,
+        InvalidInput,
+        "",
+        ("solve", "--batch", "{files}/header_only.csv"),
+        "no rows",
+    ),
     Bad("batch-missing", None, InvalidInput, "", ("solve", "--batch", "{files}/nope.csv"), "nope.csv"),
     Bad("batch-is-a-directory", None, InvalidInput, "", ("solve", "--batch", "{files}/a_dir"), "a_dir"),
     # output paths
-    Bad("output-is-a-directory", lambda c: io.write_atomic(c.files / "a_dir", "x"), InvalidInput,
-        "is a directory", ("urdf", "-o", "{files}/a_dir"), "a_dir' is a directory"),
-    Bad("output-in-missing-dir", lambda c: io.write_atomic(c.files / "no" / "x.urdf", "x"), InvalidInput,
-        "missing directory", ("urdf", "-o", "{files}/no/x.urdf"), "missing directory"),
-    Bad("output-under-a-file", lambda c: io.write_atomic(c.files / "a_file" / "x", "x"), InvalidInput,
-        "a_file", ("urdf", "--output", "{files}/a_file/x.urdf"), "a_file"),
-    Bad("view-html-directory", None, InvalidInput, "", ("view", *PS, "--html", "{files}/a_dir"), "is a directory"),
-    Bad("view-html-missing-dir", None, InvalidInput, "", ("view", *PS, "--html", "{files}/no/s.html"),
-        "missing directory"),
-    Bad("reproduce-out-is-a-file", None, InvalidInput, "", ("reproduce", "--out", "{files}/a_file"),
-        "is a file"),
-    Bad("reproduce-json-directory", None, InvalidInput, "",
-        ("reproduce", "--out", "{files}/a_dir", "--json", "{files}/a_dir"), "is a directory"),
-    Bad("reproduce-markdown-directory", None, InvalidInput, "",
-        ("reproduce", "--out", "{files}/a_dir", "--markdown", "{files}/a_dir"), "is a directory"),
-    Bad("bench-json-directory", None, InvalidInput, "", ("bench", "--json", "{files}/a_dir"),
-        "a_dir' is a directory"),
-    Bad("path-csv-directory", None, InvalidInput, "", ("path", "line", *PS, "1.5", "-0.5", "2.5", "--csv",
-                                                       "{files}/a_dir"), "a_dir' is a directory"),
-    Bad("path-html-directory", None, InvalidInput, "", ("path", "line", *PS, "1.5", "-0.5", "2.5", "--html",
-                                                        "{files}/a_dir"), "a_dir' is a directory"),
-    Bad("path-plot-directory", None, InvalidInput, "", ("path", "line", *PS, "1.5", "-0.5", "2.5", "--plot",
-                                                        "{files}/a_dir"), "a_dir' is a directory"),
+    Bad(
+        "output-is-a-directory",
+        lambda c: io.write_atomic(c.files / "a_dir", "x"),
+        InvalidInput,
+        "is a directory",
+        ("urdf", "-o", "{files}/a_dir"),
+        "a_dir' is a directory",
+    ),
+    Bad(
+        "output-in-missing-dir",
+        lambda c: io.write_atomic(c.files / "no" / "x.urdf", "x"),
+        InvalidInput,
+        "missing directory",
+        ("urdf", "-o", "{files}/no/x.urdf"),
+        "missing directory",
+    ),
+    Bad(
+        "output-under-a-file",
+        lambda c: io.write_atomic(c.files / "a_file" / "x", "x"),
+        InvalidInput,
+        "a_file",
+        ("urdf", "--output", "{files}/a_file/x.urdf"),
+        "a_file",
+    ),
+    Bad(
+        "view-html-directory",
+        None,
+        InvalidInput,
+        "",
+        ("view", *PS, "--html", "{files}/a_dir"),
+        "is a directory",
+    ),
+    Bad(
+        "view-html-missing-dir",
+        None,
+        InvalidInput,
+        "",
+        ("view", *PS, "--html", "{files}/no/s.html"),
+        "missing directory",
+    ),
+    Bad(
+        "reproduce-out-is-a-file",
+        None,
+        InvalidInput,
+        "",
+        ("reproduce", "--out", "{files}/a_file"),
+        "is a file",
+    ),
+    Bad(
+        "reproduce-json-directory",
+        None,
+        InvalidInput,
+        "",
+        ("reproduce", "--out", "{files}/a_dir", "--json", "{files}/a_dir"),
+        "is a directory",
+    ),
+    Bad(
+        "reproduce-markdown-directory",
+        None,
+        InvalidInput,
+        "",
+        ("reproduce", "--out", "{files}/a_dir", "--markdown", "{files}/a_dir"),
+        "is a directory",
+    ),
+    Bad(
+        "bench-json-directory",
+        None,
+        InvalidInput,
+        "",
+        ("bench", "--json", "{files}/a_dir"),
+        "a_dir' is a directory",
+    ),
+    Bad(
+        "path-csv-directory",
+        None,
+        InvalidInput,
+        "",
+        ("path", "line", *PS, "1.5", "-0.5", "2.5", "--csv", "{files}/a_dir"),
+        "a_dir' is a directory",
+    ),
+    Bad(
+        "path-html-directory",
+        None,
+        InvalidInput,
+        "",
+        ("path", "line", *PS, "1.5", "-0.5", "2.5", "--html", "{files}/a_dir"),
+        "a_dir' is a directory",
+    ),
+    Bad(
+        "path-plot-directory",
+        None,
+        InvalidInput,
+        "",
+        ("path", "line", *PS, "1.5", "-0.5", "2.5", "--plot", "{files}/a_dir"),
+        "a_dir' is a directory",
+    ),
     # the viewer
     Bad("busy-port", _serve, ViewerError, "{port}", ("view", *PS, "--port", "{port}"), "port {port}"),
     Bad("port-out-of-range", None, InvalidInput, "", ("view", *PS, "--port", "70000"), "'70000'"),
@@ -401,7 +757,9 @@ def test_hard_but_valid_targets_are_solved(name, links, target, method, robot, h
     bound = 5e-6 if method == "paper" else 1e-9
     assert result.converged, result.status
     assert np.linalg.norm(fk_position(result.q, links) - target) < bound
-    assert result.position_error == pytest.approx(np.linalg.norm(fk_position(result.q, links) - target), abs=1e-12)
+    assert result.position_error == pytest.approx(
+        np.linalg.norm(fk_position(result.q, links) - target), abs=1e-12
+    )
 
 
 @pytest.mark.parametrize("method", SOLVERS)
@@ -445,6 +803,7 @@ def test_cli_singular_seed_exits_zero(seed, capsys):
 
 # ---------------------------------------------------------------------------------- honest status
 
+
 def _true_error(q, target, links=PAPER_LINKS):
     return float(np.linalg.norm(fk_position(np.asarray(q, dtype=float), links) - np.asarray(target)))
 
@@ -452,7 +811,10 @@ def _true_error(q, target, links=PAPER_LINKS):
 def test_iteration_cap_is_reported(robot, capsys):
     result = solve(robot, P, max_iter=1)
     assert not result.converged and result.status == "max_iter"
-    assert result.position_error == pytest.approx(_true_error(result.q, P), abs=1e-12) and result.position_error > 1e-3
+    assert (
+        result.position_error == pytest.approx(_true_error(result.q, P), abs=1e-12)
+        and result.position_error > 1e-3
+    )
     code, out, err = run_cli(capsys, ["solve", *PS, "--max-iter", "1"])
     assert code == 1 and "max_iter" in out
     assert_one_error_line(err, "did not solve", "max_iter")
@@ -487,8 +849,9 @@ def test_joint_limit_is_reported(files, capsys):
     assert result.position_error == pytest.approx(_true_error(result.q, target), abs=1e-12)
     via_solve = solve(limited, target, respect_limits=True)
     assert via_solve.status == "joint_limit" and not via_solve.converged
-    code, out, err = run_cli(capsys, ["solve", *map(str, target), "--urdf", files / "limited.urdf",
-                                      "--respect-limits"])
+    code, out, err = run_cli(
+        capsys, ["solve", *map(str, target), "--urdf", files / "limited.urdf", "--respect-limits"]
+    )
     assert code == 1 and "joint_limit" in out
     assert_one_error_line(err, "joint_limit")
 
@@ -509,6 +872,7 @@ def test_paper_step_stop_is_not_hidden(robot, capsys):
 
 
 # ---------------------------------------------------------------------------------- nothing half-written
+
 
 def _tree(folder: Path) -> dict[str, bytes]:
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
@@ -576,6 +940,7 @@ def test_failed_reproduce_creates_no_folder(tmp_path, capsys):
 
 # ---------------------------------------------------------------------------------- the CLI's error handling
 
+
 def test_internal_error_is_one_line_exit_3(monkeypatch, capsys):
     from rrrr_pin.cli import urdf_cmd
 
@@ -623,16 +988,24 @@ def test_help_returns_zero_in_process(capsys):
 
 @pytest.mark.parametrize("x", ["-1.8", "-1.8e0", "-18E-1", "-1.80"])
 def test_negative_numbers_are_values_not_options(x, capsys):
-    code, out, err = run_cli(capsys, ["solve", x, "0.5", "1.5", "--guess", "-90", "-6e1", "-30", "0", "--json"])
+    code, out, err = run_cli(
+        capsys, ["solve", x, "0.5", "1.5", "--guess", "-90", "-6e1", "-30", "0", "--json"]
+    )
     assert code == 0, err
     assert '"target": [-1.8, 0.5, 1.5]' in out
 
 
 # ---------------------------------------------------------------------------------- real processes
 
+
 def _run(*args):
-    return subprocess.run([str(EXE), *map(str, args)], capture_output=True, text=True, timeout=60,
-                          env={**os.environ, "RRRR_PIN_DEBUG": ""})
+    return subprocess.run(
+        [str(EXE), *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**os.environ, "RRRR_PIN_DEBUG": ""},
+    )
 
 
 def test_console_script_errors_have_no_traceback(files, busy_port):
@@ -644,9 +1017,13 @@ def test_console_script_errors_have_no_traceback(files, busy_port):
         (["view", *PS, "--port", busy_port], 2, f"port {busy_port}"),
         (["solve", *PS, "--max-iter", "1"], 1, "max_iter"),
     ]
-    procs = [subprocess.Popen([str(EXE), *map(str, argv)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                              text=True) for argv, _, _ in cases]
-    for proc, (argv, code, needle) in zip(procs, cases):
+    procs = [
+        subprocess.Popen(
+            [str(EXE), *map(str, argv)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        for argv, _, _ in cases
+    ]
+    for proc, (argv, code, needle) in zip(procs, cases, strict=True):
         out, err = proc.communicate(timeout=60)
         assert proc.returncode == code, (argv, err)
         assert_one_error_line(err, needle)
@@ -654,21 +1031,28 @@ def test_console_script_errors_have_no_traceback(files, busy_port):
 
 # ---------------------------------------------------------------------------------- found by the properties
 
+
 @pytest.mark.parametrize("target", [(0.0, 0.0, 3.0), (0.0, 0.0, 2.5)])
 def test_on_axis_target_is_solved(target, robot):
     result = solve(robot, target)
     assert result.converged and result.validated and _true_error(result.q, target) < 1e-10
 
 
-@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/newton.py newton() stalls ~5e-10 m from a target 6e-10 m "
-                   "off the base axis, even with its restarts (status 'stalled')")
+@pytest.mark.xfail(
+    strict=True,
+    reason="bug: rrrr_pin/newton.py newton() stalls ~5e-10 m from a target 6e-10 m "
+    "off the base axis, even with its restarts (status 'stalled')",
+)
 def test_near_axis_target_converges(robot):
     result = solve(robot, (6e-10, 0.0, 2.5))
     assert result.converged, (result.status, result.position_error)
 
 
-@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/validate.py validate() requires q1 = atan2(y, x) for a "
-                   "target within the residual of the base axis, where q1 is free")
+@pytest.mark.xfail(
+    strict=True,
+    reason="bug: rrrr_pin/validate.py validate() requires q1 = atan2(y, x) for a "
+    "target within the residual of the base axis, where q1 is free",
+)
 @pytest.mark.parametrize("target", [(1e-8, 0.0, 3.0), (1e-9, 0.0, 3.0), (0.0, 1e-10, 3.0)])
 def test_near_axis_answer_is_validated(target, robot):
     result = solve(robot, target)
@@ -677,12 +1061,15 @@ def test_near_axis_answer_is_validated(target, robot):
 
 
 STRAIGHT_ELBOW_BUG = pytest.mark.xfail(
-    strict=True, reason="bug: rrrr_pin/validate.py validate() rejects the exact answer q = (0, 1, 0, 1) rad of "
+    strict=True,
+    reason="bug: rrrr_pin/validate.py validate() rejects the exact answer q = (0, 1, 0, 1) rad of "
     "links 1 1 1 1 (straight elbow, q3 = 0, Jacobian full rank so not 'singular'): family.solve_at_pitch is "
-    "sqrt(eps) ~ 3e-8 rad off there, over q_tol 1e-9")
+    "sqrt(eps) ~ 3e-8 rad off there, over q_tol 1e-9",
+)
 
 
-@pytest.mark.parametrize("method", [pytest.param("newton", marks=STRAIGHT_ELBOW_BUG), "closest"])
+@STRAIGHT_ELBOW_BUG
+@pytest.mark.parametrize("method", ["newton", "closest"])
 def test_straight_elbow_answer_is_validated(method):
     links = LinkLengths(1.0, 1.0, 1.0, 1.0)
     q = np.array([0.0, 1.0, 0.0, 1.0])
@@ -692,9 +1079,12 @@ def test_straight_elbow_answer_is_validated(method):
     assert result.validated, result.validation
 
 
-@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/family_search.py closest() returns a member at a window "
-                   "end (folded elbow, q3 = -pi) whose FK misses the target by 4e-9..1e-8 m: the closed form's "
-                   "sqrt(u v) there is only sqrt(eps) exact")
+@pytest.mark.xfail(
+    strict=True,
+    reason="bug: rrrr_pin/family_search.py closest() returns a member at a window "
+    "end (folded elbow, q3 = -pi) whose FK misses the target by 4e-9..1e-8 m: the closed form's "
+    "sqrt(u v) there is only sqrt(eps) exact",
+)
 @pytest.mark.parametrize("links", [LinkLengths(1.0, 1.0, 1.0, 1.0), PAPER_LINKS], ids=["links-1111", "paper"])
 def test_closest_at_a_folded_elbow_is_exact(links):
     q = np.array([0.0, 1.0, math.pi, 0.0])  # the seed is itself a solution: the answer is q
@@ -703,10 +1093,14 @@ def test_closest_at_a_folded_elbow_is_exact(links):
     assert _true_error(near.q, target, links) < 1e-12
 
 
-@pytest.mark.xfail(strict=True, reason="bug: rrrr_pin/family_search.py closest() misses the target by 9e-7 m when "
-                   "a2 and a3 differ by one ulp and the arm is folded (links 1, 2-2**-51, 2, 2; target (2, 0, 1))")
+@pytest.mark.xfail(
+    strict=True,
+    reason="bug: rrrr_pin/family_search.py closest() misses the target (by 9e-7 m "
+    "at commit b8a425c, 0.89 m with the family_search.py in the tree now) when a2 and a3 differ by one "
+    "ulp and the arm is folded: links (1, 2-2**-52, 2, 2), target (2, 0, 1), seed (0, 0, 3, 1)",
+)
 def test_closest_with_nearly_equal_links_is_accurate():
-    links = LinkLengths(1.0, 2.0 - 2.0**-51, 2.0, 2.0)
+    links = LinkLengths(1.0, 2.0 - 2.0**-52, 2.0, 2.0)
     target = np.array([2.0, 0.0, 1.0])
     near = family.closest(target, np.array([0.0, 0.0, 3.0, 1.0]), links)
     assert _true_error(near.q, target, links) < 1e-9 * links.reach

@@ -73,8 +73,10 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # an internal error: still one line unless debugging
         if os.environ.get("RRRR_PIN_DEBUG"):
             raise
-        return _common.fail(f"internal error: {type(exc).__name__}: {exc} (set RRRR_PIN_DEBUG=1 for the traceback)",
-                            code=EXIT_INTERNAL)
+        return _common.fail(
+            f"internal error: {type(exc).__name__}: {exc} (set RRRR_PIN_DEBUG=1 for the traceback)",
+            code=EXIT_INTERNAL,
+        )
 
 
 def _silence_stdout() -> None:
