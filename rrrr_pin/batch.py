@@ -93,6 +93,7 @@ class _Slots:
         self.b = np.empty(m)
         self.det = np.empty(m)
         self.tmp = np.empty(m)
+        self.cross = np.empty(m)
         self.y = np.empty((2, m))
         self.y2 = np.empty((2, m))
         self.dq = np.empty((3, m))
@@ -140,11 +141,22 @@ class _Slots:
         np.divide(e[2], den, out=den)
         den *= t[0, 0]
         self.p[0] += den
+        # det = (|dz|^2 + lam)(|dr|^2 + lam) - (dr.dz)^2, without the cancellation of that
+        # difference (it loses all digits where dr || dz, a straight or folded arm): by
+        # Lagrange's identity |dz|^2 |dr|^2 - (dr.dz)^2 = sum_{i<j} (dz_i dr_j - dz_j dr_i)^2, so
+        # det = that sum + lam (s0 + s1 - lam), with s = (|dz|^2 + lam, |dr|^2 + lam).
+        det = np.add(s[0], s[1], out=self.det)
+        det -= lam
+        det *= lam
+        cross, tmp = self.cross, self.tmp
+        for i, j in ((0, 1), (0, 2), (1, 2)):
+            np.multiply(t[i, 0], t[j, 1], out=cross)
+            cross -= np.multiply(t[j, 0], t[i, 1], out=tmp)
+            cross *= cross
+            det += cross
         b = np.multiply(t[:, 0], t[:, 1], out=sq[:, 0])
         b = np.add(b[0], b[1], out=self.b)
         b += sq[2, 0]  # b = -(dr . dz)
-        det = np.multiply(s[0], s[1], out=self.det)
-        det -= np.multiply(b, b, out=self.tmp)
         np.maximum(det, 1e-300, out=det)
         np.divide(1.0, det, out=det)
         e2 = e[:2]  # (radial, vertical)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dh import LinkLengths, as_vector
+from .dh import LinkLengths, as_vector, fk_position, jacobian
 from .errors import InvalidInput
 from .family import (
     _SHOULDER_SIGN,
@@ -240,22 +240,58 @@ def _seed(seed) -> list[float]:
     return [wrap(a) for a in seed.tolist()]
 
 
+POLISH_TOL = 1e-14
+"""Relative FK residual (of the reach) above which a family member is polished by Gauss-Newton."""
+TRUST = 1e-9
+"""Relative FK residual above which the scalar search's answer is replaced by the vectorised one's."""
+
+
+def _polish(q: np.ndarray, point, links: LinkLengths) -> np.ndarray:
+    """At most three minimum-norm Gauss-Newton steps on eq. 1 from ``q`` [rad].
+
+    At a window end (straight or folded elbow) the closed form's square root keeps only
+    half the digits (an FK error of ~1e-8 m); the steps restore full precision while
+    moving q by about as much (the least joint change that does it).
+    """
+    target = np.asarray(point, dtype=float)
+    for _ in range(3):
+        residual = target - fk_position(q, links)
+        if np.linalg.norm(residual) <= POLISH_TOL * links.reach:
+            break
+        q = q + np.linalg.lstsq(jacobian(q, links), residual, rcond=1e-12)[0]
+    return _wrap_array(q)
+
+
+def _finish(q, b, point, seed, links: LinkLengths) -> FamilySolution:
+    q = np.array(q, dtype=float)
+    if np.linalg.norm(fk_position(q, links) - np.asarray(point)) > POLISH_TOL * links.reach:
+        q = _polish(q, point, links)
+    distance = float(np.linalg.norm(_wrap_array(q - np.asarray(seed))))
+    return FamilySolution(q, BRANCHES[b], wrap(float(q[1] + q[2] + q[3])), distance)
+
+
+def _search(point, seed, links: LinkLengths, branch_ids) -> FamilySolution:
+    """The scalar search, checked: an answer that misses the target is redone vectorised."""
+    q, b, _, _ = _closest_scalar(point, seed, links, branch_ids)
+    if np.linalg.norm(fk_position(np.array(q), links) - np.asarray(point)) > TRUST * links.reach:
+        qs, bs, _, _ = _closest_block(np.array([point], dtype=float), np.array([seed], dtype=float), links,
+                                      branch_ids)
+        q, b = qs[0], int(bs[0])
+    return _finish(q, b, point, seed, links)
+
+
 def closest(target, seed, links: LinkLengths, *, branch: Branch | None = None) -> FamilySolution:
     """The family member nearest ``seed`` (4,) [rad] in ||wrap(q - seed)||, for ``target`` [m].
 
     Searches every branch (or only ``branch``) over its whole pitch window,
     window ends included. Raises :class:`Unreachable` outside the workspace.
     """
-    point = reachable_xyz(target, links)
-    seed = _seed(seed)
-    q, b, pitch, distance = _closest_scalar(point, seed, links, _branch_ids(branch))
-    return FamilySolution(np.array(q), BRANCHES[b], pitch, distance)
+    return _search(reachable_xyz(target, links), _seed(seed), links, _branch_ids(branch))
 
 
 def min_norm(target, links: LinkLengths) -> FamilySolution:
     """The family member of least ||q|| [rad] (angles wrapped to (-pi, pi]) for ``target`` [m]."""
-    q, b, pitch, distance = _closest_scalar(reachable_xyz(target, links), [0.0] * 4, links, (0, 1, 2, 3))
-    return FamilySolution(np.array(q), BRANCHES[b], pitch, distance)
+    return _search(reachable_xyz(target, links), [0.0] * 4, links, (0, 1, 2, 3))
 
 
 def closest_batch(targets, seeds, links: LinkLengths, *, branch: Branch | None = None) -> FamilyBatch:

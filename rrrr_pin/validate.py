@@ -65,13 +65,24 @@ SINGULAR = 1e-3
 """A configuration whose smallest Jacobian singular value is below SINGULAR * reach [m/rad] is singular."""
 
 
-def _difference(q, closed, target, links) -> float:
+ELBOW = 1e-4
+"""|sin q3| below which the elbow counts as straight or folded (a pitch-window end)."""
+
+
+def _difference(q, closed, target, links, error: float) -> float:
+    """max |wrap(q - closed)| over the joints, q1 measured against its own allowance.
+
+    q1 turns the endpoint about the base axis, at the distance r of the target from it:
+    a residual e leaves q1 free by about 2 asin(e / 2r), all of it on the axis.
+    """
     if closed is None:
         return math.inf
-    diff = angle_distance(q, closed)
-    if math.hypot(target[0], target[1]) < 1e-12 * links.reach:
-        diff[0] = 0.0  # on the base axis q1 is free
-    return float(np.max(np.abs(diff)))
+    diff = np.abs(angle_distance(q, closed))
+    r = math.hypot(target[0], target[1])
+    slack = error + 1e-15 * links.reach
+    q1_allowance = math.pi if r <= slack else 2.0 * math.asin(min(1.0, slack / (2.0 * r)))
+    diff[0] = max(0.0, diff[0] - q1_allowance)
+    return float(np.max(diff))
 
 
 def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Validation:
@@ -81,11 +92,14 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
     equal the family member at its branch and pitch to ``q_tol`` [rad], and FK(q) must
     be within ``p_tol`` * max(1, reach) [m] of the target.
 
-    Singular configurations (the outer and inner workspace boundaries, a stretched or
-    folded elbow): there a residual e moves the joints by about sqrt(|e| / reach), and
-    even the closed form is only that exact in floating point, so q must instead be
-    within ``q_tol + 10 sqrt((|e| + 1e-15 reach) / reach)`` of the nearest family member
-    on its branch; the verdict says ``singular=True``.
+    Singular configurations (the outer and inner workspace boundaries, a straight or
+    folded elbow, |sin q3| < ELBOW): there a residual e moves the joints by about
+    sqrt(|e| / reach), and even the closed form is only that exact in floating point, so
+    q must instead be within ``q_tol + 10 sqrt((|e| + 1e-15 reach) / reach)`` of the
+    nearest family member on its branch; the verdict says ``singular=True``.
+
+    Near the base axis q1 is held only to what the residual fixes: a target at distance r
+    from the axis leaves q1 free by 2 asin(|e| / 2r) (entirely free on the axis).
     """
     q = np.asarray(q, dtype=float)
     target = np.asarray(target, dtype=float)
@@ -99,14 +113,15 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
         closed = family.solve_at_pitch(target, pitch, links, branch=branch, seed=corrected)
     except NoSolution:
         closed = None
-    difference = _difference(corrected, closed, target, links)
+    difference = _difference(corrected, closed, target, links, error)
     tolerance, singular = q_tol, False
-    if difference > q_tol and np.linalg.svd(jac, compute_uv=False)[-1] < SINGULAR * links.reach:
+    if difference > q_tol and (np.linalg.svd(jac, compute_uv=False)[-1] < SINGULAR * links.reach
+                               or abs(math.sin(q[2])) < ELBOW):
         singular = True
         tolerance = q_tol + 10.0 * math.sqrt((error + 1e-15 * links.reach) / links.reach)
         nearest = family.closest(target, q, links, branch=branch)
         closed, pitch = nearest.q, nearest.pitch
-        difference = _difference(q, closed, target, links)
+        difference = _difference(q, closed, target, links, error)
     tol_p = p_tol * max(1.0, links.reach)
     return Validation(
         ok=difference <= tolerance and error <= tol_p,

@@ -144,17 +144,9 @@ def test_newton_answers_lie_on_the_family(data, seed):
         return
     assert fk_error(result.q, target, links) < 2 * NEWTON_TOL
     verdict = validate(result.q, target, links)
-    if math.hypot(target[0], target[1]) < 1e-6 * links.reach:
-        return  # within the residual of the base axis q1 is free: validate() insists on atan2(y, x)
-    if near_singular(result.q, target, links):
-        # validate() compares joints to 1e-9 rad, which these answers cannot meet (bugs in
-        # test_robustness.py); they must still be the family member up to what a residual e
-        # moves joints by at a singularity, ~sqrt(e / length) (or sqrt(eps) when e = 0).
-        shortest = min(links.a2, links.a3, links.a4)
-        bound = 10 * math.sqrt(max(verdict.position_error, 1e-16) / shortest)
-        assert verdict.joint_difference < bound, verdict
-    else:
-        assert verdict.ok, verdict
+    # Regular or singular (boundary, straight or folded elbow, base axis), validate() holds the
+    # answer to what its residual allows there (see rrrr_pin.validate).
+    assert verdict.ok, verdict
 
 
 @given(data=case())
@@ -165,18 +157,17 @@ def test_newton_converges_from_the_paper_guess(data):
     robot = robot_for(links)
     result = solve(robot, target, method="newton")
     assert result.converged, (result.status, result.position_error)
-    assert result.validated or near_singular(result.q, target, links), result.validation
+    assert result.validated, result.validation
 
 
 @given(data=case(), seed=angles)
 def test_family_closest_and_min_norm(data, seed):
     links, target = data
-    # a2 and a3 a few ulps apart: closest() is 1e-6 m off at the folded arm (xfail in test_robustness)
-    assume(links.a2 == links.a3 or abs(links.a2 - links.a3) > 1e-9)
     near = family.closest(target, seed, links)
     least = family.min_norm(target, links)
     for sol in (near, least):
-        assert fk_error(sol.q, target, links) < close_tol(links, sol.q, target)
+        # Window ends included: closest() polishes the closed form's sqrt(eps) there.
+        assert fk_error(sol.q, target, links) < close_tol(links)
         assert np.all(np.abs(sol.q) <= math.pi)
         branch, pitch = family.identify(sol.q, links)
         assert abs(family.wrap(pitch - sol.pitch)) < (1e-6 if near_singular(sol.q, target, links) else 1e-9)

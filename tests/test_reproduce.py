@@ -181,7 +181,7 @@ def test_out_path_that_is_a_file_is_refused_in_one_line(tmp_path):
 def test_json_path_that_is_a_folder_is_refused_before_any_work(tmp_path):
     code, stdout, stderr = _run(["reproduce", "--out", str(tmp_path / "o"), "--json", str(tmp_path)])
     assert code == 2 and stderr.startswith("error: ") and stderr.count("\n") == 1
-    assert not any((tmp_path / "o").iterdir())
+    assert not (tmp_path / "o").exists()  # refused before the folder is made
 
 
 @pytest.mark.parametrize("option", ["--repeats", "--samples"])

@@ -1048,11 +1048,6 @@ def test_near_axis_target_converges(robot):
     assert result.converged, (result.status, result.position_error)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug: rrrr_pin/validate.py validate() requires q1 = atan2(y, x) for a "
-    "target within the residual of the base axis, where q1 is free",
-)
 @pytest.mark.parametrize("target", [(1e-8, 0.0, 3.0), (1e-9, 0.0, 3.0), (0.0, 1e-10, 3.0)])
 def test_near_axis_answer_is_validated(target, robot):
     result = solve(robot, target)
@@ -1060,15 +1055,6 @@ def test_near_axis_answer_is_validated(target, robot):
     assert result.validated, result.validation  # ... that validate() should accept
 
 
-STRAIGHT_ELBOW_BUG = pytest.mark.xfail(
-    strict=True,
-    reason="bug: rrrr_pin/validate.py validate() rejects the exact answer q = (0, 1, 0, 1) rad of "
-    "links 1 1 1 1 (straight elbow, q3 = 0, Jacobian full rank so not 'singular'): family.solve_at_pitch is "
-    "sqrt(eps) ~ 3e-8 rad off there, over q_tol 1e-9",
-)
-
-
-@STRAIGHT_ELBOW_BUG
 @pytest.mark.parametrize("method", ["newton", "closest"])
 def test_straight_elbow_answer_is_validated(method):
     links = LinkLengths(1.0, 1.0, 1.0, 1.0)
@@ -1079,12 +1065,6 @@ def test_straight_elbow_answer_is_validated(method):
     assert result.validated, result.validation
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug: rrrr_pin/family_search.py closest() returns a member at a window "
-    "end (folded elbow, q3 = -pi) whose FK misses the target by 4e-9..1e-8 m: the closed form's "
-    "sqrt(u v) there is only sqrt(eps) exact",
-)
 @pytest.mark.parametrize("links", [LinkLengths(1.0, 1.0, 1.0, 1.0), PAPER_LINKS], ids=["links-1111", "paper"])
 def test_closest_at_a_folded_elbow_is_exact(links):
     q = np.array([0.0, 1.0, math.pi, 0.0])  # the seed is itself a solution: the answer is q
@@ -1093,12 +1073,6 @@ def test_closest_at_a_folded_elbow_is_exact(links):
     assert _true_error(near.q, target, links) < 1e-12
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug: rrrr_pin/family_search.py closest() misses the target (by 9e-7 m "
-    "at commit b8a425c, 0.89 m with the family_search.py in the tree now) when a2 and a3 differ by one "
-    "ulp and the arm is folded: links (1, 2-2**-52, 2, 2), target (2, 0, 1), seed (0, 0, 3, 1)",
-)
 def test_closest_with_nearly_equal_links_is_accurate():
     links = LinkLengths(1.0, 2.0 - 2.0**-52, 2.0, 2.0)
     target = np.array([2.0, 0.0, 1.0])

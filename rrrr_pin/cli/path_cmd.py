@@ -77,6 +77,20 @@ def _common_options() -> Parser:
     return common
 
 
+def _coordinates(parser, dest: str, names: tuple[str, ...], help_text: str) -> None:
+    """Positional numbers NAME1 NAME2 ... gathered into ``args.<dest>`` (a list) after parsing.
+
+    One positional per value, so that ``--help`` names each of them once.
+    """
+    for name in names:
+        parser.add_argument(f"_{dest}_{name}", type=finite_float, metavar=name, help=f"{help_text}: {name}")
+    parser.set_defaults(**{f"_{dest}_names": names})
+
+
+def _gathered(args, dest: str) -> list[float]:
+    return [getattr(args, f"_{dest}_{name}") for name in getattr(args, f"_{dest}_names")]
+
+
 def register(sub) -> None:
     """Add the ``path`` sub-command and its ``line``, ``circle`` and ``csv`` shapes."""
     parser = sub.add_parser("path",
@@ -85,12 +99,11 @@ def register(sub) -> None:
     shapes.required = True
     common = _common_options()
     line = shapes.add_parser("line", parents=[common], help="a line segment X0 Y0 Z0 -> X1 Y1 Z1 [m]")
-    line.add_argument("ends", nargs=6, type=finite_float, metavar="X0 Y0 Z0 X1 Y1 Z1", help="ends [m]")
+    _coordinates(line, "ends", ("X0", "Y0", "Z0", "X1", "Y1", "Z1"), "the ends [m]")
     line.add_argument("--steps", type=_steps, default=DEFAULT_STEPS, help="points on the line (>= 2)")
     circle = shapes.add_parser("circle", parents=[common],
                                help="a closed circle: centre CX CY CZ [m], radius R [m]")
-    circle.add_argument("circle", nargs=4, type=finite_float, metavar="CX CY CZ R",
-                        help="centre and radius [m]")
+    _coordinates(circle, "circle", ("CX", "CY", "CZ", "R"), "the centre and the radius [m]")
     circle.add_argument("--normal", nargs=3, type=finite_float, default=[0.0, 0.0, 1.0],
                         metavar=("NX", "NY", "NZ"), help="normal of the circle's plane (default 0 0 1)")
     circle.add_argument("--steps", type=_steps, default=DEFAULT_STEPS, help="points on the circle (>= 2)")
@@ -133,9 +146,10 @@ def read_points_csv(handle, source: str = "points file") -> np.ndarray:
 
 def _targets(args) -> np.ndarray:
     if args.shape == "line":
-        return paths.line_path(args.ends[:3], args.ends[3:], steps=args.steps)
+        return paths.line_path(_gathered(args, "ends")[:3], _gathered(args, "ends")[3:], steps=args.steps)
     if args.shape == "circle":
-        return paths.circle_path(args.circle[:3], args.circle[3], normal=args.normal, steps=args.steps)
+        return paths.circle_path(_gathered(args, "circle")[:3], _gathered(args, "circle")[3], normal=args.normal,
+                                 steps=args.steps)
     if args.file == "-":
         return read_points_csv(sys.stdin, "stdin")
     try:
