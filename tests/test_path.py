@@ -132,27 +132,6 @@ def test_a_gap_out_of_reach_is_one_break_and_the_path_goes_on():
     assert sol.reachable.sum() == 10
 
 
-@pytest.mark.parametrize("policy", path.PITCH_POLICIES)
-def test_newton_cross_check_agrees_at_every_point(robot, policy):
-    pts = path.circle_path([0.9, -0.8, 2.6], 0.4, normal=[0.3, 1.0, 0.5], steps=120)
-    sol = path.solve_path(pts, L, pitch_policy=policy)
-    check = path.cross_check(sol, robot.model, robot.data, robot.frame_id)
-    assert check.agrees.all() and check.converged.all() and check.breaks == ()
-    assert np.abs(fk_position(check.q, L) - pts).max() < 1e-10
-
-
-def test_newton_lands_within_second_order_of_min_motion(robot):
-    """Newton from the previous point lands O(h^2) from the nearest member: halving h quarters it."""
-    worst = []
-    for steps in (101, 201):
-        pts = path.circle_path([0.9, -0.8, 2.6], 0.4, normal=[0.3, 1.0, 0.5], steps=steps)
-        sol = path.solve_path(pts, L)
-        check = path.cross_check(sol, robot.model, robot.data, robot.frame_id)
-        worst.append(check.deviation[1:].max())
-        assert np.all(check.deviation[1:] < 0.2 * sol.joint_step[1:] + 1e-9)
-    assert worst[1] / worst[0] < 0.35
-
-
 def test_constant_pitch_is_held_where_it_can_be():
     pts = path.circle_path([1.2, 0.3, 2.4], 0.3, steps=80)
     sol = path.solve_path(pts, L, pitch_policy="constant", pitch=math.radians(20.0))

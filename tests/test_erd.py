@@ -1,0 +1,26 @@
+"""erd: example-robot-data's URDFs are found and load with their tool frames."""
+
+import pinocchio as pin
+import pytest
+
+from rrrr_pin.erd import ARMS, load_arm, robots_dir
+from rrrr_pin.errors import InvalidInput
+
+
+def test_robots_dir_holds_the_description_folders():
+    folder = robots_dir()
+    assert (folder / "ur_description").is_dir() and (folder / "panda_description").is_dir()
+
+
+@pytest.mark.parametrize("name, nq", [("ur5", 6), ("panda", 9)])
+def test_arms_load_with_their_tool_frame(name, nq):
+    arm = load_arm(name)
+    assert arm.model.nq == nq and arm.path.is_file()
+    assert arm.model.frames[arm.frame_id].name == ARMS[name][1]
+    pin.framesForwardKinematics(arm.model, arm.data, pin.neutral(arm.model))
+    assert arm.data.oMf[arm.frame_id].translation.any()
+
+
+def test_unknown_arm_is_named():
+    with pytest.raises(InvalidInput, match="'kuka'"):
+        load_arm("kuka")

@@ -1,0 +1,37 @@
+"""errors: one base class, and messages that carry and name the bad values."""
+
+import pytest
+
+from rrrr_pin import errors
+
+
+def test_every_error_derives_from_the_base():
+    for name in errors.__all__:
+        assert issubclass(getattr(errors, name), errors.RrrrPinError)
+
+
+def test_unreachable_carries_and_names_its_numbers():
+    exc = errors.Unreachable((3.0, 0.0, 2.0), 3.0, 0.0, 2.5)
+    assert (exc.distance, exc.r_min, exc.r_max) == (3.0, 0.0, 2.5)
+    assert "beyond the outer radius" in str(exc) and "[0, 2.5]" in str(exc)
+    inner = errors.Unreachable((0.0, 0.0, 0.31), 0.01, 0.05, 1.35)
+    assert "inside the inner hole" in str(inner)
+
+
+def test_invalid_input_names_what_and_value():
+    exc = errors.InvalidInput("target", [1, "x", 2], "is not numeric")
+    assert str(exc) == "target [1, 'x', 2] is not numeric" and isinstance(exc, ValueError)
+
+
+def test_unknown_frame_lists_some_frames_and_is_not_quoted_twice():
+    exc = errors.UnknownFrame("tool", [f"f{i}" for i in range(20)])
+    assert str(exc).startswith("unknown frame 'tool'") and "f11" in str(exc) and "f12" not in str(exc)
+
+
+def test_invalid_urdf_names_the_source():
+    assert str(errors.InvalidURDF("arm.urdf", "has no frame named 'endpoint'")).startswith("URDF arm.urdf:")
+
+
+@pytest.mark.parametrize("cls", [errors.NoSolution, errors.NotConverged, errors.ViewerError])
+def test_message_only_errors(cls):
+    assert str(cls("something precise")) == "something precise"

@@ -1,0 +1,72 @@
+"""validate(): an answer is checked against the closed-form family, as tightly as its conditioning allows."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rrrr_pin import family
+from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.validate import angle_distance, validate
+from rrrr_pin.workspace import sample_reachable
+
+
+def test_exact_family_members_are_valid_on_every_branch():
+    rng = np.random.default_rng(3)
+    for target in sample_reachable(200, PAPER_LINKS, rng=rng):
+        for branch, q in family.solutions_at_pitch(target, rng.uniform(-math.pi, math.pi), PAPER_LINKS).items():
+            verdict = validate(q, target, PAPER_LINKS)
+            assert verdict.ok and verdict.branch == branch, verdict
+            assert verdict.joint_difference < 1e-9
+
+
+def test_an_answer_for_another_target_is_rejected():
+    q = np.array([0.3, 0.4, -0.9, 0.7])
+    target = fk_position(q, PAPER_LINKS)
+    for shift in (1e-6, 1e-3):
+        verdict = validate(q + np.array([0.0, shift, 0.0, 0.0]), target, PAPER_LINKS)
+        assert not verdict.ok
+        assert verdict.position_error > 0.5 * shift  # the endpoint moved by about |J| shift
+
+
+def test_a_residual_within_tolerance_is_corrected_to_first_order():
+    q = np.array([-0.5, 0.8, -1.1, 0.4])
+    target = fk_position(q, PAPER_LINKS)
+    nudged = q + 2e-11 * np.array([1.0, -1.0, 1.0, 1.0])  # an answer missing by ~1e-10 m
+    verdict = validate(nudged, target, PAPER_LINKS)
+    assert verdict.ok and verdict.correction > 0 and not verdict.singular
+
+
+@pytest.mark.parametrize(
+    "q",
+    [np.array([0.2, 0.7, 0.0, 0.3]), np.array([0.2, 0.7, math.pi, 0.3]), np.array([0.0, 0.9, 0.0, 0.0])],
+    ids=["straight-elbow", "folded-elbow", "stretched-arm"],
+)
+def test_singular_configurations_are_valid_and_say_so(q):
+    # a2 != a3: with a2 = a3 a folded elbow puts the wrist on the shoulder, where q2 is free
+    # (a 2-D piece of the solution set that the pitch family does not parametrise).
+    links = LinkLengths(1.0, 1.2, 0.8, 0.6)
+    target = fk_position(q, links)
+    verdict = validate(q, target, links)
+    assert verdict.ok, verdict
+    if verdict.singular:
+        assert verdict.joint_tolerance > 1e-9  # the sqrt(residual) bound, not 1e-9
+
+
+def test_near_the_base_axis_q1_is_held_only_to_what_the_residual_fixes():
+    q = np.array([0.0, 1.2, -0.5, 0.2])
+    # A target 1e-12 m off the axis reached with a 1e-11 m residual: q1 is not determined.
+    base = fk_position(q, PAPER_LINKS)
+    r = math.hypot(base[0], base[1])
+    assert r > 0.1  # q is off-axis; build an on-axis case by choosing the pitch instead:
+    on_axis = np.array([0.0, 0.0, 3.0])
+    member = family.closest(on_axis, np.array([0.7, 0.0, 0.0, 0.0]), PAPER_LINKS)
+    for q1 in (0.7, -2.0, 3.0):  # any q1 reaches an on-axis target
+        turned = member.q.copy()
+        turned[0] = q1
+        assert validate(turned, on_axis, PAPER_LINKS).ok
+
+
+def test_angle_distance_wraps():
+    assert angle_distance([math.pi - 0.1], [-math.pi + 0.1])[0] == pytest.approx(-0.2)
+    assert angle_distance([0.0], [2 * math.pi])[0] == pytest.approx(0.0, abs=1e-15)
