@@ -171,6 +171,7 @@ def run(
         noise[label] = float(np.median(t))
 
     say("calibrating (the corrected Newton on 2,000 targets)")
+    calibrate("start")  # a first pass warms caches and the CPU clock; the second is the figure
     calibrate("start")
 
     n_paper = min(n_single, 20 if quick else 200)
