@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dh import LinkLengths, as_vector
+from .dh import LinkLengths, as_vector, check_stop
 from .errors import InvalidInput
 from .fastmath import sincos_into
 from .newton import DEFAULT_MAX_ITER, DEFAULT_TOL
@@ -268,10 +268,7 @@ def newton_batch(
     seeds = as_vector(seeds, size=4, what="seeds")
     if seeds.ndim != 1 and seeds.shape != (n, 4):
         raise InvalidInput("seeds", seeds.shape, f"must be (4,) or ({n}, 4)")
-    if not (math.isfinite(tol) and tol > 0):
-        raise InvalidInput("tolerance", tol, "must be a finite number > 0 m")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter <= 0:
-        raise InvalidInput("iteration cap", max_iter, "must be a whole number > 0")
+    check_stop(tol, max_iter, unit="m")
     if n == 0:
         empty = np.empty(0)
         return BatchNewtonResult(

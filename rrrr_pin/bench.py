@@ -186,7 +186,8 @@ def run(
     say(f"corrected Newton on {len(newton_cases)} solves")
     res, times = _time_each(lambda p, s: newton(model, data, frame, p, s), newton_cases)
     errors = _errors([r.q if r.converged else None for r in res], [c[0] for c in newton_cases], links)
-    rows.append(_row("newton", times, errors, NEWTON_ACCURACY, "paper cases + random targets from q=0 and random seeds"))
+    rows.append(_row("newton", times, errors, NEWTON_ACCURACY,
+                     "paper cases + random targets from q=0 and random seeds"))
     iterations = np.array([r.iterations for r in res])
     noise["newton_iterations_median"] = float(np.median(iterations))
     noise["newton_iterations_p95"] = float(np.percentile(iterations, 95))
@@ -220,14 +221,14 @@ def run(
         part = big[:n]
         repeats = 3 if n >= 1_000_000 else (5 if n >= 10_000 else 50)
         say(f"batch solvers at N = {n:,}")
-        (q, valid), per = _repeat_batch(lambda: family.solve_at_pitch_batch(part, 0.0, links), n, repeats)
+        (q, valid), per = _repeat_batch(lambda part=part: family.solve_at_pitch_batch(part, 0.0, links), n, repeats)
         err = np.linalg.norm(fk_position(q, links) - part[:, None, :], axis=2)
         solved = valid.any(axis=1)
         worst = float(np.nanmax(np.where(valid, err, np.nan))) if solved.any() else math.inf
         rows.append(BenchRow(f"batch-family@{n}", n, float(np.median(per)), float(np.max(per)),
                              float(solved.mean()), worst, NEWTON_ACCURACY,
                              "all four branches at pitch 0; success = some branch exists"))
-        out, per = _repeat_batch(lambda: newton_batch(part, np.zeros(4), links), n, repeats)
+        out, per = _repeat_batch(lambda part=part: newton_batch(part, np.zeros(4), links), n, repeats)
         err = np.linalg.norm(fk_position(out.q, links) - part, axis=1)
         rows.append(_row(f"batch-newton@{n}", per, np.where(out.converged, err, np.inf), NEWTON_ACCURACY,
                          "from q=0; per target", n=n))
@@ -235,9 +236,9 @@ def run(
         n = min(10_000, max(batch_sizes))
         part = big[:n]
         if fn is None:
-            out, per = _repeat_batch(lambda: family.closest_batch(part, np.zeros(4), links), n, 3)
+            out, per = _repeat_batch(lambda part=part: family.closest_batch(part, np.zeros(4), links), n, 3)
         else:
-            out, per = _repeat_batch(lambda: fn(part, links), n, 3)
+            out, per = _repeat_batch(lambda fn=fn, part=part: fn(part, links), n, 3)
         err = np.linalg.norm(fk_position(out.q, links) - part, axis=1)
         rows.append(_row(f"{name}@{n}", per, np.where(out.ok, err, np.inf), NEWTON_ACCURACY, "per target", n=n))
 

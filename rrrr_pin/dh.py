@@ -24,6 +24,7 @@ __all__ = [
     "fk_points",
     "jacobian",
     "as_vector",
+    "check_stop",
 ]
 
 
@@ -146,6 +147,19 @@ def as_vector(value, *, size: int, what: str) -> np.ndarray:
     if not np.all(np.isfinite(array)):
         raise InvalidInput(what, value, "has NaN or infinite entries")
     return array
+
+
+def check_stop(tol, max_iter, *, unit: str) -> None:
+    """Validate an iterative solver's stop: ``tol`` finite > 0 [unit], ``max_iter`` a whole number > 0.
+
+    Raises :class:`InvalidInput` naming the bad value.
+    """
+    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.floating)) or not (
+        math.isfinite(tol) and tol > 0
+    ):
+        raise InvalidInput("tolerance", tol, f"must be a finite number > 0 {unit}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter <= 0:
+        raise InvalidInput("iteration cap", max_iter, "must be a whole number > 0")
 
 
 def _angles(q) -> np.ndarray:

@@ -12,7 +12,6 @@ by :mod:`rrrr_pin.family`, whose branch conventions apply.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,11 +24,9 @@ from .family import (
     BRANCHES,
     Branch,
     _constants,
-    _fix,
     _per_target,
     _reach_ok,
     _targets,
-    _window_params,
     _wrap_array,
     wrap,
 )

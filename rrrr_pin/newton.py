@@ -24,7 +24,7 @@ from operator import mul
 import numpy as np
 import pinocchio as pin
 
-from .dh import as_vector
+from .dh import as_vector, check_stop
 from .errors import InvalidInput
 
 __all__ = ["NewtonResult", "newton", "wrap_angles", "DEFAULT_TOL", "DEFAULT_MAX_ITER"]
@@ -90,10 +90,7 @@ def wrap_angles(q: np.ndarray, model: pin.Model) -> np.ndarray:
 
 
 def _check_options(tol: float, max_iter: int, damping: float) -> None:
-    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
-        raise InvalidInput("tolerance", tol, "must be a finite number > 0 m")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter <= 0:
-        raise InvalidInput("iteration cap", max_iter, "must be a whole number > 0")
+    check_stop(tol, max_iter, unit="m")
     if not (math.isfinite(damping) and damping >= 0):
         raise InvalidInput("damping", damping, "must be a finite number >= 0")
 

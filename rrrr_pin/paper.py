@@ -29,8 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .dh import as_vector
-from .errors import InvalidInput
+from .dh import as_vector, check_stop
 
 __all__ = [
     "PaperResult",
@@ -105,10 +104,7 @@ def paper_newton(
     """
     target = as_vector(target, size=3, what="target")
     q = as_vector(guess_deg, size=model.nq, what="guess").astype(float, copy=True)
-    if not (math.isfinite(tol) and tol > 0):
-        raise InvalidInput("tolerance", tol, "must be a finite number > 0 deg")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter <= 0:
-        raise InvalidInput("iteration cap", max_iter, "must be a whole number > 0")
+    check_stop(tol, max_iter, unit="deg")
     placement = data.oMf[frame]
     fired: list[int] = []
     iterates = [q.copy()] if record else None

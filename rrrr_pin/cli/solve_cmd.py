@@ -40,7 +40,8 @@ def register(sub) -> None:
                         help="initial guess in degrees (default: the paper's -30 0 -30 60)")
     add_robot_options(parser)
     parser.add_argument("--tol", type=positive_float,
-                        help="newton: position tolerance in metres (default 1e-10); paper: step tolerance in degrees (1e-6)")
+                        help="newton: position tolerance in metres (default 1e-10); "
+                             "paper: step tolerance in degrees (default 1e-6)")
     parser.add_argument("--max-iter", type=positive_int, help="iteration cap (newton 100, paper 100000)")
     parser.add_argument("--respect-limits", action="store_true", help="newton: stay inside the URDF's joint limits")
     parser.add_argument("--json", action="store_true", help="print one JSON object per target")
