@@ -96,14 +96,11 @@ def _check_options(tol: float, max_iter: int, damping: float) -> None:
 
 
 def _solve3(a00, a01, a02, a11, a12, a22, ex, ey, ez):
-    """y = A^-1 e for the symmetric 3x3 A, by its adjugate (lstsq if A is singular)."""
+    """y = A^-1 e for a well-conditioned symmetric 3x3 A, by its adjugate."""
     c00 = a11 * a22 - a12 * a12
     c01 = a02 * a12 - a01 * a22
     c02 = a01 * a12 - a02 * a11
     det = a00 * c00 + a01 * c01 + a02 * c02
-    if det <= 1e-300:  # rank-deficient and undamped (damping=0 at a singularity)
-        normal = np.array([[a00, a01, a02], [a01, a11, a12], [a02, a12, a22]])
-        return np.linalg.lstsq(normal, np.array([ex, ey, ez]), rcond=None)[0].tolist()
     c11 = a00 * a22 - a02 * a02
     c12 = a01 * a02 - a00 * a12
     c22 = a00 * a11 - a01 * a01
@@ -113,6 +110,24 @@ def _solve3(a00, a01, a02, a11, a12, a22, ex, ey, ez):
         (c01 * ex + c11 * ey + c12 * ez) * inv,
         (c02 * ex + c12 * ey + c22 * ez) * inv,
     )
+
+
+ILL_CONDITIONED = 1e-9
+"""det(A) / (a00 a11 a22) below which the normal equations are solved by least squares instead."""
+
+
+def _damped_lstsq(rows, ex, ey, ez, lam) -> list[float]:
+    """dq = argmin |J dq - e|^2 + lam |dq|^2 by an SVD least squares on [J; sqrt(lam) I].
+
+    Forming J J^T squares J's condition number: near a singularity (e.g. a target a
+    nanometre off the base axis, where q1 moves the endpoint by 1e-9 m/rad) the
+    adjugate loses the small direction in rounding. This is the accurate, slower path.
+    """
+    jac = np.array(rows)
+    n = jac.shape[1]
+    system = np.vstack([jac, math.sqrt(lam) * np.eye(n)])
+    rhs = np.concatenate([[ex, ey, ez], np.zeros(n)])
+    return np.linalg.lstsq(system, rhs, rcond=None)[0].tolist()
 
 
 class _Progress:
@@ -163,12 +178,14 @@ def _solve(model, data, frame, target, q, tol, max_iter, damping, lower, upper, 
             return q, "stalled", it, math.sqrt(err2), iterates
         j0, j1, j2 = jac[:3].tolist()
         lam = damping * err2
-        y0, y1, y2 = _solve3(
-            lam + sum(map(mul, j0, j0)), sum(map(mul, j0, j1)), sum(map(mul, j0, j2)),
-            lam + sum(map(mul, j1, j1)), sum(map(mul, j1, j2)), lam + sum(map(mul, j2, j2)),
-            ex, ey, ez,
-        )
-        dq = np.array([u * y0 + v * y1 + w * y2 for u, v, w in zip(j0, j1, j2)])
+        a00, a11, a22 = lam + sum(map(mul, j0, j0)), lam + sum(map(mul, j1, j1)), lam + sum(map(mul, j2, j2))
+        a01, a02, a12 = sum(map(mul, j0, j1)), sum(map(mul, j0, j2)), sum(map(mul, j1, j2))
+        det = a00 * (a11 * a22 - a12 * a12) + a01 * (a02 * a12 - a01 * a22) + a02 * (a01 * a12 - a02 * a11)
+        if det > ILL_CONDITIONED * a00 * a11 * a22:
+            y0, y1, y2 = _solve3(a00, a01, a02, a11, a12, a22, ex, ey, ez)
+            dq = np.array([u * y0 + v * y1 + w * y2 for u, v, w in zip(j0, j1, j2)])
+        else:
+            dq = np.array(_damped_lstsq((j0, j1, j2), ex, ey, ez, lam))
         q = q + dq if nq_is_nv else pin.integrate(model, q, dq)
         if lower is not None:
             np.clip(q, lower, upper, out=q)
@@ -220,7 +237,7 @@ def _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper,
         c01 = a02 * a12 - a01 * a22
         c02 = a01 * a12 - a02 * a11
         det = a00 * c00 + a01 * c01 + a02 * c02
-        if det > 1e-300:
+        if det > ILL_CONDITIONED * a00 * a11 * a22:
             inv = 1.0 / det
             c11 = a00 * a22 - a02 * a02
             c12 = a01 * a02 - a00 * a12
@@ -228,12 +245,13 @@ def _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper,
             y0 = (c00 * ex + c01 * ey + c02 * ez) * inv
             y1 = (c01 * ex + c11 * ey + c12 * ez) * inv
             y2 = (c02 * ex + c12 * ey + c22 * ez) * inv
+            q0 += p0 * y0 + r0 * y1 + s0 * y2
+            q1 += p1 * y0 + r1 * y1 + s1 * y2
+            q2 += p2 * y0 + r2 * y1 + s2 * y2
+            q3 += p3 * y0 + r3 * y1 + s3 * y2
         else:
-            y0, y1, y2 = _solve3(a00, a01, a02, a11, a12, a22, ex, ey, ez)
-        q0 += p0 * y0 + r0 * y1 + s0 * y2
-        q1 += p1 * y0 + r1 * y1 + s1 * y2
-        q2 += p2 * y0 + r2 * y1 + s2 * y2
-        q3 += p3 * y0 + r3 * y1 + s3 * y2
+            d0, d1, d2, d3 = _damped_lstsq(((p0, p1, p2, p3), (r0, r1, r2, r3), (s0, s1, s2, s3)), ex, ey, ez, lam)
+            q0, q1, q2, q3 = q0 + d0, q1 + d1, q2 + d2, q3 + d3
         if lo is not None:
             q0 = min(max(q0, lo[0]), hi[0])
             q1 = min(max(q1, lo[1]), hi[1])

@@ -153,7 +153,6 @@ def test_newton_answers_lie_on_the_family(data, seed):
 def test_newton_converges_from_the_paper_guess(data):
     # Not a claim check: with its restarts, the corrected Newton solves every reachable target.
     links, target = data
-    assume(math.hypot(target[0], target[1]) > 1e-6 * links.reach)  # near the axis: a bug, see test_robustness
     robot = robot_for(links)
     result = solve(robot, target, method="newton")
     assert result.converged, (result.status, result.position_error)

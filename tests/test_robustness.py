@@ -1038,11 +1038,6 @@ def test_on_axis_target_is_solved(target, robot):
     assert result.converged and result.validated and _true_error(result.q, target) < 1e-10
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug: rrrr_pin/newton.py newton() stalls ~5e-10 m from a target 6e-10 m "
-    "off the base axis, even with its restarts (status 'stalled')",
-)
 def test_near_axis_target_converges(robot):
     result = solve(robot, (6e-10, 0.0, 2.5))
     assert result.converged, (result.status, result.position_error)
