@@ -65,6 +65,9 @@ SINGULAR = 1e-3
 """A configuration whose smallest Jacobian singular value is below SINGULAR * reach [m/rad] is singular."""
 
 
+MAX_CORRECTION = 1e-6
+"""rad: a first-order residual correction larger than this is not applied (q is near-singular)."""
+
 ELBOW = 1e-4
 """|sin q3| below which the elbow counts as straight or folded (a pitch-window end)."""
 
@@ -73,14 +76,16 @@ def _difference(q, closed, target, links, error: float) -> float:
     """max |wrap(q - closed)| over the joints, q1 measured against its own allowance.
 
     q1 turns the endpoint about the base axis, at the distance r of the target from it:
-    a residual e leaves q1 free by about 2 asin(e / 2r), all of it on the axis.
+    a residual e leaves q1 free by up to 2 asin(e / (r - e)), all of it within 2e of the axis.
     """
     if closed is None:
         return math.inf
     diff = np.abs(angle_distance(q, closed))
     r = math.hypot(target[0], target[1])
     slack = error + 1e-15 * links.reach
-    q1_allowance = math.pi if r <= slack else 2.0 * math.asin(min(1.0, slack / (2.0 * r)))
+    # The endpoint is within |e| of the target, so at a distance r +- |e| from the axis: the
+    # angle between the two about the axis is at most 2 asin(|e| / (r - |e|)).
+    q1_allowance = math.pi if r <= 2.0 * slack else 2.0 * math.asin(min(1.0, slack / (r - slack)))
     diff[0] = max(0.0, diff[0] - q1_allowance)
     return float(np.max(diff))
 
@@ -99,7 +104,7 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
     nearest family member on its branch; the verdict says ``singular=True``.
 
     Near the base axis q1 is held only to what the residual fixes: a target at distance r
-    from the axis leaves q1 free by 2 asin(|e| / 2r) (entirely free on the axis).
+    from the axis leaves q1 free by up to 2 asin(|e| / (r - |e|)) (entirely free within 2|e|).
     """
     q = np.asarray(q, dtype=float)
     target = np.asarray(target, dtype=float)
@@ -107,6 +112,8 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
     error = float(np.linalg.norm(residual))
     jac = jacobian(q, links)
     step = np.linalg.lstsq(jac, residual, rcond=1e-12)[0]
+    if np.linalg.norm(step) > MAX_CORRECTION:  # next to a singularity: not a first-order matter
+        step = np.zeros_like(step)
     corrected = q + step
     branch, pitch = family.identify(corrected, links)
     try:
@@ -119,6 +126,7 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
                                or abs(math.sin(q[2])) < ELBOW):
         singular = True
         tolerance = q_tol + 10.0 * math.sqrt((error + 1e-15 * links.reach) / links.reach)
+        branch = family.identify(q, links)[0]
         nearest = family.closest(target, q, links, branch=branch)
         closed, pitch = nearest.q, nearest.pitch
         difference = _difference(q, closed, target, links, error)
