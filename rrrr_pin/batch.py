@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dh import LinkLengths, as_vector, check_stop
+from .dh import LinkLengths, as_vector, check_damping, check_stop
 from .errors import InvalidInput
 from .fastmath import sincos_into
 from .newton import DEFAULT_MAX_ITER, DEFAULT_TOL
@@ -269,6 +269,7 @@ def newton_batch(
     if seeds.ndim != 1 and seeds.shape != (n, 4):
         raise InvalidInput("seeds", seeds.shape, f"must be (4,) or ({n}, 4)")
     check_stop(tol, max_iter, unit="m")
+    damping = check_damping(damping)
     if n == 0:
         empty = np.empty(0)
         return BatchNewtonResult(

@@ -25,6 +25,9 @@ __all__ = [
     "jacobian",
     "as_vector",
     "check_stop",
+    "check_damping",
+    "check_count",
+    "as_point",
 ]
 
 
@@ -160,6 +163,30 @@ def check_stop(tol, max_iter, *, unit: str) -> None:
         raise InvalidInput("tolerance", tol, f"must be a finite number > 0 {unit}")
     if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter <= 0:
         raise InvalidInput("iteration cap", max_iter, "must be a whole number > 0")
+
+
+def check_damping(damping) -> float:
+    """A damping factor: a finite number >= 0 (InvalidInput naming it otherwise)."""
+    if isinstance(damping, bool) or not isinstance(damping, (int, float, np.integer, np.floating)) or not (
+        math.isfinite(damping) and damping >= 0
+    ):
+        raise InvalidInput("damping", damping, "must be a finite number >= 0")
+    return float(damping)
+
+
+def check_count(value, what: str, *, minimum: int = 0) -> int:
+    """A whole number >= ``minimum`` (InvalidInput naming ``what`` otherwise)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise InvalidInput(what, value, f"must be a whole number >= {minimum}")
+    return int(value)
+
+
+def as_point(value, *, size: int, what: str) -> np.ndarray:
+    """One vector of ``size`` finite numbers, shape (size,) (InvalidInput otherwise)."""
+    array = as_vector(value, size=size, what=what)
+    if array.shape != (size,):
+        raise InvalidInput(what, value, f"must be one vector of {size} values, got shape {array.shape}")
+    return array
 
 
 def _angles(q) -> np.ndarray:

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dh import LinkLengths, as_vector
+from .dh import LinkLengths, as_point, as_vector
 from .errors import InvalidInput, NoSolution
 from .workspace import RELATIVE_SLACK, reachable_xyz
 
@@ -204,7 +204,7 @@ def _pitch(pitch) -> float:
 def _q1_axis(seed) -> float:
     if seed is None:
         return 0.0
-    return wrap(float(as_vector(seed, size=4, what="seed").reshape(4)[0]))
+    return wrap(float(as_point(seed, size=4, what="seed")[0]))
 
 
 def _format_windows(windows: list[tuple[float, float]]) -> str:
@@ -257,7 +257,7 @@ def identify(q, links: LinkLengths) -> tuple[Branch, float]:
     (the configuration's q1 against atan2(y, x) of its endpoint); an endpoint on
     the base axis counts as front. The elbow follows the module's convention.
     """
-    q = as_vector(q, size=4, what="q").reshape(4)
+    q = as_point(q, size=4, what="q")
     q2, q3 = float(q[1]), float(q[2])
     phi = wrap(q2 + q3 + float(q[3]))
     rho = links.a2 * math.cos(q2) + links.a3 * math.cos(q2 + q3) + links.a4 * math.cos(phi)
@@ -290,7 +290,7 @@ def _targets(targets, what: str = "targets") -> np.ndarray:
 def _per_target(value, n: int, size: int | None, what: str) -> np.ndarray:
     """A scalar/(size,) value broadcast to (n,) or (n, size), validated finite."""
     if size is None:
-        array = as_vector(np.reshape(np.asarray(value, dtype=float), (-1, 1)), size=1, what=what)[:, 0]
+        array = as_vector(np.reshape(np.asarray(value), (-1, 1)), size=1, what=what)[:, 0]
         if array.shape not in ((1,), (n,)):
             raise InvalidInput(what, value, f"must be a scalar or have shape ({n},), got {array.shape}")
         return np.broadcast_to(array, (n,))

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .dh import PAPER_LINKS, LinkLengths
+from .dh import PAPER_LINKS, LinkLengths, as_vector
 from .errors import InvalidInput, NoSolution
 from .workspace import check_reachable, sample_reachable
 
@@ -66,8 +66,8 @@ def paper_solvable(targets, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
     Vectorised: the acos arguments of the MATLAB code are in [-1, 1] exactly when
     the wrist distance h [m] is in [|a2 - a3|, a2 + a3] (and h > 0).
     """
-    points = np.asarray(targets, dtype=float)
-    if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
+    points = as_vector(targets, size=3, what="targets")
+    if points.ndim != 2:
         raise InvalidInput("targets", targets, "must be a finite (N, 3) array")
     a1, a2, a3, a4 = links.as_tuple()
     r2 = np.sqrt(points[:, 0] ** 2 + points[:, 1] ** 2) - a4

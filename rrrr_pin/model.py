@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from .dh import PAPER_LINKS, LinkLengths, as_vector
+from .dh import PAPER_LINKS, LinkLengths, as_vector, fk_position
 from .errors import InvalidInput, InvalidLinkLengths, InvalidURDF, UnknownFrame
 from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
 
@@ -145,6 +145,27 @@ def _reason(exc: Exception, log: list[str]) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+_PROBES = np.array(
+    [[0.0, 0.0, 0.0, 0.0], [0.3, -0.7, 1.1, 0.4], [-2.0, 1.3, -0.6, 2.5], [1.0, 2.9, -2.2, -1.4]]
+)
+"""Joint angles [rad] at which a loaded arm must agree with the paper's FK (eq. 1)."""
+
+
+def _check_kinematics(model: pin.Model, endpoint: int, links: LinkLengths, source: str) -> None:
+    """Refuse an arm whose joint axes or offsets do not follow the DH table (Table 1).
+
+    Four revolute joints with the right distances are not enough: the closed-form
+    solvers (family, geometric) and the validation assume eq. 1 holds for this model.
+    """
+    data = model.createData()
+    for q in _PROBES:
+        pin.framesForwardKinematics(model, data, q)
+        miss = float(np.linalg.norm(data.oMf[endpoint].translation - fk_position(q, links)))
+        if miss > 1e-9 * links.reach:
+            raise InvalidURDF(source, f"does not follow the paper's DH table (Table 1): at q = {q.tolist()} rad "
+                              f"its endpoint is {miss:.3g} m from eq. 1 with links {list(links.as_tuple())} m")
+
+
 def _build(xml: str, source: str, directory: str | None) -> Robot:
     _check_xml(xml, source)
     log: list[str] = []
@@ -164,6 +185,7 @@ def _build(xml: str, source: str, directory: str | None) -> Robot:
         links = links_from_model(model, endpoint)
     except InvalidLinkLengths as exc:
         raise InvalidURDF(source, f"does not give an RRRR arm: {exc}") from None
+    _check_kinematics(model, endpoint, links, source)
     dirs = [directory] if directory else []
     log.clear()
     try:
@@ -228,7 +250,8 @@ def _joint_vector(model: pin.Model, q) -> np.ndarray:
     return q
 
 
-def _check_frame(model: pin.Model, frame: int) -> int:
+def check_frame(model: pin.Model, frame: int) -> int:
+    """``frame`` as a valid frame index of ``model``; :class:`UnknownFrame` otherwise."""
     if isinstance(frame, bool) or not isinstance(frame, (int, np.integer)) or not 0 <= frame < model.nframes:
         raise UnknownFrame(repr(frame), [frame.name for frame in model.frames])
     return int(frame)
@@ -240,7 +263,7 @@ def endpoint_position(model: pin.Model, data: pin.Data, q, frame: int) -> np.nda
     ``q`` must be one configuration, shape (nq,); ``frame`` an index from :func:`frame_id`.
     """
     q = _joint_vector(model, q)
-    frame = _check_frame(model, frame)
+    frame = check_frame(model, frame)
     pin.forwardKinematics(model, data, q)
     return pin.updateFramePlacement(model, data, frame).translation.copy()
 
@@ -248,6 +271,6 @@ def endpoint_position(model: pin.Model, data: pin.Data, q, frame: int) -> np.nda
 def endpoint_jacobian(model: pin.Model, data: pin.Data, q, frame: int) -> np.ndarray:
     """Translational Jacobian [m/rad] of frame ``frame`` at ``q`` [rad], LOCAL_WORLD_ALIGNED, (3, nv)."""
     q = _joint_vector(model, q)
-    frame = _check_frame(model, frame)
+    frame = check_frame(model, frame)
     jac = pin.computeFrameJacobian(model, data, q, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
     return jac[:3, :].copy()

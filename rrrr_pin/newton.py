@@ -24,8 +24,9 @@ from operator import mul
 import numpy as np
 import pinocchio as pin
 
-from .dh import as_vector, check_stop
+from .dh import as_vector, check_count, check_damping, check_stop
 from .errors import InvalidInput
+from .model import check_frame
 
 __all__ = ["NewtonResult", "newton", "wrap_angles", "DEFAULT_TOL", "DEFAULT_MAX_ITER"]
 
@@ -84,6 +85,8 @@ def wrap_angles(q: np.ndarray, model: pin.Model) -> np.ndarray:
     lower, upper = model.lowerPositionLimit.tolist(), model.upperPositionLimit.tolist()
     for i in _revolute_indices(model):
         wrapped = math.atan2(math.sin(out[i]), math.cos(out[i]))
+        if wrapped == -math.pi:
+            wrapped = math.pi  # (-pi, pi]
         if lower[i] - 1e-12 <= wrapped <= upper[i] + 1e-12:
             out[i] = wrapped
     return np.array(out)
@@ -91,8 +94,7 @@ def wrap_angles(q: np.ndarray, model: pin.Model) -> np.ndarray:
 
 def _check_options(tol: float, max_iter: int, damping: float) -> None:
     check_stop(tol, max_iter, unit="m")
-    if not (math.isfinite(damping) and damping >= 0):
-        raise InvalidInput("damping", damping, "must be a finite number >= 0")
+    check_damping(damping)
 
 
 def _solve3(a00, a01, a02, a11, a12, a22, ex, ey, ez):
@@ -304,6 +306,8 @@ def newton(
     if target.shape != (3,) or q.shape != (model.nq,):
         raise InvalidInput("target/seed", (target.shape, q.shape), "must be one vector each")
     _check_options(tol, max_iter, damping)
+    check_count(restarts, "restarts", minimum=0)
+    frame = check_frame(model, frame)
     lower = upper = None
     if respect_limits:
         lower = np.asarray(model.lowerPositionLimit, dtype=float)

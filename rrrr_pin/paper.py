@@ -29,7 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .dh import as_vector, check_stop
+from .dh import as_point, check_stop
+from .model import check_frame
 
 __all__ = [
     "PaperResult",
@@ -102,8 +103,9 @@ def paper_newton(
     The caller checks reachability first (the paper's own "ERROR CHECK" is the outer
     sphere test of :func:`rrrr_pin.workspace.check_reachable`).
     """
-    target = as_vector(target, size=3, what="target")
-    q = as_vector(guess_deg, size=model.nq, what="guess").astype(float, copy=True)
+    target = as_point(target, size=3, what="target")
+    q = as_point(guess_deg, size=model.nq, what="guess").astype(float, copy=True)
+    frame = check_frame(model, frame)
     check_stop(tol, max_iter, unit="deg")
     placement = data.oMf[frame]
     fired: list[int] = []

@@ -22,7 +22,7 @@ import numpy as np
 
 from . import family, geometric, newton, paper
 from .batch import newton_batch
-from .dh import as_vector
+from .dh import as_point, as_vector
 from .errors import InvalidInput, RrrrPinError
 from .model import Robot, endpoint_position
 from .validate import Validation, validate
@@ -204,16 +204,18 @@ def solve_all(
     """
     if method not in METHODS:
         raise InvalidInput("method", method, f"is not one of {', '.join(METHODS)}")
-    points = as_vector(targets, size=3, what="targets").reshape(-1, 3)
-    n = len(points)
-    guesses = np.broadcast_to(
-        as_vector(PAPER_GUESS_DEG if guesses_deg is None else guesses_deg, size=4, what="guesses"), (n, 4)
-    )
+    rows = list(targets)
+    n = len(rows)
+    guesses = as_vector(PAPER_GUESS_DEG if guesses_deg is None else guesses_deg, size=4, what="guesses")
+    if guesses.shape not in ((4,), (n, 4)):
+        raise InvalidInput("guesses", guesses.shape, f"must have shape (4,) or ({n}, 4)")
+    guesses = np.broadcast_to(guesses, (n, 4))
+    points = np.full((n, 3), np.nan)
     out: list = [None] * n
     reachable = []
-    for i, point in enumerate(points):
+    for i, row in enumerate(rows):  # each target on its own: a bad one does not stop the others
         try:
-            check_reachable(point, robot.links)
+            points[i] = check_reachable(as_point(row, size=3, what="target"), robot.links)
             reachable.append(i)
         except RrrrPinError as exc:
             out[i] = exc

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import family
-from .dh import LinkLengths, fk_position, jacobian
+from .dh import LinkLengths, as_point, fk_points, fk_position, jacobian
 from .errors import NoSolution
 
 __all__ = ["Validation", "validate", "angle_distance"]
@@ -103,11 +103,15 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
     q must instead be within ``q_tol + 10 sqrt((|e| + 1e-15 reach) / reach)`` of the
     nearest family member on its branch; the verdict says ``singular=True``.
 
+    With a2 = a3 and the elbow folded the wrist sits on the shoulder and q2 is free (a
+    2-D piece of the solution set that the pitch family does not parametrise): such a q
+    is judged by FK alone.
+
     Near the base axis q1 is held only to what the residual fixes: a target at distance r
     from the axis leaves q1 free by up to 2 asin(|e| / (r - |e|)) (entirely free within 2|e|).
     """
-    q = np.asarray(q, dtype=float)
-    target = np.asarray(target, dtype=float)
+    q = as_point(q, size=4, what="q")
+    target = as_point(target, size=3, what="target")
     residual = target - fk_position(q, links)
     error = float(np.linalg.norm(residual))
     jac = jacobian(q, links)
@@ -130,6 +134,11 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
         nearest = family.closest(target, q, links, branch=branch)
         closed, pitch = nearest.q, nearest.pitch
         difference = _difference(q, closed, target, links, error)
+        wrist = fk_points(q, links)[3]
+        if np.linalg.norm(wrist - (0.0, 0.0, links.a1)) <= 1e-9 * links.reach + error:
+            # a2 = a3 and the elbow folded: the wrist is on the shoulder and q2 turns freely
+            # (q4 with it, the pitch fixed); only FK can judge such a q.
+            difference = 0.0
     tol_p = p_tol * max(1.0, links.reach)
     return Validation(
         ok=difference <= tolerance and error <= tol_p,

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from .dh import LinkLengths, as_vector
+from .dh import LinkLengths, as_point, as_vector
 from .errors import InvalidInput, Unreachable
 
 __all__ = [
@@ -38,7 +38,7 @@ def _bounds(links: LinkLengths) -> tuple[float, float, float, float]:
 
 def shoulder_distance(target, links: LinkLengths) -> float:
     """Distance |P - (0, 0, a1)| [m] of the target P [m] from the shoulder."""
-    x, y, z = as_vector(target, size=3, what="target").reshape(3)
+    x, y, z = as_point(target, size=3, what="target").tolist()
     return math.sqrt(x * x + y * y + (z - links.a1) ** 2)
 
 

@@ -374,3 +374,16 @@ def test_robot_is_frozen_and_data_is_fresh():
     with pytest.raises(AttributeError):
         r.links = PAPER_LINKS
     assert isinstance(r.data, pin.Data)
+
+
+def test_an_arm_whose_axes_do_not_follow_the_dh_table_is_refused(tmp_path):
+    """Four revolute joints at the right distances, but j3 turns about x: eq. 1 does not hold."""
+    xml = urdf_string(PAPER_LINKS)
+    start = xml.index('<joint name="j3"')
+    end = xml.index("</joint>", start)
+    changed = xml[:start] + xml[start:end].replace('<axis xyz="0.0 0.0 1.0"/>', '<axis xyz="1.0 0.0 0.0"/>') + xml[end:]
+    assert changed != xml
+    path = tmp_path / "bent.urdf"
+    path.write_text(changed)
+    with pytest.raises(InvalidURDF, match="DH table"):
+        load(path)

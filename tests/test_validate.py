@@ -70,3 +70,23 @@ def test_near_the_base_axis_q1_is_held_only_to_what_the_residual_fixes():
 def test_angle_distance_wraps():
     assert angle_distance([math.pi - 0.1], [-math.pi + 0.1])[0] == pytest.approx(-0.2)
     assert angle_distance([0.0], [2 * math.pi])[0] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_wrist_on_the_shoulder_leaves_q2_free():
+    # a2 = a3 and the elbow folded: the wrist is on the shoulder, any q2 (with q4 = pitch - q2 - q3) reaches.
+    pitch = 0.4
+    for q2 in (-1.2, 0.3, 2.0):
+        q = np.array([0.0, q2, -math.pi, pitch - q2 + math.pi])
+        target = fk_position(q, PAPER_LINKS)
+        assert np.allclose(target, [0.5 * math.cos(pitch), 0.0, 2.0 + 0.5 * math.sin(pitch)])
+        verdict = validate(q, target, PAPER_LINKS)
+        assert verdict.ok, verdict
+    assert not validate(np.array([0.0, 0.3, -math.pi, 0.0]), target, PAPER_LINKS).ok  # wrong pitch
+
+
+@pytest.mark.parametrize("q", [np.array([0.0, math.nan, 0.0, 0.0]), np.zeros((2, 4)), "abcd"])
+def test_bad_q_is_invalid_input(q):
+    from rrrr_pin.errors import InvalidInput
+
+    with pytest.raises(InvalidInput):
+        validate(q, (1.5, -1.0, 2.5), PAPER_LINKS)
