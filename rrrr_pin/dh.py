@@ -31,13 +31,17 @@ __all__ = [
 ]
 
 
+MIN_LINK, MAX_LINK = 1e-6, 1e6
+"""m: the link lengths accepted (a micrometre to a thousand kilometres; beyond, squares over- or underflow)."""
+
+
 @dataclass(frozen=True)
 class LinkLengths:
     """Link lengths of the RRRR arm [m].
 
     ``a1`` is the base column height (DH ``d1``); ``a2``, ``a3``, ``a4`` are the
     lengths of the upper arm, the forearm and the last link (DH ``a2..a4``).
-    Each must be a finite number > 0.
+    Each must be a finite number within [MIN_LINK, MAX_LINK] = [1e-6, 1e6] m.
     """
 
     a1: float
@@ -58,6 +62,8 @@ class LinkLengths:
                 raise InvalidLinkLengths(f"link length {name}", value, "is not finite")
             if number <= 0.0:
                 raise InvalidLinkLengths(f"link length {name}", value, "must be > 0 m")
+            if not MIN_LINK <= number <= MAX_LINK:
+                raise InvalidLinkLengths(f"link length {name}", value, f"must be within [{MIN_LINK:g}, {MAX_LINK:g}] m")
             object.__setattr__(self, name, number)
 
     @classmethod

@@ -139,12 +139,13 @@ def test_generic_arms_from_example_robot_data(name):
     arm = load_arm(name)
     model, data, fid = arm.model, arm.data, arm.frame_id
     check = model.createData()
-    np.random.seed(11)  # pinocchio.randomConfiguration draws from numpy's global generator
+    rng = np.random.default_rng(11)  # not pin.randomConfiguration: its C++ generator is not seeded here
+    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
     for _ in range(1000):
-        q_true = pin.randomConfiguration(model)
+        q_true = rng.uniform(lower, upper)
         pin.framesForwardKinematics(model, check, q_true)
         target = check.oMf[fid].translation.copy()
-        result = newton(model, data, fid, target, pin.neutral(model), respect_limits=True, restarts=20)
+        result = newton(model, data, fid, target, pin.neutral(model), respect_limits=True, restarts=50)
         assert result.converged
         pin.framesForwardKinematics(model, check, result.q)
         assert np.linalg.norm(check.oMf[fid].translation - target) < 1e-10

@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
+
+import numpy as np
 
 from ..errors import NoSolution, NotConverged, RrrrPinError
 from . import _common
@@ -49,15 +52,36 @@ def _os_message(exc: OSError) -> str:
     return f"{exc.strerror or type(exc).__name__}{where}"
 
 
+JSON_FLAG_COMMANDS = ("solve", "path")
+"""Sub-commands whose ``--json`` is a flag: every failure also prints ``{"error": ...}`` on stdout."""
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI with ``argv`` (default: ``sys.argv[1:]``) and return the exit code."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    wants_json = bool(argv) and argv[0] in JSON_FLAG_COMMANDS and "--json" in argv
+    # Every answer is checked by FK and validated: numpy's overflow/invalid warnings for
+    # absurd inputs (1e308) would only add lines to the one-line error contract.
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return _main(argv, wants_json)
+
+
+def _json_error(wants_json: bool, kind: str, message: str) -> None:
+    if wants_json:
+        _common.print_json({"error": {"type": kind, "message": " ".join(str(message).split())}})
+
+
+def _main(argv: list[str], wants_json: bool) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
         return int(args.func(args) or 0)
     except _common.UsageError as exc:
+        _json_error(wants_json, "UsageError", str(exc))
         return _common.fail(str(exc), code=EXIT_BAD_INPUT)
     except RrrrPinError as exc:
+        _json_error(wants_json, type(exc).__name__, str(exc))
         return _common.fail(str(exc), code=exit_code(exc))
     except KeyboardInterrupt:
         return _common.fail("interrupted", code=EXIT_INTERRUPTED)
@@ -69,10 +93,12 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:  # the file system refused something the user asked for
         if os.environ.get("RRRR_PIN_DEBUG"):
             raise
+        _json_error(wants_json, "OSError", _os_message(exc))
         return _common.fail(_os_message(exc), code=EXIT_BAD_INPUT)
     except Exception as exc:  # an internal error: still one line unless debugging
         if os.environ.get("RRRR_PIN_DEBUG"):
             raise
+        _json_error(wants_json, "InternalError", f"{type(exc).__name__}: {exc}")
         return _common.fail(
             f"internal error: {type(exc).__name__}: {exc} (set RRRR_PIN_DEBUG=1 for the traceback)",
             code=EXIT_INTERNAL,

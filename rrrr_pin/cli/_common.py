@@ -76,6 +76,24 @@ def positive_float(text: str) -> float:
     return value
 
 
+def output_file(text: str) -> str:
+    """An argparse type: a file name to write (not empty, not ``-``)."""
+    if text in ("", "-"):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a file name")
+    return text
+
+
+def seed_int(text: str) -> int:
+    """An argparse type: a random seed, a whole number >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
 def positive_int(text: str) -> int:
     """An argparse type: a whole number > 0."""
     try:

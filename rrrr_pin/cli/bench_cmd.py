@@ -5,7 +5,9 @@ from __future__ import annotations
 import json
 import sys
 
+from ..errors import InvalidInput
 from ..io import check_output_path, write_atomic
+from ._common import output_file, seed_int
 
 __all__ = ["register", "run", "format_table"]
 
@@ -14,9 +16,11 @@ def register(sub) -> None:
     """Add the ``bench`` sub-command."""
     parser = sub.add_parser("bench", help="benchmark the solvers against the paper's method and the peers")
     parser.add_argument("--quick", action="store_true", help="fewer targets (every row kept); under a minute")
-    parser.add_argument("--json", metavar="FILE", help="also write the results as JSON (atomically)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random targets (default 0)")
-    parser.add_argument("--plot", metavar="PNG", help="also plot time per target against batch size (atomically)")
+    parser.add_argument("--json", metavar="FILE", type=output_file,
+                        help="also write the results as JSON (atomically)")
+    parser.add_argument("--seed", type=seed_int, default=0, help="seed of the random targets (default 0)")
+    parser.add_argument("--plot", metavar="PNG", type=output_file,
+                        help="also plot time per target against batch size (atomically)")
     parser.set_defaults(func=run)
 
 
@@ -91,6 +95,8 @@ def run(args) -> int:
     for option in (args.json, args.plot):
         if option:
             check_output_path(option)
+    if args.plot and not args.plot.lower().endswith(".png"):
+        raise InvalidInput("--plot", args.plot, "must end in .png")
     report = run_bench(quick=args.quick, seed=args.seed, progress=lambda m: print(f"... {m}", file=sys.stderr))
     print(format_table(report))
     if args.json:

@@ -19,13 +19,13 @@ import sys
 import numpy as np
 
 from .. import path as paths
-from ..errors import InvalidInput, RrrrPinError
+from ..errors import InvalidInput
 from ..io import check_output_path, write_atomic
 from ._common import (
     Parser,
     add_robot_options,
-    error_object,
     finite_float,
+    output_file,
     positive_float,
     print_json,
     robot_from_args,
@@ -65,13 +65,13 @@ def _common_options() -> Parser:
                         help="a joint step above this many degrees is reported as a jump (default 10)")
     common.add_argument("--no-check", action="store_true", help="skip the Newton cross-check of every point")
     common.add_argument("--json", action="store_true", help="print the trajectory as one JSON object")
-    common.add_argument("--csv", metavar="FILE", dest="csv_out",
+    common.add_argument("--csv", metavar="FILE", type=output_file, dest="csv_out",
                         help="write the trajectory as CSV (atomically)")
-    common.add_argument("--plot", metavar="FILE",
+    common.add_argument("--plot", metavar="FILE", type=output_file,
                         help="plot the joint angles along the path (.png/.svg/.pdf)")
     common.add_argument("--view", action="store_true",
                         help="animate the path in a live meshcat viewer on 127.0.0.1")
-    common.add_argument("--html", metavar="FILE",
+    common.add_argument("--html", metavar="FILE", type=output_file,
                         help="write the animated path as a self-contained HTML page")
     common.add_argument("--port", type=int, default=7000, help="port of the live viewer (default 7000)")
     return common
@@ -241,18 +241,13 @@ def _check_outputs(args) -> None:
 
 def run(args) -> int:
     """Build the path, solve it, write/show what was asked; the exit code is the contract above."""
-    try:
-        _check_outputs(args)
-        targets = _targets(args)
-        robot = robot_from_args(args)
-        solution = paths.solve_path(
-            targets, robot.links, seed=None if args.guess is None else np.radians(args.guess),
-            pitch_policy=args.pitch_policy, pitch=None if args.pitch is None else math.radians(args.pitch),
-            max_joint_step=math.radians(args.max_joint_step))
-    except RrrrPinError as exc:
-        if args.json:
-            print_json(error_object(exc))
-        raise
+    _check_outputs(args)
+    targets = _targets(args)
+    robot = robot_from_args(args)
+    solution = paths.solve_path(
+        targets, robot.links, seed=None if args.guess is None else np.radians(args.guess),
+        pitch_policy=args.pitch_policy, pitch=None if args.pitch is None else math.radians(args.pitch),
+        max_joint_step=math.radians(args.max_joint_step))
     check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
     obj = path_object(solution, check)
     if args.csv_out:

@@ -30,7 +30,7 @@ from ..paper import (
     predicted_iterations,
 )
 from ..reproduce import EARLY_ITERATION, LATE_ITERATION, reproduce
-from ._common import positive_int
+from ._common import output_file, positive_int, seed_int
 
 __all__ = ["register", "run", "sections", "reproduction_object", "DEFAULT_OUT"]
 
@@ -46,12 +46,13 @@ def register(sub) -> None:
     )
     parser.add_argument(
         "--out",
+        type=output_file,
         default=DEFAULT_OUT,
         metavar="DIR",
         help=f"folder for the PNG figures, created if missing (default: {DEFAULT_OUT}/)",
     )
-    parser.add_argument("--json", metavar="FILE", help="also write the computed results as JSON here")
-    parser.add_argument("--markdown", metavar="FILE",
+    parser.add_argument("--json", metavar="FILE", type=output_file, help="also write the computed results as JSON here")
+    parser.add_argument("--markdown", metavar="FILE", type=output_file,
                         help="also write the printed tables as Markdown here (only between the lines "
                              f"{MARKERS[0]} and {MARKERS[1]} if the file has them)")
     parser.add_argument(
@@ -66,7 +67,7 @@ def register(sub) -> None:
         default=200_000,
         help="uniform workspace samples for the geometric coverage (default 200000)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the coverage sample (default 0)")
+    parser.add_argument("--seed", type=seed_int, default=0, help="seed of the coverage sample (default 0)")
     parser.set_defaults(func=run)
 
 

@@ -17,7 +17,6 @@ from ..errors import InvalidInput, RrrrPinError
 from ..solve import METHODS, PAPER_GUESS_DEG, SolveResult, solve, solve_all
 from ._common import (
     add_robot_options,
-    error_object,
     fail,
     finite_float,
     positive_float,
@@ -42,8 +41,11 @@ def register(sub) -> None:
     parser.add_argument("--tol", type=positive_float,
                         help="newton: position tolerance in metres (default 1e-10); "
                              "paper: step tolerance in degrees (default 1e-6)")
-    parser.add_argument("--max-iter", type=positive_int, help="iteration cap (newton 100, paper 100000)")
-    parser.add_argument("--respect-limits", action="store_true", help="newton: stay inside the URDF's joint limits")
+    parser.add_argument("--max-iter", type=positive_int,
+                        help="iteration cap (paper: 100000; newton: 100 per attempt, with up to 4 restarts "
+                             "from random seeds when an attempt stalls)")
+    parser.add_argument("--respect-limits", action="store_true",
+                        help="newton only: stay inside the URDF's joint limits")
     parser.add_argument("--json", action="store_true", help="print one JSON object per target")
     parser.set_defaults(func=run)
 
@@ -107,6 +109,8 @@ def _report(result: SolveResult, args) -> int:
 
 def run(args) -> int:
     """Solve one target or a batch; the exit code is the contract above."""
+    if args.respect_limits and args.method != "newton":
+        raise InvalidInput("--respect-limits", args.method, "applies to --method newton only")
     if args.batch is not None:
         if args.xyz:
             raise InvalidInput("targets", args.xyz, "cannot be given together with --batch")
@@ -115,12 +119,7 @@ def run(args) -> int:
         raise InvalidInput("target", args.xyz, f"must be 3 numbers X Y Z in metres, got {len(args.xyz)}")
     robot = robot_from_args(args)
     guess = list(PAPER_GUESS_DEG) if args.guess is None else args.guess
-    try:
-        result = _solve_one(robot, args, args.xyz, guess)
-    except RrrrPinError as exc:
-        if args.json:
-            print_json(error_object(exc))
-        raise
+    result = _solve_one(robot, args, args.xyz, guess)  # errors: main() prints them (and the JSON object)
     return _report(result, args)
 
 
@@ -157,10 +156,12 @@ def _run_batch(args) -> int:
         rows = list(read_batch(sys.stdin, "<stdin>"))
     else:
         try:
-            with open(args.batch, newline="", encoding="utf-8") as handle:
+            with open(args.batch, newline="", encoding="utf-8-sig") as handle:  # -sig: Excel's BOM
                 rows = list(read_batch(handle, args.batch))
         except OSError as exc:
             raise InvalidInput("batch file", args.batch, f"cannot be read ({exc.strerror})") from None
+        except UnicodeDecodeError:
+            raise InvalidInput("batch file", args.batch, "is not UTF-8 text") from None
     if not rows:
         return fail(f"batch file {args.batch!r} has a header but no rows", code=2)
     good = [row for row in rows if row[3] is None]

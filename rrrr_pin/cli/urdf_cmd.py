@@ -7,7 +7,7 @@ import sys
 from ..dh import PAPER_LINKS
 from ..io import check_output_path, write_atomic
 from ..urdf import urdf_string
-from ._common import finite_float, links_from_args
+from ._common import finite_float, links_from_args, output_file
 
 
 def register(sub) -> None:
@@ -15,7 +15,8 @@ def register(sub) -> None:
     parser = sub.add_parser("urdf", help="write the URDF of the arm generated from its DH table")
     parser.add_argument("--links", nargs=4, type=finite_float, metavar=("A1", "A2", "A3", "A4"),
                         help="link lengths in metres (default: the paper's 2 1 1 0.5)")
-    parser.add_argument("-o", "--output", metavar="FILE", help="write here (atomically) instead of stdout")
+    parser.add_argument("-o", "--output", metavar="FILE", type=output_file,
+                        help="write here (atomically) instead of stdout")
     parser.set_defaults(func=run)
 
 

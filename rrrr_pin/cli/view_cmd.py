@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import InvalidInput, NoSolution
 from ..io import check_output_path, write_atomic
 from ..solve import METHODS, SolveResult, solve
-from ._common import add_robot_options, finite_float, robot_from_args
+from ._common import add_robot_options, finite_float, output_file, robot_from_args
 
 __all__ = ["register", "run", "scene_for"]
 
@@ -51,7 +51,8 @@ def register(sub) -> None:
                         help="also show the closest solution on each of the four branches, as ghosts")
     parser.add_argument("--animate", action="store_true",
                         help="play the solver's iterates (newton or paper; paper thinned to 100 frames)")
-    parser.add_argument("--html", metavar="FILE", help="write a self-contained HTML scene here and exit")
+    parser.add_argument("--html", metavar="FILE", type=output_file,
+                        help="write a self-contained HTML scene here and exit")
     parser.add_argument("--port", type=_port, default=DEFAULT_PORT,
                         help=f"port of the live viewer on 127.0.0.1 (default {DEFAULT_PORT})")
     parser.set_defaults(func=run)
