@@ -100,13 +100,15 @@ def register(sub) -> None:
     common = _common_options()
     line = shapes.add_parser("line", parents=[common], help="a line segment X0 Y0 Z0 -> X1 Y1 Z1 [m]")
     _coordinates(line, "ends", ("X0", "Y0", "Z0", "X1", "Y1", "Z1"), "the ends [m]")
-    line.add_argument("--steps", type=_steps, default=DEFAULT_STEPS, help="points on the line (>= 2)")
+    line.add_argument("--steps", type=_steps, default=DEFAULT_STEPS,
+                      help=f"points on the line (>= 2, default {DEFAULT_STEPS})")
     circle = shapes.add_parser("circle", parents=[common],
                                help="a closed circle: centre CX CY CZ [m], radius R [m]")
     _coordinates(circle, "circle", ("CX", "CY", "CZ", "R"), "the centre and the radius [m]")
     circle.add_argument("--normal", nargs=3, type=finite_float, default=[0.0, 0.0, 1.0],
                         metavar=("NX", "NY", "NZ"), help="normal of the circle's plane (default 0 0 1)")
-    circle.add_argument("--steps", type=_steps, default=DEFAULT_STEPS, help="points on the circle (>= 2)")
+    circle.add_argument("--steps", type=_steps, default=DEFAULT_STEPS,
+                        help=f"points on the circle (>= 2, default {DEFAULT_STEPS})")
     points = shapes.add_parser("csv", parents=[common], help="the points of a CSV file with header x,y,z [m]")
     points.add_argument("file", metavar="FILE", help="CSV with header x,y,z ('-' = stdin)")
     for shape in (line, circle, points):
