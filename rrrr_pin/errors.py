@@ -31,7 +31,10 @@ class InvalidInput(RrrrPinError, ValueError):
         self.what = what
         self.value = value
         self.why = why
-        super().__init__(f"{what} {value!r} {why}")
+        shown = " ".join(repr(value).split())
+        if len(shown) > 120:  # a whole array would drown the one-line message
+            shown = shown[:100] + " ... " + shown[-15:]
+        super().__init__(f"{what} {shown} {why}")
 
 
 class InvalidLinkLengths(InvalidInput):

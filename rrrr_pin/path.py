@@ -128,10 +128,11 @@ def circle_path(centre, radius: float, *, normal=(0.0, 0.0, 1.0), steps: int) ->
     if r <= 0.0:
         raise InvalidInput("circle radius", radius, "must be > 0 m")
     n = _point(normal, "circle normal")
-    length = float(np.linalg.norm(n))
-    if length < 1e-12:
+    scale = float(np.max(np.abs(n)))
+    if scale == 0.0 or float(np.linalg.norm(n / scale)) * scale < 1e-12:
         raise InvalidInput("circle normal", n.tolist(), "must be a non-zero vector")
-    n = n / length
+    n = n / scale  # first by the largest entry: a normal of 1e308 does not overflow
+    n = n / float(np.linalg.norm(n))
     e = np.array([0.0, 1.0, 0.0]) if abs(n[1]) < 0.9 else np.array([1.0, 0.0, 0.0])
     u = np.cross(e, n)
     u /= np.linalg.norm(u)

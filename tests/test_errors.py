@@ -35,3 +35,10 @@ def test_invalid_urdf_names_the_source():
 @pytest.mark.parametrize("cls", [errors.NoSolution, errors.NotConverged, errors.ViewerError])
 def test_message_only_errors(cls):
     assert str(cls("something precise")) == "something precise"
+
+
+def test_a_huge_value_is_shortened_in_the_message():
+    import numpy as np
+
+    exc = errors.InvalidInput("targets", np.full((100, 3), np.nan), "has NaN or infinite entries")
+    assert len(str(exc)) < 200 and " ... " in str(exc) and str(exc).endswith("has NaN or infinite entries")
