@@ -391,7 +391,7 @@ BAD = [
         InvalidInput,
         "tolerance 0.0",
         ("solve", *PS, "--tol", "0"),
-        "'0' must be > 0",
+        "'0' must be >= 1",
     ),
     Bad(
         "tol-negative",
@@ -430,7 +430,7 @@ BAD = [
         InvalidInput,
         "iteration cap 0",
         ("solve", *PS, "--max-iter", "0"),
-        "'0' must be > 0",
+        "'0' must be >= 1",
     ),
     Bad(
         "max-iter-negative",

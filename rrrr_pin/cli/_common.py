@@ -83,26 +83,27 @@ def output_file(text: str) -> str:
     return text
 
 
-def seed_int(text: str) -> int:
-    """An argparse type: a random seed, a whole number >= 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
-    return value
+def whole_number(minimum: int, *, meaning: str = ""):
+    """An argparse type factory: a whole number >= ``minimum`` (``meaning`` explains the bound)."""
+    extra = f" ({meaning})" if meaning else ""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{text!r} must be >= {minimum}{extra}")
+        return value
+
+    parse.__name__ = f"whole number >= {minimum}"
+    return parse
 
 
-def positive_int(text: str) -> int:
-    """An argparse type: a whole number > 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
-    return value
+seed_int = whole_number(0)
+"""An argparse type: a random seed, a whole number >= 0."""
+positive_int = whole_number(1)
+"""An argparse type: a whole number > 0 (>= 1)."""
 
 
 def add_robot_options(parser: argparse.ArgumentParser) -> None:

@@ -29,6 +29,7 @@ from ._common import (
     positive_float,
     print_json,
     robot_from_args,
+    whole_number,
 )
 
 __all__ = ["register", "run", "read_points_csv", "path_object", "trajectory_csv", "plot_trajectory",
@@ -38,16 +39,7 @@ DEFAULT_STEPS = 100
 PLOT_FORMATS = (".png", ".svg", ".pdf")
 
 
-def _steps(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 2 (points on the path)")
-    return value
+_steps = whole_number(2, meaning="points on the path")
 
 
 def _common_options() -> Parser:
