@@ -391,7 +391,7 @@ BAD = [
         InvalidInput,
         "tolerance 0.0",
         ("solve", *PS, "--tol", "0"),
-        "'0' must be >= 1",
+        "'0' must be > 0",
     ),
     Bad(
         "tol-negative",
