@@ -52,6 +52,23 @@ def _link_constants(links):
     return a2, a3, links.a4, hi2, lo2, 1.0 / (4.0 * a2 * a3), 1.0 / (2.0 * a2 * a3)
 
 
+def _wrist(r, zz, phi, k, end: int):
+    """(cos phi, sin phi, wrist x, wrist z, |w|^2, u, v) at pitch phi [rad] in the arm plane.
+
+    u = (a2 + a3)^2 - |w|^2 and v = |w|^2 - (a2 - a3)^2, clamped at 0; ``end`` +1 / -1 forces
+    the exactly straight (u = 0) / folded (v = 0) elbow of an outer / inner window end.
+    """
+    a4, hi2, lo2 = k[2], k[3], k[4]
+    c, s = math.cos(phi), math.sin(phi)
+    wx, wz = r - a4 * c, zz - a4 * s
+    w2 = wx * wx + wz * wz
+    u, v = hi2 - w2, w2 - lo2
+    u, v = (u if u > 0.0 else 0.0), (v if v > 0.0 else 0.0)
+    if end:
+        u, v = (0.0, v) if end > 0 else (u, 0.0)
+    return c, s, wx, wz, w2, u, v
+
+
 def _pair(r, zz, th, phi, dphi, end, seed, k):
     """Both elbows at theta [rad]: phi(theta) = phi [rad], dphi/dtheta = dphi.
 
@@ -60,13 +77,7 @@ def _pair(r, zz, th, phi, dphi, end, seed, k):
     [theta, phi, q2, f, df/dtheta (sign -1), q2, f, df/dtheta (sign +1), |q3|].
     """
     a2, a3, a4, hi2, lo2, i4, i2 = k
-    c, s = math.cos(phi), math.sin(phi)
-    wx, wz = r - a4 * c, zz - a4 * s
-    w2 = wx * wx + wz * wz
-    u, v = hi2 - w2, w2 - lo2
-    u, v = (u if u > 0.0 else 0.0), (v if v > 0.0 else 0.0)
-    if end:  # exactly straight (outer) or folded (inner) elbow
-        u, v = (0.0, v) if end[0] > 0 else (u, 0.0)
+    c, s, wx, wz, w2, u, v = _wrist(r, zz, phi, k, end[0] if end else 0)
     c3, m3 = (v - u) * i4, math.sqrt(u * v) * i2
     t3 = math.atan2(m3, c3)
     k1, k2 = a2 + a3 * c3, a3 * m3
@@ -209,13 +220,7 @@ def _single(r, zz, phi, sg, seed, k, end=0):
     ``end`` +1 / -1: phi is an outer / inner window end (the elbow exactly straight / folded).
     """
     a2, a3, a4, hi2, lo2, i4, i2 = k
-    c, s = math.cos(phi), math.sin(phi)
-    wx, wz = r - a4 * c, zz - a4 * s
-    w2 = wx * wx + wz * wz
-    u, v = hi2 - w2, w2 - lo2
-    u, v = (u if u > 0.0 else 0.0), (v if v > 0.0 else 0.0)
-    if end:
-        u, v = (0.0, v) if end > 0 else (u, 0.0)
+    c, s, wx, wz, w2, u, v = _wrist(r, zz, phi, k, end)
     c3, s3 = (v - u) * i4, sg * math.sqrt(u * v) * i2
     q3 = math.atan2(s3, c3)
     k1, k2 = a2 + a3 * c3, a3 * s3

@@ -26,6 +26,7 @@ import pinocchio as pin
 
 from .dh import as_vector, check_count, check_damping, check_stop
 from .errors import InvalidInput
+from .family import wrap
 from .model import check_frame
 
 __all__ = ["NewtonResult", "newton", "wrap_angles", "DEFAULT_TOL", "DEFAULT_MAX_ITER"]
@@ -84,9 +85,7 @@ def wrap_angles(q: np.ndarray, model: pin.Model) -> np.ndarray:
     out = np.array(q, dtype=float).tolist()
     lower, upper = model.lowerPositionLimit.tolist(), model.upperPositionLimit.tolist()
     for i in _revolute_indices(model):
-        wrapped = math.atan2(math.sin(out[i]), math.cos(out[i]))
-        if wrapped == -math.pi:
-            wrapped = math.pi  # (-pi, pi]
+        wrapped = wrap(out[i])
         if lower[i] - 1e-12 <= wrapped <= upper[i] + 1e-12:
             out[i] = wrapped
     return np.array(out)

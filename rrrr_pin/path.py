@@ -215,16 +215,12 @@ def _diff(a: float, b: float) -> float:
     return d - _TWO_PI if d > math.pi else (d + _TWO_PI if d <= -math.pi else d)
 
 
-def _fix(angle: float) -> float:
-    return math.pi if angle == -math.pi else angle
-
-
 def _plane(point, shoulder: float, q1_prev: float):
     x, y = float(point[0]), float(point[1])
     rho = math.sqrt(x * x + y * y)
     if rho == 0.0:
         return q1_prev, 0.0
-    return _fix(math.atan2(shoulder * y, shoulder * x)), shoulder * rho
+    return family._fix(math.atan2(shoulder * y, shoulder * x)), shoulder * rho
 
 
 def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: bool):
@@ -241,14 +237,14 @@ def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: 
     q1, rho = _plane(point, shoulder, prev[0])
     zz = float(point[2]) - arm.a1
     psi, high, low = arm.window(rho, zz)
-    delta = _diff(_fix(math.atan2(math.sin(phi0), math.cos(phi0))), _fix(psi))
+    delta = _diff(family.wrap(phi0), family._fix(psi))
     side, t = (1.0 if delta >= 0.0 else -1.0), abs(delta)
     sign = branch.sign
     if hold:
         t_held = min(max(t, low), high)
         q2, q3, q4, _, _ = arm.member(rho, zz, psi + side * t_held, sign)
-        phi = _fix(math.atan2(math.sin(psi + side * t_held), math.cos(psi + side * t_held)))
-        return (q1, _fix(q2), _fix(q3), _fix(q4)), phi, t_held != t
+        phi = family.wrap(psi + side * t_held)
+        return (q1, family._fix(q2), family._fix(q3), family._fix(q4)), phi, t_held != t
     eps = 1e-14 * (high - low)
     bl = -high if low == 0.0 else low + eps
     bh = _TWO_PI - low if high == math.pi else high - eps
@@ -280,8 +276,8 @@ def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: 
         if abs(t_new - t) < 1e-13 or bh - bl < 1e-13:
             break
         t = t_new
-    phi = _fix(math.atan2(math.sin(psi + side * t), math.cos(psi + side * t)))
-    return (q1, _fix(q2), _fix(q3), _fix(q4)), phi, False
+    phi = family.wrap(psi + side * t)
+    return (q1, family._fix(q2), family._fix(q3), family._fix(q4)), phi, False
 
 
 def _step(q, prev) -> float:
