@@ -14,9 +14,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from rrrr_pin import family, path  # noqa: E402
-from rrrr_pin.dh import PAPER_LINKS, fk_position  # noqa: E402
-from rrrr_pin.model import load  # noqa: E402
+from rrrr_pin import path  # noqa: E402
+from rrrr_pin.ik import family  # noqa: E402
+from rrrr_pin.kinematics.dh import PAPER_LINKS, fk_position  # noqa: E402
+from rrrr_pin.robot.model import load  # noqa: E402
 
 
 def per_point(fn, count: int, runs: int) -> float:

@@ -22,8 +22,8 @@ import browser  # noqa: E402
 
 from rrrr_pin.cli.view_cmd import scene_for  # noqa: E402
 from rrrr_pin.io import write_atomic  # noqa: E402
-from rrrr_pin.model import load  # noqa: E402
-from rrrr_pin.solve import solve  # noqa: E402
+from rrrr_pin.methods import solve  # noqa: E402
+from rrrr_pin.robot.model import load  # noqa: E402
 from rrrr_pin.viz import export_html  # noqa: E402
 
 

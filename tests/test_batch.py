@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from rrrr_pin import model as rmodel
-from rrrr_pin.batch import CHUNK, newton_batch
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
 from rrrr_pin.errors import InvalidInput
-from rrrr_pin.newton import newton
-from rrrr_pin.workspace import sample_reachable
+from rrrr_pin.ik.batch import CHUNK, newton_batch
+from rrrr_pin.ik.newton import newton
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.kinematics.workspace import sample_reachable
+from rrrr_pin.robot import model as rmodel
 
 
 def _pinocchio_errors(robot, q, targets):

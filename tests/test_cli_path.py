@@ -14,8 +14,8 @@ import pytest
 import umsgpack
 
 from rrrr_pin.cli import main
-from rrrr_pin.dh import PAPER_LINKS, fk_position
-from rrrr_pin.workspace import reachable_mask
+from rrrr_pin.kinematics.dh import PAPER_LINKS, fk_position
+from rrrr_pin.kinematics.workspace import reachable_mask
 
 ROOT = Path(__file__).resolve().parents[1]
 CIRCLE = ["circle", "1.2", "0.3", "2.4", "0.4", "--steps", "40"]

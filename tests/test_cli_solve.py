@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from rrrr_pin.cli import main
-from rrrr_pin.dh import fk_position
+from rrrr_pin.kinematics.dh import fk_position
 from rrrr_pin.paper import TABLE2
 
 FIELDS = {"method", "target", "q_deg", "q_rad", "iterations", "abs_err", "position_error", "converged",

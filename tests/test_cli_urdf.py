@@ -10,9 +10,9 @@ import pytest
 from lxml import etree
 
 from rrrr_pin.cli import main
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths
-from rrrr_pin.model import load
-from rrrr_pin.urdf import urdf_string
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths
+from rrrr_pin.robot.model import load
+from rrrr_pin.robot.urdf import urdf_string
 
 RRRR_PIN = Path(sys.executable).parent / "rrrr-pin"
 

@@ -133,9 +133,9 @@ def test_live_viewer_binds_loopback_and_stops_cleanly(stop):
 
 def test_all_branches_scene_has_one_ghost_per_other_branch():
     from rrrr_pin.cli.view_cmd import scene_for
-    from rrrr_pin.dh import fk_position
-    from rrrr_pin.model import load
-    from rrrr_pin.solve import solve
+    from rrrr_pin.kinematics.dh import fk_position
+    from rrrr_pin.methods import solve
+    from rrrr_pin.robot.model import load
 
     robot = load()
     result = solve(robot, [1.5, -1.0, 2.5])

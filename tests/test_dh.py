@@ -7,17 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from rrrr_pin.dh import (
-    PAPER_LINKS,
-    LinkLengths,
-    as_vector,
-    dh_table,
-    dh_transform,
-    fk_points,
-    fk_position,
-    jacobian,
-)
+from rrrr_pin.checks import as_vector
 from rrrr_pin.errors import InvalidInput, InvalidLinkLengths
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, dh_table, dh_transform, fk_points, fk_position, jacobian
 
 LINK_SETS = [PAPER_LINKS, LinkLengths(0.3, 0.7, 0.45, 0.2), LinkLengths(1.2, 0.4, 0.9, 0.3)]
 IDS = ["paper", "small", "long-forearm"]

@@ -3,8 +3,8 @@
 import pinocchio as pin
 import pytest
 
-from rrrr_pin.erd import ARMS, load_arm, robots_dir
 from rrrr_pin.errors import InvalidInput
+from rrrr_pin.robot.erd import ARMS, load_arm, robots_dir
 
 
 def test_robots_dir_holds_the_description_folders():

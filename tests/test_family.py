@@ -9,9 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
 from rrrr_pin.errors import InvalidInput, NoSolution, Unreachable
-from rrrr_pin.family import (
+from rrrr_pin.ik.family import (
     BRANCHES,
     Branch,
     identify,
@@ -21,7 +20,8 @@ from rrrr_pin.family import (
     solve_at_pitch_batch,
     wrap,
 )
-from rrrr_pin.workspace import sample_reachable
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.kinematics.workspace import sample_reachable
 
 LINK_SETS = [PAPER_LINKS, LinkLengths(0.3, 0.7, 0.45, 0.2), LinkLengths(1.0, 2.0, 0.5, 0.4),
              LinkLengths(0.5, 0.3, 0.4, 1.0)]
@@ -222,7 +222,7 @@ def test_batch_input_validation():
 
 
 def test_solutions_agree_with_pinocchio():
-    from rrrr_pin.model import endpoint_position, load
+    from rrrr_pin.robot.model import endpoint_position, load
 
     links = LinkLengths(0.3, 0.7, 0.45, 0.2)
     robot = load(links=links)

@@ -7,9 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
 from rrrr_pin.errors import InvalidInput, Unreachable
-from rrrr_pin.family import (
+from rrrr_pin.ik.family import (
     BRANCHES,
     Branch,
     closest,
@@ -21,7 +20,8 @@ from rrrr_pin.family import (
     solve_at_pitch,
     solve_at_pitch_batch,
 )
-from rrrr_pin.workspace import sample_reachable
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.kinematics.workspace import sample_reachable
 
 P1, P2 = [1.5, -1.0, 2.5], [-1.8, 0.5, 1.5]
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from rrrr_pin.fastmath import MAX_ACCURATE, sincos, sincos_into
+from rrrr_pin.kinematics.fastmath import MAX_ACCURATE, sincos, sincos_into
 
 
 def _ulps(value, truth):

@@ -9,7 +9,7 @@ from PIL import Image
 
 from rrrr_pin.cli import main
 from rrrr_pin.errors import InvalidInput
-from rrrr_pin.figures import FIGURES, workspace_png, write_figures
+from rrrr_pin.paper.figures import FIGURES, workspace_png, write_figures
 
 
 @pytest.fixture(scope="module")

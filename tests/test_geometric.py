@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
 from rrrr_pin.errors import NoSolution, Unreachable
-from rrrr_pin.family import BRANCHES, solve_at_pitch
-from rrrr_pin.geometric import coverage, paper_geometric, paper_solvable, unsolvable_example
-from rrrr_pin.workspace import reachable_mask, sample_reachable
+from rrrr_pin.ik.family import BRANCHES, solve_at_pitch
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.kinematics.workspace import reachable_mask, sample_reachable
+from rrrr_pin.paper.geometric import coverage, paper_geometric, paper_solvable, unsolvable_example
 
 # Table 3 (Test 4's q4 printed there as -63.3287 is a typo: its Output block says 63.3287)
 TABLE_3 = [

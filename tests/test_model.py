@@ -9,11 +9,11 @@ import pinocchio as pin
 import pytest
 from lxml import etree
 
-from rrrr_pin import model as rmodel
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_points, fk_position, jacobian
 from rrrr_pin.errors import InvalidInput, InvalidURDF, RrrrPinError, UnknownFrame
-from rrrr_pin.model import endpoint_jacobian, endpoint_position, frame_id, links_from_model, load
-from rrrr_pin.urdf import DEFAULT_URDF, LINK_COLOURS, urdf_string
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_points, fk_position, jacobian
+from rrrr_pin.robot import model as rmodel
+from rrrr_pin.robot.model import endpoint_jacobian, endpoint_position, frame_id, links_from_model, load
+from rrrr_pin.robot.urdf import DEFAULT_URDF, LINK_COLOURS, urdf_string
 
 LINK_SETS = [PAPER_LINKS, LinkLengths(0.3, 0.7, 0.45, 0.2), LinkLengths(1.2, 0.4, 0.9, 0.3)]
 IDS = ["paper", "small", "long-forearm"]

@@ -6,11 +6,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from rrrr_pin import model as rmodel
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
-from rrrr_pin.erd import load_arm
 from rrrr_pin.errors import InvalidInput
-from rrrr_pin.newton import newton, wrap_angles
+from rrrr_pin.ik.newton import newton, wrap_angles
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.robot import model as rmodel
+from rrrr_pin.robot.erd import load_arm
 
 OTHER_LINKS = LinkLengths(0.3, 0.7, 0.45, 0.2)
 

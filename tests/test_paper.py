@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from rrrr_pin import model as rmodel
-from rrrr_pin.dh import fk_position
 from rrrr_pin.errors import InvalidInput
+from rrrr_pin.kinematics.dh import fk_position
 from rrrr_pin.paper import TABLE2, paper_newton, predicted_iterations
+from rrrr_pin.robot import model as rmodel
 
 
 @pytest.fixture(scope="module")

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from rrrr_pin import path
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position, jacobian
 from rrrr_pin.errors import InvalidInput
-from rrrr_pin.family import BRANCHES, solve_at_pitch_batch
-from rrrr_pin.model import load
-from rrrr_pin.workspace import reachable_mask
+from rrrr_pin.ik.family import BRANCHES, solve_at_pitch_batch
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position, jacobian
+from rrrr_pin.kinematics.workspace import reachable_mask
+from rrrr_pin.robot.model import load
 
 L = PAPER_LINKS
 SHOULDER = np.array([0.0, 0.0, L.a1])

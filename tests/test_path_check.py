@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from rrrr_pin import path
-from rrrr_pin.dh import PAPER_LINKS, fk_position
-from rrrr_pin.model import load
-from rrrr_pin.path_check import cross_check
+from rrrr_pin.kinematics.dh import PAPER_LINKS, fk_position
+from rrrr_pin.path import cross_check
+from rrrr_pin.robot.model import load
 
 L = PAPER_LINKS
 

@@ -5,9 +5,9 @@ import importlib.util
 import numpy as np
 import pytest
 
-from rrrr_pin.dh import PAPER_LINKS, fk_position
-from rrrr_pin.peers import available_peers, ikpy_solver, rtb_ik_lm
-from rrrr_pin.urdf import DEFAULT_URDF
+from rrrr_pin.bench.peers import available_peers, ikpy_solver, rtb_ik_lm
+from rrrr_pin.kinematics.dh import PAPER_LINKS, fk_position
+from rrrr_pin.robot.urdf import DEFAULT_URDF
 
 
 def test_ikpy_adapter_reaches_targets():

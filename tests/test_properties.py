@@ -18,15 +18,15 @@ import pytest
 from hypothesis import assume, given, note, settings
 from hypothesis import strategies as st
 
-from rrrr_pin import family
-from rrrr_pin.batch import newton_batch
-from rrrr_pin.dh import LinkLengths, fk_position
 from rrrr_pin.errors import NoSolution
-from rrrr_pin.model import load
-from rrrr_pin.newton import newton
+from rrrr_pin.ik import family
+from rrrr_pin.ik.batch import newton_batch
+from rrrr_pin.ik.family import validate
+from rrrr_pin.ik.newton import newton
+from rrrr_pin.kinematics.dh import LinkLengths, fk_position
+from rrrr_pin.methods import METHODS, solve
 from rrrr_pin.paper import paper_newton
-from rrrr_pin.solve import METHODS, solve
-from rrrr_pin.validate import validate
+from rrrr_pin.robot.model import load
 
 # Solvers that reach the target to 1e-10 m; the closed forms to rounding.
 NEWTON_TOL = 1e-10

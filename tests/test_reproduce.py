@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 from rrrr_pin.cli import main
-from rrrr_pin.dh import PAPER_LINKS, fk_position
 from rrrr_pin.errors import NoSolution
-from rrrr_pin.family import solve_at_pitch_batch
-from rrrr_pin.geometric import paper_geometric
+from rrrr_pin.ik.family import solve_at_pitch_batch
+from rrrr_pin.kinematics.dh import PAPER_LINKS, fk_position
 from rrrr_pin.paper import PAPER_TARGETS, TABLE2, TABLE3
+from rrrr_pin.paper.geometric import paper_geometric
 
 
 def _run(argv):

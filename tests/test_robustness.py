@@ -22,10 +22,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rrrr_pin import family, io, workspace
-from rrrr_pin.batch import newton_batch
+from rrrr_pin import io
 from rrrr_pin.cli import COMMANDS, build_parser, main
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
 from rrrr_pin.errors import (
     InvalidInput,
     InvalidLinkLengths,
@@ -35,11 +33,15 @@ from rrrr_pin.errors import (
     Unreachable,
     ViewerError,
 )
-from rrrr_pin.model import load
-from rrrr_pin.newton import newton
+from rrrr_pin.ik import family
+from rrrr_pin.ik.batch import newton_batch
+from rrrr_pin.ik.newton import newton
+from rrrr_pin.kinematics import workspace
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.methods import METHODS, solve
 from rrrr_pin.paper import paper_newton
-from rrrr_pin.solve import METHODS, solve
-from rrrr_pin.urdf import urdf_string
+from rrrr_pin.robot.model import load
+from rrrr_pin.robot.urdf import urdf_string
 
 NAN, INF = float("nan"), float("inf")
 P = [1.5, -1.0, 2.5]  # the paper's first target [m]

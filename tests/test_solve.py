@@ -5,12 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from rrrr_pin import model as rmodel
-from rrrr_pin.dh import LinkLengths, fk_position
 from rrrr_pin.errors import InvalidInput, NoSolution, Unreachable
+from rrrr_pin.kinematics.dh import LinkLengths, fk_position
+from rrrr_pin.kinematics.workspace import sample_reachable
+from rrrr_pin.methods import METHODS, solve
 from rrrr_pin.paper import TABLE2, TABLE3
-from rrrr_pin.solve import METHODS, PAPER_GUESS, solve
-from rrrr_pin.workspace import sample_reachable
+from rrrr_pin.paper.tables import PAPER_GUESS
+from rrrr_pin.robot import model as rmodel
 
 
 @pytest.fixture(scope="module")

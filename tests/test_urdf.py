@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 from lxml import etree
 
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
+import rrrr_pin.robot
 from rrrr_pin.errors import InvalidLinkLengths
-from rrrr_pin.urdf import DEFAULT_URDF, ENDPOINT_FRAME, JOINT_NAMES, LINK_COLOURS, build_robot, urdf_string
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.robot.urdf import DEFAULT_URDF, ENDPOINT_FRAME, JOINT_NAMES, LINK_COLOURS, build_robot, urdf_string
 
 LINK_SETS = [PAPER_LINKS, LinkLengths(0.3, 0.7, 0.45, 0.2), LinkLengths(1.2, 0.4, 0.9, 0.3)]
 IDS = ["paper", "small", "long-forearm"]
@@ -39,13 +40,21 @@ def urdf_file(tmp_path, links):
     return path
 
 
-def test_committed_urdf_is_the_generated_one():
-    assert DEFAULT_URDF.is_file(), DEFAULT_URDF
-    committed = DEFAULT_URDF.read_text(encoding="utf-8")
+REPO_URDF = Path(__file__).resolve().parent.parent / "robots" / "rrrr_description" / "urdf" / "rrrr.urdf"
+
+
+@pytest.mark.parametrize("path", [DEFAULT_URDF, REPO_URDF], ids=["package-data", "robots"])
+def test_committed_urdf_is_the_generated_one(path):
+    assert path.is_file(), path
+    committed = path.read_text(encoding="utf-8")
     assert committed == urdf_string(PAPER_LINKS), (
-        "robots/rrrr_description/urdf/rrrr.urdf is stale: regenerate it with "
-        "`rrrr-pin urdf -o robots/rrrr_description/urdf/rrrr.urdf`"
+        f"{path} is stale: regenerate both copies with `rrrr-pin urdf -o {REPO_URDF.relative_to(REPO_URDF.parents[3])}` "
+        "and `rrrr-pin urdf -o rrrr_pin/robot/data/rrrr.urdf`"
     )
+
+
+def test_default_urdf_is_package_data():
+    assert DEFAULT_URDF.parent.parent == Path(rrrr_pin.robot.__file__).parent
 
 
 def test_xml_text_is_clean_and_deterministic(links):

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from rrrr_pin import family
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
-from rrrr_pin.validate import angle_distance, validate
-from rrrr_pin.workspace import sample_reachable
+from rrrr_pin.ik import family
+from rrrr_pin.ik.family import angle_distance, validate
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.kinematics.workspace import sample_reachable
 
 
 def test_exact_family_members_are_valid_on_every_branch():

@@ -9,12 +9,12 @@ import browser
 import numpy as np
 import pytest
 
-from rrrr_pin.dh import fk_position
 from rrrr_pin.errors import InvalidInput, ViewerError
-from rrrr_pin.model import load
-from rrrr_pin.urdf import LINK_COLOURS
+from rrrr_pin.kinematics.dh import fk_position
+from rrrr_pin.robot.model import load
+from rrrr_pin.robot.urdf import LINK_COLOURS
 from rrrr_pin.viz import GHOST_OPACITY, MAX_FRAMES, Arm, Scene, draw, export_html, serve, thin
-from rrrr_pin.viz_server import THREAD_NAME, LoopbackServer, connect
+from rrrr_pin.viz.server import THREAD_NAME, LoopbackServer, connect
 
 Q_A = np.radians([30.0, 20.0, -40.0, 60.0])
 Q_B = np.radians([-100.0, 60.0, 30.0, -50.0])

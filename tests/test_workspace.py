@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from rrrr_pin.dh import PAPER_LINKS, LinkLengths, fk_position
 from rrrr_pin.errors import InvalidInput, Unreachable
-from rrrr_pin.workspace import check_reachable, reachable_mask, sample_reachable, shoulder_distance
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.kinematics.workspace import check_reachable, reachable_mask, sample_reachable, shoulder_distance
 
 LINK_SETS = [PAPER_LINKS, LinkLengths(0.3, 0.7, 0.45, 0.2), LinkLengths(1.0, 2.0, 0.5, 0.4)]
 

@@ -8,8 +8,8 @@ import math
 import re
 import sys
 
-from ..dh import LinkLengths
 from ..errors import RrrrPinError
+from ..kinematics.dh import LinkLengths
 
 __all__ = ["Parser", "UsageError", "fail", "finite_float", "positive_float", "positive_int",
            "add_robot_options", "robot_from_args", "print_json", "EXIT_OK", "EXIT_NOT_SOLVED",
@@ -121,7 +121,7 @@ def links_from_args(args) -> LinkLengths | None:
 
 def robot_from_args(args):
     """Load the arm that ``--links`` / ``--urdf`` name (default: the committed URDF)."""
-    from ..model import load
+    from ..robot.model import load
 
     links = links_from_args(args)
     if links is not None:

@@ -90,7 +90,7 @@ def batch_plot(report) -> bytes:
 
 def run(args) -> int:
     """Run the benchmark, print the table, optionally write JSON and the plot."""
-    from ..bench import run as run_bench
+    from ..bench.suite import run as run_bench
 
     for option in (args.json, args.plot):
         if option:

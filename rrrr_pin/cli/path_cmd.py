@@ -318,7 +318,7 @@ def path_scene(solution: paths.PathSolution, *, max_frames: int = 200):
     The arm plays through the solved points (thinned to ``max_frames``) with the
     endpoint's trail; the last solved point is drawn solid.
     """
-    from ..viz import Arm, Scene
+    from ..viz.scene import Arm, Scene
 
     solved = solution.q[solution.reachable]
     if len(solved) == 0:
@@ -341,8 +341,8 @@ def _draw_targets(vis, solution: paths.PathSolution) -> None:
 
 
 def _show(robot, solution: paths.PathSolution, args) -> None:
-    from ..viz import draw, serve
-    from ..viz_server import LoopbackServer, connect
+    from ..viz.scene import draw, serve
+    from ..viz.server import LoopbackServer, connect
     from .view_cmd import _wait_for_stop
 
     scene = path_scene(solution)

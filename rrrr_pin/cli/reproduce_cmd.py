@@ -23,13 +23,9 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..io import check_output_path, write_atomic
-from ..paper import (
-    TABLE2_MEAN_ITERATIONS,
-    TABLE2_MEAN_RUNTIME_MS,
-    TABLE3_MEAN_RUNTIME_MS,
-    predicted_iterations,
-)
-from ..reproduce import EARLY_ITERATION, LATE_ITERATION, reproduce
+from ..paper.newton import predicted_iterations
+from ..paper.reproduce import EARLY_ITERATION, LATE_ITERATION, reproduce
+from ..paper.tables import TABLE2_MEAN_ITERATIONS, TABLE2_MEAN_RUNTIME_MS, TABLE3_MEAN_RUNTIME_MS
 from ._common import output_file, positive_int, seed_int
 
 __all__ = ["register", "run", "sections", "reproduction_object", "DEFAULT_OUT"]
@@ -289,8 +285,8 @@ def _out_dir(text: str) -> Path:
 
 def run(args) -> int:
     """Compute, print, and write the figures (and the JSON / Markdown when asked)."""
-    from ..figures import write_figures
-    from ..model import load
+    from ..paper.figures import write_figures
+    from ..robot.model import load
 
     folder = Path(args.out).resolve()
     for option in ("json", "markdown"):  # checked before the folder is made: a failure leaves nothing

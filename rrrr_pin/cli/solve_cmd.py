@@ -14,16 +14,9 @@ import math
 import sys
 
 from ..errors import InvalidInput, RrrrPinError
-from ..solve import METHODS, PAPER_GUESS_DEG, SolveResult, solve, solve_all
-from ._common import (
-    add_robot_options,
-    fail,
-    finite_float,
-    positive_float,
-    positive_int,
-    print_json,
-    robot_from_args,
-)
+from ..methods import METHODS, SolveResult, solve, solve_all
+from ..paper.tables import PAPER_GUESS_DEG
+from ._common import add_robot_options, fail, finite_float, positive_float, positive_int, print_json, robot_from_args
 
 __all__ = ["register", "run", "result_object"]
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from ..dh import PAPER_LINKS
 from ..io import check_output_path, write_atomic
-from ..urdf import urdf_string
+from ..kinematics.dh import PAPER_LINKS
+from ..robot.urdf import urdf_string
 from ._common import finite_float, links_from_args, output_file
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import InvalidInput, NoSolution
 from ..io import check_output_path, write_atomic
-from ..solve import METHODS, SolveResult, solve
+from ..methods import METHODS, SolveResult, solve
 from ._common import add_robot_options, finite_float, output_file, robot_from_args
 
 __all__ = ["register", "run", "scene_for"]
@@ -65,8 +65,8 @@ def _label(result: SolveResult) -> str:
 
 def scene_for(robot, result: SolveResult, *, all_branches: bool = False, animate: bool = False):
     """The :class:`~rrrr_pin.viz.Scene` of a solve: the answer, the target, ghosts, iterates."""
-    from .. import family
-    from ..viz import Arm, Scene
+    from ..ik import family
+    from ..viz.scene import Arm, Scene
 
     ghosts = []
     if all_branches:
@@ -109,7 +109,7 @@ def _wait_for_stop() -> str:
 
 def run(args) -> int:
     """Solve, then export or serve the scene; 0 on success."""
-    from ..viz import export_html, serve
+    from ..viz.scene import export_html, serve
 
     if args.html:
         check_output_path(args.html)

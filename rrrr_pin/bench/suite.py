@@ -17,14 +17,17 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from . import family, geometric, paper, peers
-from .batch import newton_batch
-from .dh import fk_position
-from .errors import NoSolution
-from .model import load
-from .newton import newton
-from .urdf import DEFAULT_URDF
-from .workspace import sample_reachable
+from .. import paper
+from ..errors import NoSolution
+from ..ik import family
+from ..ik.batch import newton_batch
+from ..ik.newton import newton
+from ..kinematics.dh import fk_position
+from ..kinematics.workspace import sample_reachable
+from ..paper import geometric
+from ..robot.model import load
+from ..robot.urdf import DEFAULT_URDF
+from . import peers
 
 __all__ = ["BenchRow", "BenchReport", "machine_info", "run", "BATCH_SIZES"]
 

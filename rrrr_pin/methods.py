@@ -15,27 +15,30 @@ may be given in degrees (``guess_deg``) so that its inputs are bit-exact.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import family, geometric, newton, paper
-from .batch import newton_batch
-from .dh import as_point, as_vector
+from . import paper
+from .checks import as_point, as_vector
 from .errors import InvalidInput, RrrrPinError
-from .model import Robot, endpoint_position
-from .validate import Validation, validate
-from .workspace import check_reachable
+from .ik import family
+from .ik.batch import newton_batch
+from .ik.family import Validation, validate
+from .ik.newton import DEFAULT_MAX_ITER, DEFAULT_TOL, newton
+from .kinematics.workspace import check_reachable
+from .paper import geometric
+from .paper.tables import PAPER_GUESS, PAPER_GUESS_DEG
+from .robot.model import Robot, endpoint_position
 
-__all__ = ["METHODS", "PAPER_GUESS", "PAPER_GUESS_DEG", "SolveResult", "solve", "solve_all"]
+__all__ = [
+    "METHODS",
+    "SolveResult",
+    "solve",
+    "solve_all",
+]
 
 METHODS = ("newton", "paper", "geometric", "closest", "min-norm")
-PAPER_GUESS_DEG = (-30.0, 0.0, -30.0, 60.0)
-PAPER_GUESS = tuple(math.radians(v) for v in PAPER_GUESS_DEG)
-"""The paper driver's initial guess [-30, 0, -30, 60] deg, in radians."""
-
-
 @dataclass(frozen=True)
 class SolveResult:
     """What :func:`solve` returns.
@@ -128,10 +131,10 @@ def solve(
     iterations = abs_err = iterates = None
     status = "converged"
     if method == "newton":
-        result = newton.newton(
+        result = newton(
             model, data, frame, target, seed,
-            tol=newton.DEFAULT_TOL if tol is None else tol,
-            max_iter=newton.DEFAULT_MAX_ITER if max_iter is None else max_iter,
+            tol=DEFAULT_TOL if tol is None else tol,
+            max_iter=DEFAULT_MAX_ITER if max_iter is None else max_iter,
             respect_limits=respect_limits, record=record,
         )
         q, converged, status, iterations = result.q, result.converged, result.status, result.iterations
@@ -223,8 +226,8 @@ def solve_all(
     links = robot.links
     if method == "newton" and not respect_limits and len(idx):
         batch = newton_batch(points[idx], np.radians(guesses[idx]), links,
-                             tol=newton.DEFAULT_TOL if tol is None else tol,
-                             max_iter=newton.DEFAULT_MAX_ITER if max_iter is None else max_iter)
+                             tol=DEFAULT_TOL if tol is None else tol,
+                             max_iter=DEFAULT_MAX_ITER if max_iter is None else max_iter)
         for k, i in enumerate(idx):
             if batch.converged[k]:
                 out[i] = _result(robot, method, points[i], batch.q[k], True, "converged",

@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .dh import fk_points
-from .errors import InvalidInput
+from ..errors import InvalidInput
+from ..io import write_atomic
+from ..kinematics.dh import fk_points
+from ..kinematics.workspace import reachable_mask
 from .geometric import paper_solvable
-from .io import write_atomic
 from .reproduce import Reproduction
-from .workspace import reachable_mask
 
 __all__ = ["FIGURES", "convergence_png", "configurations_png", "workspace_png", "write_figures"]
 

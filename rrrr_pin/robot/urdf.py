@@ -14,13 +14,16 @@ from __future__ import annotations
 
 import math
 import re
+from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from lxml import etree
-from yourdfpy import urdf as yu
 
-from .dh import PAPER_LINKS, LinkLengths, dh_table
+from ..kinematics.dh import PAPER_LINKS, LinkLengths, dh_table
+
+if TYPE_CHECKING:
+    from yourdfpy import urdf as yu
 
 __all__ = [
     "DEFAULT_URDF",
@@ -31,8 +34,19 @@ __all__ = [
     "urdf_string",
 ]
 
-DEFAULT_URDF = Path(__file__).resolve().parent.parent / "robots" / "rrrr_description" / "urdf" / "rrrr.urdf"
-"""The committed URDF of the paper's arm (links 2, 1, 1, 0.5 m)."""
+DEFAULT_URDF = Path(str(resources.files(__package__) / "data" / "rrrr.urdf"))
+"""The URDF of the paper's arm (links 2, 1, 1, 0.5 m), package data inside ``rrrr_pin.robot``.
+
+``robots/rrrr_description/urdf/rrrr.urdf`` in the repository is the same file (a test keeps them equal).
+"""
+
+
+def _yourdfpy():
+    """yourdfpy's model classes, imported on first use (it pulls trimesh, about 0.7 s)."""
+    from yourdfpy import urdf
+
+    return urdf
+
 
 ENDPOINT_FRAME = "endpoint"
 JOINT_NAMES = ("j1", "j2", "j3", "j4")
@@ -82,15 +96,18 @@ def _massless() -> yu.Inertial:
 
     Without it PyBullet gives an inertial-less link 1 kg and unit inertia.
     """
+    yu = _yourdfpy()
     return yu.Inertial(origin=_origin(), mass=0.0, inertia=np.zeros((3, 3)))
 
 
 def _material(name: str) -> yu.Material:
+    yu = _yourdfpy()
     return yu.Material(name=name, color=yu.Color(rgba=np.array(LINK_COLOURS[name])))
 
 
 def _cylinder_link(name: str, length: float, radius: float, along: str) -> yu.Link:
     """A link whose solid cylinder spans [0, length] along its frame's x or z axis."""
+    yu = _yourdfpy()
     if along == "z":
         origin = _origin(xyz=(0.0, 0.0, length / 2))
     else:  # along x: rotate the cylinder's z axis onto x
@@ -120,6 +137,7 @@ def _cylinder_link(name: str, length: float, radius: float, along: str) -> yu.Li
 
 def build_robot(links: LinkLengths = PAPER_LINKS, *, name: str = "rrrr") -> yu.Robot:
     """The arm as a yourdfpy :class:`~yourdfpy.urdf.Robot` for ``links`` [m]."""
+    yu = _yourdfpy()
     rows = dh_table(links)
     radius = round(0.1 * min(links.as_tuple()), 9)  # m; thin enough for any link set
     base_height = round(0.2 * radius, 9)
@@ -197,6 +215,8 @@ def urdf_string(links: LinkLengths = PAPER_LINKS, *, name: str = "rrrr") -> str:
     The text is deterministic (the same links give the same bytes), starts with a comment
     naming the link lengths, and ends with a newline.
     """
+    yu = _yourdfpy()
+    from lxml import etree
     model = yu.URDF(robot=build_robot(links, name=name), build_scene_graph=False, load_meshes=False)
     # yourdfpy's own write_xml_string drops its keyword arguments, so serialise its tree here.
     root = model.write_xml().getroot()

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 
-from .family import BRANCHES, _constants, _fix, _window_params, wrap
+from .branches import BRANCHES, _constants, _fix, _window_params, wrap
 
 __all__ = ["closest_scalar"]
 

@@ -16,9 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dh import LinkLengths, as_vector, fk_position, jacobian
-from .errors import InvalidInput
-from .family import (
+from ...checks import as_vector
+from ...errors import InvalidInput
+from ...kinematics.dh import LinkLengths, fk_position, jacobian
+from ...kinematics.workspace import reachable_xyz
+from .branches import (
     _SHOULDER_SIGN,
     _SIGNS,
     BRANCHES,
@@ -30,7 +32,7 @@ from .family import (
     _wrap_array,
     wrap,
 )
-from .workspace import reachable_xyz
+from .scalar import closest_scalar as _closest_scalar
 
 __all__ = ["FamilySolution", "FamilyBatch", "closest", "min_norm", "closest_batch", "min_norm_batch"]
 
@@ -304,4 +306,3 @@ def min_norm_batch(targets, links: LinkLengths) -> FamilyBatch:
     return _closest_many(points, np.zeros((len(points), 4)), links, tuple(range(4)))
 
 
-from .family_scalar import closest_scalar as _closest_scalar  # noqa: E402

@@ -19,9 +19,10 @@ import math
 
 import numpy as np
 
-from .dh import PAPER_LINKS, LinkLengths, as_vector
-from .errors import InvalidInput, NoSolution
-from .workspace import check_reachable, sample_reachable
+from ..checks import as_vector
+from ..errors import InvalidInput, NoSolution
+from ..kinematics.dh import PAPER_LINKS, LinkLengths
+from ..kinematics.workspace import check_reachable, sample_reachable
 
 __all__ = ["paper_geometric", "paper_solvable", "coverage", "unsolvable_example"]
 

@@ -32,9 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dh import LinkLengths, as_point, as_vector
-from .errors import InvalidInput, NoSolution
-from .workspace import RELATIVE_SLACK, reachable_xyz
+from ...checks import as_point, as_vector
+from ...errors import InvalidInput, NoSolution
+from ...kinematics.dh import LinkLengths
+from ...kinematics.workspace import RELATIVE_SLACK, reachable_xyz
 
 __all__ = [
     "Branch",
@@ -46,12 +47,6 @@ __all__ = [
     "pitch_windows",
     "identify",
     "solve_at_pitch_batch",
-    "FamilySolution",
-    "FamilyBatch",
-    "closest",
-    "min_norm",
-    "closest_batch",
-    "min_norm_batch",
 ]
 
 SHOULDERS = ("front", "back")
@@ -384,14 +379,3 @@ def solve_at_pitch_batch(targets, pitch, links: LinkLengths, *, seeds=None) -> t
             c, s = np.cos(angle), np.sin(angle)
         _batch_chunk(points[part], c, s, angle, q1_axis[part], links, q[part], valid[part])
     return q, valid
-
-
-# re-exported so that the whole family API lives in one namespace
-from .family_search import (  # noqa: E402
-    FamilyBatch,
-    FamilySolution,
-    closest,
-    closest_batch,
-    min_norm,
-    min_norm_batch,
-)

@@ -24,10 +24,10 @@ from operator import mul
 import numpy as np
 import pinocchio as pin
 
-from .dh import as_vector, check_count, check_damping, check_stop
-from .errors import InvalidInput
-from .family import wrap
-from .model import check_frame
+from ..checks import as_vector, check_count, check_damping, check_stop
+from ..errors import InvalidInput
+from ..robot.model import check_frame
+from .family.branches import wrap
 
 __all__ = ["NewtonResult", "newton", "wrap_angles", "DEFAULT_TOL", "DEFAULT_MAX_ITER"]
 

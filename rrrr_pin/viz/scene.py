@@ -23,10 +23,11 @@ import pinocchio as pin
 from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
 
-from .dh import as_vector, fk_points
-from .errors import InvalidInput
-from .model import Robot, endpoint_position
-from .viz_server import LoopbackServer, connect
+from ..checks import as_vector
+from ..errors import InvalidInput
+from ..kinematics.dh import fk_points
+from ..robot.model import Robot, endpoint_position
+from .server import LoopbackServer, connect
 
 __all__ = [
     "Arm",

@@ -30,9 +30,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dh import LinkLengths, as_vector, check_damping, check_stop
-from .errors import InvalidInput
-from .fastmath import sincos_into
+from ..checks import as_vector, check_damping, check_stop
+from ..errors import InvalidInput
+from ..kinematics.dh import LinkLengths
+from ..kinematics.fastmath import sincos_into
 from .newton import DEFAULT_MAX_ITER, DEFAULT_TOL
 
 __all__ = ["BatchNewtonResult", "newton_batch", "CHUNK", "BOUND"]

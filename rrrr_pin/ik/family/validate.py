@@ -20,9 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import family
-from .dh import LinkLengths, as_point, fk_points, fk_position, jacobian
-from .errors import NoSolution
+from ...checks import as_point
+from ...errors import NoSolution
+from ...kinematics.dh import LinkLengths, fk_points, fk_position, jacobian
+from .branches import Branch, identify, solve_at_pitch
+from .search import closest
 
 __all__ = ["Validation", "validate", "angle_distance"]
 
@@ -45,7 +47,7 @@ class Validation:
     """
 
     ok: bool
-    branch: family.Branch
+    branch: Branch
     pitch: float
     q_closed_form: np.ndarray | None
     joint_difference: float
@@ -119,9 +121,9 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
     if np.linalg.norm(step) > MAX_CORRECTION:  # next to a singularity: not a first-order matter
         step = np.zeros_like(step)
     corrected = q + step
-    branch, pitch = family.identify(corrected, links)
+    branch, pitch = identify(corrected, links)
     try:
-        closed = family.solve_at_pitch(target, pitch, links, branch=branch, seed=corrected)
+        closed = solve_at_pitch(target, pitch, links, branch=branch, seed=corrected)
     except NoSolution:
         closed = None
     difference = _difference(corrected, closed, target, links, error)
@@ -130,8 +132,8 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
                                or abs(math.sin(q[2])) < ELBOW):
         singular = True
         tolerance = q_tol + 10.0 * math.sqrt((error + 1e-15 * links.reach) / links.reach)
-        branch = family.identify(q, links)[0]
-        nearest = family.closest(target, q, links, branch=branch)
+        branch = identify(q, links)[0]
+        nearest = closest(target, q, links, branch=branch)
         closed, pitch = nearest.q, nearest.pitch
         difference = _difference(q, closed, target, links, error)
         wrist = fk_points(q, links)[3]

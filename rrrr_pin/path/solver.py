@@ -22,14 +22,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import family
-from .dh import LinkLengths, as_vector
-from .errors import InvalidInput
-from .workspace import RELATIVE_SLACK
+from ..checks import as_vector
+from ..errors import InvalidInput
+from ..ik import family
+from ..ik.family.branches import _fix
+from ..kinematics.dh import LinkLengths
+from ..kinematics.workspace import RELATIVE_SLACK
 
-__all__ = ["PITCH_POLICIES", "BREAK_KINDS", "DEFAULT_MAX_JOINT_STEP", "PathBreak", "PathSolution",
-           "CrossCheck", "line_path", "circle_path", "polyline_path", "solve_path",
-           "cross_check"]
+__all__ = [
+    "PITCH_POLICIES",
+    "BREAK_KINDS",
+    "DEFAULT_MAX_JOINT_STEP",
+    "PathBreak",
+    "PathSolution",
+    "solve_path",
+]
 
 PITCH_POLICIES = ("min-motion", "constant")
 BREAK_KINDS = ("unreachable", "branch", "jump", "pitch", "cross-check")
@@ -91,76 +98,6 @@ class PathSolution:
         return float(steps.max()) if steps.size else 0.0
 
 
-# ----------------------------------------------------------------------------- paths
-
-
-def _steps(steps) -> int:
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 2:
-        raise InvalidInput("steps", steps, "must be a whole number >= 2 (points on the path)")
-    return int(steps)
-
-
-def _point(value, what: str) -> np.ndarray:
-    point = as_vector(value, size=3, what=what)
-    if point.shape != (3,):
-        raise InvalidInput(what, value, f"must be 3 numbers, got shape {point.shape}")
-    return point
-
-
-def line_path(start, end, *, steps: int) -> np.ndarray:
-    """``steps`` evenly spaced points (steps, 3) [m] from ``start`` to ``end`` [m], both included."""
-    a, b, n = _point(start, "line start"), _point(end, "line end"), _steps(steps)
-    if np.array_equal(a, b):
-        raise InvalidInput("line end", b.tolist(), "is the same point as the start")
-    t = np.linspace(0.0, 1.0, n)[:, None]
-    return a + t * (b - a)
-
-
-def circle_path(centre, radius: float, *, normal=(0.0, 0.0, 1.0), steps: int) -> np.ndarray:
-    """A closed circle of ``steps`` points (steps, 3) [m], the last equal to the first.
-
-    Centre [m], radius [m] > 0, ``normal`` the plane's normal (any length > 0). It starts
-    at centre + radius * u, u = normalise(e x normal) with e = y (or x when the normal is
-    near y), and turns counter-clockwise about the normal.
-    """
-    c, n_steps = _point(centre, "circle centre"), _steps(steps)
-    r = float(as_vector([radius], size=1, what="circle radius")[0])
-    if r <= 0.0:
-        raise InvalidInput("circle radius", radius, "must be > 0 m")
-    n = _point(normal, "circle normal")
-    scale = float(np.max(np.abs(n)))
-    if scale == 0.0 or float(np.linalg.norm(n / scale)) * scale < 1e-12:
-        raise InvalidInput("circle normal", n.tolist(), "must be a non-zero vector")
-    n = n / scale  # first by the largest entry: a normal of 1e308 does not overflow
-    n = n / float(np.linalg.norm(n))
-    e = np.array([0.0, 1.0, 0.0]) if abs(n[1]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    u = np.cross(e, n)
-    u /= np.linalg.norm(u)
-    v = np.cross(n, u)
-    angle = np.linspace(0.0, _TWO_PI, n_steps)[:, None]
-    points = c + r * (np.cos(angle) * u + np.sin(angle) * v)
-    points[-1] = points[0]
-    return points
-
-
-def polyline_path(vertices, *, spacing: float) -> np.ndarray:
-    """Points (M, 3) [m] along the polyline through ``vertices`` (K >= 2, 3) [m].
-
-    Each segment is cut evenly into pieces no longer than ``spacing`` [m]; vertices included.
-    """
-    points = as_vector(vertices, size=3, what="polyline vertices")
-    if points.ndim != 2 or len(points) < 2:
-        raise InvalidInput("polyline vertices", points.shape, "must have shape (K, 3) with K >= 2")
-    h = float(as_vector([spacing], size=1, what="polyline spacing")[0])
-    if h <= 0.0:
-        raise InvalidInput("polyline spacing", spacing, "must be > 0 m")
-    out = [points[:1]]
-    for a, b in zip(points[:-1], points[1:], strict=False):
-        pieces = max(1, math.ceil(float(np.linalg.norm(b - a)) / h))
-        out.append(a + np.linspace(0.0, 1.0, pieces + 1)[1:, None] * (b - a))
-    return np.vstack(out)
-
-
 # ----------------------------------------------------------------------------- the local solver
 
 
@@ -220,7 +157,7 @@ def _plane(point, shoulder: float, q1_prev: float):
     rho = math.sqrt(x * x + y * y)
     if rho == 0.0:
         return q1_prev, 0.0
-    return family._fix(math.atan2(shoulder * y, shoulder * x)), shoulder * rho
+    return _fix(math.atan2(shoulder * y, shoulder * x)), shoulder * rho
 
 
 def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: bool):
@@ -237,14 +174,14 @@ def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: 
     q1, rho = _plane(point, shoulder, prev[0])
     zz = float(point[2]) - arm.a1
     psi, high, low = arm.window(rho, zz)
-    delta = _diff(family.wrap(phi0), family._fix(psi))
+    delta = _diff(family.wrap(phi0), _fix(psi))
     side, t = (1.0 if delta >= 0.0 else -1.0), abs(delta)
     sign = branch.sign
     if hold:
         t_held = min(max(t, low), high)
         q2, q3, q4, _, _ = arm.member(rho, zz, psi + side * t_held, sign)
         phi = family.wrap(psi + side * t_held)
-        return (q1, family._fix(q2), family._fix(q3), family._fix(q4)), phi, t_held != t
+        return (q1, _fix(q2), _fix(q3), _fix(q4)), phi, t_held != t
     eps = 1e-14 * (high - low)
     bl = -high if low == 0.0 else low + eps
     bh = _TWO_PI - low if high == math.pi else high - eps
@@ -277,7 +214,7 @@ def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: 
             break
         t = t_new
     phi = family.wrap(psi + side * t)
-    return (q1, family._fix(q2), family._fix(q3), family._fix(q4)), phi, False
+    return (q1, _fix(q2), _fix(q3), _fix(q4)), phi, False
 
 
 def _step(q, prev) -> float:
@@ -335,7 +272,7 @@ def solve_path(targets, links: LinkLengths, *, seed=None, pitch_policy: str = "m
     solved point continues from the last solved one.
 
     """
-    from .solve import PAPER_GUESS
+    from ..paper.tables import PAPER_GUESS
 
     points = as_vector(targets, size=3, what="targets")
     if points.ndim != 2 or len(points) < 1:
@@ -409,5 +346,3 @@ def solve_path(targets, links: LinkLengths, *, seed=None, pitch_policy: str = "m
                         pitch if hold else None, seed)
 
 
-# re-exported so that the whole path API lives in one namespace
-from .path_check import CrossCheck, cross_check  # noqa: E402

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pinocchio as pin
 
-from .errors import InvalidInput, InvalidURDF
+from ..errors import InvalidInput, InvalidURDF
 
 __all__ = ["ARMS", "robots_dir", "load_arm", "Arm"]
 

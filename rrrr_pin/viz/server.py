@@ -20,7 +20,7 @@ import tornado.web
 import zmq
 from meshcat.servers import zmqserver
 
-from .errors import ViewerError
+from ..errors import ViewerError
 
 __all__ = ["HOST", "LoopbackServer", "connect", "REQUEST_TIMEOUT"]
 

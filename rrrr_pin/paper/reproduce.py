@@ -21,14 +21,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dh import LinkLengths, fk_position
-from .errors import InvalidInput, NoSolution
-from .family import FamilySolution, closest, min_norm
+from ..errors import InvalidInput, NoSolution
+from ..ik.family import FamilySolution, closest, min_norm
+from ..ik.newton import NewtonResult, newton
+from ..kinematics.dh import LinkLengths, fk_position
+from ..kinematics.workspace import sample_reachable, shoulder_distance
+from ..robot.model import Robot
 from .geometric import paper_geometric, paper_solvable, unsolvable_example
-from .model import Robot
-from .newton import NewtonResult, newton
-from .paper import TABLE2, TABLE3, PaperResult, Table2Row, Table3Row, paper_newton, predicted_iterations
-from .workspace import sample_reachable, shoulder_distance
+from .newton import PaperResult, paper_newton, predicted_iterations
+from .tables import TABLE2, TABLE3, Table2Row, Table3Row
 
 __all__ = [
     "Check",

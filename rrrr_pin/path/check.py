@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .newton import newton
-from .path import PathBreak, PathSolution
+from ..ik.newton import newton
+from .solver import PathBreak, PathSolution
 
 __all__ = ["CrossCheck", "cross_check"]
 

@@ -18,8 +18,9 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from .dh import PAPER_LINKS, LinkLengths, as_vector, fk_position
-from .errors import InvalidInput, InvalidLinkLengths, InvalidURDF, UnknownFrame
+from ..checks import as_vector
+from ..errors import InvalidInput, InvalidLinkLengths, InvalidURDF, UnknownFrame
+from ..kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
 from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
 
 __all__ = [

@@ -13,8 +13,9 @@ import math
 
 import numpy as np
 
-from .dh import LinkLengths, as_point, as_vector
-from .errors import InvalidInput, Unreachable
+from ..checks import as_point, as_vector
+from ..errors import InvalidInput, Unreachable
+from .dh import LinkLengths
 
 __all__ = [
     "RELATIVE_SLACK",

@@ -1,0 +1,41 @@
+"""The closed-form solution family of the RRRR arm: branches, pitch windows, at-pitch solves, searches, validation.
+
+Radians and metres. See :mod:`rrrr_pin.ik.family.branches` for the branch conventions.
+"""
+
+from __future__ import annotations
+
+from .branches import (
+    BRANCHES,
+    SHOULDERS,
+    Branch,
+    identify,
+    pitch_windows,
+    solutions_at_pitch,
+    solve_at_pitch,
+    solve_at_pitch_batch,
+    wrap,
+)
+from .search import FamilyBatch, FamilySolution, closest, closest_batch, min_norm, min_norm_batch
+from .validate import Validation, angle_distance, validate
+
+__all__ = [
+    "Branch",
+    "BRANCHES",
+    "SHOULDERS",
+    "wrap",
+    "solve_at_pitch",
+    "solutions_at_pitch",
+    "pitch_windows",
+    "identify",
+    "solve_at_pitch_batch",
+    "FamilySolution",
+    "FamilyBatch",
+    "closest",
+    "min_norm",
+    "closest_batch",
+    "min_norm_batch",
+    "Validation",
+    "validate",
+    "angle_distance",
+]
