@@ -48,7 +48,7 @@ def test_committed_urdf_is_the_generated_one(path):
     assert path.is_file(), path
     committed = path.read_text(encoding="utf-8")
     assert committed == urdf_string(PAPER_LINKS), (
-        f"{path} is stale: regenerate both copies with `rrrr-pin urdf -o {REPO_URDF.relative_to(REPO_URDF.parents[3])}` "
+        f"{path} is stale: regenerate both copies with `rrrr-pin urdf -o robots/rrrr_description/urdf/rrrr.urdf` "
         "and `rrrr-pin urdf -o rrrr_pin/robot/data/rrrr.urdf`"
     )
 
