@@ -28,13 +28,13 @@ family over the pitch (dense grid, then a bracketed root of the derivative).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from ...checks import as_point, as_vector
 from ...errors import InvalidInput, NoSolution
 from ...kinematics.dh import LinkLengths
+from ...kinematics.planar import BRANCHES, SHOULDERS, Branch
 from ...kinematics.workspace import RELATIVE_SLACK, reachable_xyz
 
 __all__ = [
@@ -49,36 +49,9 @@ __all__ = [
     "solve_at_pitch_batch",
 ]
 
-SHOULDERS = ("front", "back")
-_ELBOWS = ("up", "down")
 WINDOW_SLACK = 4e-12
 """Slack on the wrist distance, as a fraction of the reach, at the windows' ends."""
 
-
-@dataclass(frozen=True)
-class Branch:
-    """One of the four solution branches: ``shoulder`` "front"|"back", ``elbow`` "up"|"down"."""
-
-    shoulder: str
-    elbow: str
-
-    def __post_init__(self) -> None:
-        if self.shoulder not in SHOULDERS:
-            raise InvalidInput("shoulder", self.shoulder, "must be 'front' or 'back'")
-        if self.elbow not in _ELBOWS:
-            raise InvalidInput("elbow", self.elbow, "must be 'up' or 'down'")
-
-    @property
-    def sign(self) -> float:
-        """Sign of sin(q3) on this branch (+1 or -1)."""
-        return -1.0 if (self.shoulder == "front") == (self.elbow == "up") else 1.0
-
-    def __str__(self) -> str:
-        return f"{self.shoulder}/{self.elbow}"
-
-
-BRANCHES = tuple(Branch(s, e) for s in SHOULDERS for e in _ELBOWS)
-"""The four branches; batch results index this tuple (front/up, front/down, back/up, back/down)."""
 
 
 def wrap(angle: float) -> float:

@@ -1,0 +1,42 @@
+"""Angle wrapping, with one convention for the whole package: (-pi, pi] [rad].
+
+``wrap`` (one float, through atan2) and ``wrap_array`` (any array, in place or not) give
+the same value bit for bit; ``difference(a, b)`` is ``wrap(a - b)`` for angles already in
+(-pi, pi] (one conditional turn, no trigonometry), the hot path of the searches.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["wrap", "wrap_array", "difference", "difference_array", "TAU"]
+
+TAU = 2.0 * math.pi
+"""A full turn [rad]."""
+
+
+def wrap(angle: float) -> float:
+    """``angle`` [rad] wrapped to (-pi, pi] through atan2 (-pi itself maps to pi)."""
+    out = math.atan2(math.sin(angle), math.cos(angle))
+    return math.pi if out == -math.pi else out
+
+
+def wrap_array(angle) -> np.ndarray:
+    """:func:`wrap` element-wise: a new float array in (-pi, pi] [rad]."""
+    out = np.arctan2(np.sin(angle), np.cos(angle))
+    out[out == -np.pi] = np.pi
+    return out
+
+
+def difference(a: float, b: float) -> float:
+    """``wrap(a - b)`` [rad] for ``a`` and ``b`` in (-pi, pi] (one conditional turn)."""
+    d = a - b
+    return d - TAU if d > math.pi else (d + TAU if d <= -math.pi else d)
+
+
+def difference_array(a, b) -> np.ndarray:
+    """:func:`difference` element-wise, for arrays of angles in (-pi, pi] [rad]."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    return d - TAU * (d > np.pi) + TAU * (d <= -np.pi)
