@@ -38,6 +38,7 @@ browser:
 
 test: $(BIN)/.installed-test browser
 	$(BIN)/ruff check rrrr_pin tests scripts
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
 
 bench: $(BIN)/.installed-test

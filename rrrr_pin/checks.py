@@ -12,7 +12,7 @@ import numpy as np
 
 from .errors import InvalidInput
 
-__all__ = ["as_vector", "as_point", "check_stop", "check_damping", "check_count"]
+__all__ = ["as_vector", "as_point", "as_points", "as_scalar", "per_target", "check_stop", "check_damping", "check_count"]
 
 
 def as_vector(value, *, size: int, what: str) -> np.ndarray:
@@ -74,3 +74,31 @@ def as_point(value, *, size: int, what: str) -> np.ndarray:
     if array.shape != (size,):
         raise InvalidInput(what, value, f"must be one vector of {size} values, got shape {array.shape}")
     return array
+
+
+def as_points(value, *, what: str = "targets") -> np.ndarray:
+    """Targets as a float array of shape (N, 3) [m] (InvalidInput naming ``what`` otherwise)."""
+    points = as_vector(value, size=3, what=what)
+    if points.ndim != 2:
+        raise InvalidInput(what, value, f"must have shape (N, 3), got {points.shape}")
+    return points
+
+
+def per_target(value, n: int, size: int | None, what: str) -> np.ndarray:
+    """A scalar or (size,) value broadcast to (n,) or (n, size), validated finite (InvalidInput otherwise)."""
+    if size is None:
+        array = as_vector(np.reshape(np.asarray(value), (-1, 1)), size=1, what=what)[:, 0]
+        if array.shape not in ((1,), (n,)):
+            raise InvalidInput(what, value, f"must be a scalar or have shape ({n},), got {array.shape}")
+        return np.broadcast_to(array, (n,))
+    array = as_vector(value, size=size, what=what)
+    if array.shape not in ((size,), (n, size)):
+        raise InvalidInput(what, value, f"must have shape ({size},) or ({n}, {size}), got {array.shape}")
+    return np.broadcast_to(array, (n, size))
+
+
+def as_scalar(value, *, what: str) -> float:
+    """One finite number as a float (InvalidInput naming ``what`` otherwise)."""
+    if type(value) is float and math.isfinite(value):
+        return value
+    return float(as_vector([value], size=1, what=what)[0])

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from rrrr_pin.angles import wrap
 from rrrr_pin.errors import InvalidInput, NoSolution, Unreachable
 from rrrr_pin.ik.family import (
     BRANCHES,
@@ -18,7 +19,6 @@ from rrrr_pin.ik.family import (
     solutions_at_pitch,
     solve_at_pitch,
     solve_at_pitch_batch,
-    wrap,
 )
 from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
 from rrrr_pin.kinematics.workspace import sample_reachable

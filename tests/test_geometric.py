@@ -20,7 +20,7 @@ TABLE_3 = [
 
 @pytest.mark.parametrize("target, degrees, norm", TABLE_3)
 def test_table_3(target, degrees, norm):
-    q = paper_geometric(target)
+    q = paper_geometric(target, PAPER_LINKS)
     np.testing.assert_array_equal(np.round(np.degrees(q), 4), degrees)
     assert round(float(np.linalg.norm(np.degrees(q))), 2) == norm
     np.testing.assert_allclose(fk_position(q, PAPER_LINKS), target, atol=1e-12)
@@ -53,7 +53,7 @@ def test_unsolvable_and_unreachable_targets_raise():
             paper_geometric(target, links)
         assert "paper's geometric branch" in str(info.value) and info.value.pitch == 0.0
     with pytest.raises(Unreachable):
-        paper_geometric([2.6, 0.0, 2.0])
+        paper_geometric([2.6, 0.0, 2.0], PAPER_LINKS)
     # the MATLAB code only tests the outer sphere; a point in the inner hole is unreachable too
     with pytest.raises(Unreachable):
         paper_geometric([0.0, 0.5, 1.0], LinkLengths(1.0, 2.0, 0.5, 0.4))
@@ -62,10 +62,10 @@ def test_unsolvable_and_unreachable_targets_raise():
 def test_vectorised_solvability_matches_the_function():
     rng = np.random.default_rng(12)
     targets = sample_reachable(400, PAPER_LINKS, rng=rng)
-    mask = paper_solvable(targets)
+    mask = paper_solvable(targets, PAPER_LINKS)
     for target, ok in zip(targets, mask, strict=True):
         try:
-            paper_geometric(target)
+            paper_geometric(target, PAPER_LINKS)
             assert ok
         except NoSolution:
             assert not ok

@@ -18,6 +18,7 @@ import pytest
 from hypothesis import assume, given, note, settings
 from hypothesis import strategies as st
 
+from rrrr_pin.angles import wrap
 from rrrr_pin.errors import NoSolution
 from rrrr_pin.ik import family
 from rrrr_pin.ik.batch import newton_batch
@@ -169,7 +170,7 @@ def test_family_closest_and_min_norm(data, seed):
         assert fk_error(sol.q, target, links) < close_tol(links)
         assert np.all(np.abs(sol.q) <= math.pi)
         branch, pitch = family.identify(sol.q, links)
-        assert abs(family.wrap(pitch - sol.pitch)) < (1e-6 if near_singular(sol.q, target, links) else 1e-9)
+        assert abs(wrap(pitch - sol.pitch)) < (1e-6 if near_singular(sol.q, target, links) else 1e-9)
     # least norm really is least: no worse than the member nearest the seed, nor the seed's answer
     assert np.linalg.norm(least.q) <= np.linalg.norm(near.q) + 1e-9
     assert near.distance <= least_distance(least.q, seed) + 1e-9
@@ -187,14 +188,14 @@ def test_solve_at_pitch_reaches_target_on_every_branch(q, links, pitch_shift):
     again = family.solve_at_pitch(target, pitch, links, branch=branch, seed=q)
     assert fk_error(again, target, links) < close_tol(links, again, target)
     # any other pitch: each branch either solves it exactly or says NoSolution
-    other = family.wrap(pitch + pitch_shift)
+    other = wrap(pitch + pitch_shift)
     for b in family.BRANCHES:
         try:
             sol = family.solve_at_pitch(target, other, links, branch=b, seed=q)
         except NoSolution:
             continue
         assert fk_error(sol, target, links) < close_tol(links, sol, target)
-        assert abs(family.wrap(sol[1] + sol[2] + sol[3] - other)) < 1e-9
+        assert abs(wrap(sol[1] + sol[2] + sol[3] - other)) < 1e-9
 
 
 @given(links=links_st, qs=st.lists(angles, min_size=1, max_size=16), seed=angles)

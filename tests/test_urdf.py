@@ -214,7 +214,7 @@ def test_check_urdf_itself_can_fail(tmp_path):
     # the urdfdom check above is only worth something if a broken file fails it
     path = tmp_path / "broken.urdf"
     path.write_text(
-        urdf_string().replace('<child link="link3"/>', '<child link="nowhere"/>'), encoding="utf-8"
+        urdf_string(PAPER_LINKS).replace('<child link="link3"/>', '<child link="nowhere"/>'), encoding="utf-8"
     )
     result = subprocess.run([str(CHECK_URDF), str(path)], capture_output=True, text=True, timeout=60)
     assert result.returncode != 0

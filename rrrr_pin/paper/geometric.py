@@ -21,13 +21,13 @@ import numpy as np
 
 from ..checks import as_vector
 from ..errors import InvalidInput, NoSolution
-from ..kinematics.dh import PAPER_LINKS, LinkLengths
+from ..kinematics.dh import LinkLengths
 from ..kinematics.workspace import check_reachable, sample_reachable
 
 __all__ = ["paper_geometric", "paper_solvable", "coverage", "unsolvable_example"]
 
 
-def paper_geometric(target, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
+def paper_geometric(target, links: LinkLengths) -> np.ndarray:
     """Joint angles (theta1..theta4) [rad] of ``InvKin_Geometric.m`` for ``target`` [m].
 
     Raises :class:`Unreachable` outside the workspace and :class:`NoSolution` where
@@ -61,7 +61,7 @@ def paper_geometric(target, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
     return np.array([theta1, theta2, theta3, theta4])
 
 
-def paper_solvable(targets, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
+def paper_solvable(targets, links: LinkLengths) -> np.ndarray:
     """Whether :func:`paper_geometric` solves each of ``targets`` (N, 3) [m]: bool (N,).
 
     Vectorised: the acos arguments of the MATLAB code are in [-1, 1] exactly when
@@ -81,14 +81,14 @@ def paper_solvable(targets, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
     return (np.abs(cos_beta) <= 1.0) & (np.abs(cos_alpha) <= 1.0) & (h > 0.0)
 
 
-def coverage(links: LinkLengths = PAPER_LINKS, *, n: int = 100_000, rng: np.random.Generator) -> float:
+def coverage(links: LinkLengths, *, n: int = 100_000, rng: np.random.Generator) -> float:
     """Share (0..1) of ``n`` uniformly sampled reachable targets that the paper's branch solves."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise InvalidInput("sample count", n, "must be an integer >= 1")
     return float(np.mean(paper_solvable(sample_reachable(n, links, rng=rng), links)))
 
 
-def unsolvable_example(links: LinkLengths = PAPER_LINKS) -> np.ndarray:
+def unsolvable_example(links: LinkLengths) -> np.ndarray:
     """A reachable target [m] (3,) that :func:`paper_geometric` cannot solve.
 
     A point straight above the shoulder, inside the workspace, whose wrist (a4 behind

@@ -19,18 +19,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 
-from ..checks import as_vector
+from ..angles import TAU, difference, wrap
+from ..checks import as_point, as_points, as_scalar
 from ..errors import InvalidInput
 from ..ik import family
-from ..ik.family.branches import _fix
-from ..kinematics.dh import LinkLengths
-from ..kinematics.workspace import RELATIVE_SLACK
+from ..ik.family.branches import joints
+from ..kinematics.planar import BRANCHES, ArmGeometry, base_solve, solve_pair, windows
+from ..kinematics.workspace import Workspace, workspace_of
 
 __all__ = [
     "PITCH_POLICIES",
+    "BreakKind",
     "BREAK_KINDS",
     "DEFAULT_MAX_JOINT_STEP",
     "PathBreak",
@@ -39,10 +42,25 @@ __all__ = [
 ]
 
 PITCH_POLICIES = ("min-motion", "constant")
-BREAK_KINDS = ("unreachable", "branch", "jump", "pitch", "cross-check")
+
+
+class BreakKind(str, Enum):
+    """Why a path's continuity breaks at a point (the CLI's JSON ``kind`` is the value)."""
+
+    UNREACHABLE = "unreachable"
+    BRANCH = "branch"
+    JUMP = "jump"
+    PITCH = "pitch"
+    CROSS_CHECK = "cross-check"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+BREAK_KINDS = tuple(kind.value for kind in BreakKind)
+"""The break kinds' names, in report order."""
 DEFAULT_MAX_JOINT_STEP = math.radians(10.0)
 """Default threshold [rad] above which a joint step is reported as a ``"jump"``."""
-_TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
@@ -54,9 +72,12 @@ class PathBreak:
     """
 
     index: int
-    kind: str
+    kind: BreakKind
     message: str
     last_index: int | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", BreakKind(self.kind))  # the names of BREAK_KINDS are accepted
 
 
 @dataclass(frozen=True)
@@ -101,100 +122,58 @@ class PathSolution:
 # ----------------------------------------------------------------------------- the local solver
 
 
-class _Arm:
-    """Link constants and the scalar family evaluation used in the per-point loop."""
-
-    def __init__(self, links: LinkLengths) -> None:
-        self.links = links
-        a2, a3, _a4 = self.a2, self.a3, self.a4 = links.a2, links.a3, links.a4
-        self.a1 = links.a1
-        self.hi, self.lo = a2 + a3, abs(a2 - a3)
-        self.hi2, self.lo2 = self.hi**2, self.lo**2
-        slack = RELATIVE_SLACK * links.reach
-        self.d2_min = max(links.inner_radius - slack, 0.0) ** 2
-        self.d2_max = (links.reach + slack) ** 2
-
-    def window(self, rho: float, zz: float) -> tuple[float, float, float]:
-        """(psi, A, B) [rad]: the branch exists for B <= |wrap(phi - psi)| <= A."""
-        a4, hi, lo = self.a4, self.hi, self.lo
-        d = math.sqrt(rho * rho + zz * zz)
-        psi = math.atan2(zz, rho)
-        if d == 0.0:
-            return psi, math.pi, 0.0
-        outer = min(max((hi - d + a4) * (hi + d - a4) / (4.0 * a4 * d), 0.0), 1.0)
-        inner = min(max((lo - d + a4) * (lo + d - a4) / (4.0 * a4 * d), 0.0), 1.0)
-        return psi, 2.0 * math.asin(math.sqrt(outer)), 2.0 * math.asin(math.sqrt(inner))
-
-    def member(self, rho: float, zz: float, phi: float, sign: float):
-        """(q2, q3, q4, dq2, dq3) [rad, rad/rad] at pitch phi; dq* = d q* / d phi (None at s3 = 0)."""
-        a2, a3, a4 = self.a2, self.a3, self.a4
-        c, s = math.cos(phi), math.sin(phi)
-        wx, wz = rho - a4 * c, zz - a4 * s
-        w2 = wx * wx + wz * wz
-        u, v = max(self.hi2 - w2, 0.0), max(w2 - self.lo2, 0.0)
-        c3 = (v - u) / (4.0 * a2 * a3)
-        s3 = sign * math.sqrt(u * v) / (2.0 * a2 * a3)
-        q3 = math.atan2(s3, c3)
-        k1, k2 = a2 + a3 * c3, a3 * s3
-        q2 = math.atan2(wz * k1 - wx * k2, wx * k1 + wz * k2)
-        q4 = phi - q2 - q3
-        q4 = q4 - _TWO_PI if q4 > math.pi else (q4 + _TWO_PI if q4 <= -math.pi else q4)
-        q4 = q4 - _TWO_PI if q4 > math.pi else (q4 + _TWO_PI if q4 <= -math.pi else q4)
-        det = a2 * a3 * s3
-        if abs(det) < 1e-14:
-            return q2, q3, q4, None, None
-        return q2, q3, q4, a4 * a3 * math.sin(q4) / det, -a4 * (wx * s - wz * c) / det
+def _fix(angle: float) -> float:
+    return math.pi if angle == -math.pi else angle
 
 
-def _diff(a: float, b: float) -> float:
-    """wrap(a - b) for a, b in (-pi, pi] [rad]."""
-    d = a - b
-    return d - _TWO_PI if d > math.pi else (d + _TWO_PI if d <= -math.pi else d)
+def _member(arm: ArmGeometry, X: float, Z: float, phi: float, sign: float):
+    """(t2, t3, t4, dt2, dt3) [rad, rad/rad] of the elbow of ``sign`` at pitch phi; dt* None at sin t3 ~ 0."""
+    _, minus, plus, _ = solve_pair(arm, X, Z, phi)
+    t2, t3, t4, d2, d3 = plus if sign > 0.0 else minus
+    if abs(arm.a2 * arm.a3 * math.sin(t3)) < 1e-14 or not math.isfinite(d2):
+        return t2, t3, t4, None, None
+    return t2, t3, t4, d2, d3
 
 
-def _plane(point, shoulder: float, q1_prev: float):
-    x, y = float(point[0]), float(point[1])
-    rho = math.sqrt(x * x + y * y)
-    if rho == 0.0:
-        return q1_prev, 0.0
-    return _fix(math.atan2(shoulder * y, shoulder * x)), shoulder * rho
+def _local(arm: ArmGeometry, point, prev, branch, phi0: float, *, hold: bool):
+    """Return (t, pitch, pitch_moved): the member of ``branch`` nearest ``prev``, from phi0 [rad].
 
-
-def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: bool):
-    """Return (q, pitch, pitch_moved): the member of ``branch`` nearest ``prev``, from phi0 [rad].
-
-    With ``hold``, the member at the feasible pitch nearest phi0 instead.
+    Planar angles (``t``, ``prev``; equal to the joint angles for the paper's arm). With
+    ``hold``, the member at the feasible pitch nearest phi0 instead. None where the
+    branch's shoulder cannot face the target.
 
     The pitch is phi = psi + side * t with t the offset into the window; where the two
     window pieces join (B = 0 or A = pi) t runs on across the join. The search is a
     safeguarded secant/Gauss-Newton on df/dt with a shrinking bracket (bisection when a
     step leaves it), so it converges to the local minimum the warm start descends into.
     """
-    shoulder = 1.0 if branch.shoulder == "front" else -1.0
-    q1, rho = _plane(point, shoulder, prev[0])
-    zz = float(point[2]) - arm.a1
-    psi, high, low = arm.window(rho, zz)
-    delta = _diff(family.wrap(phi0), _fix(psi))
+    found = base_solve(arm, *point, branch.shoulder == "back", prev[0])
+    if found is None:
+        return None
+    q1, rho, zz = found
+    q1 = _fix(q1)
+    psi, high, low = windows(arm, rho, zz)
+    delta = difference(wrap(phi0), _fix(psi))
     side, t = (1.0 if delta >= 0.0 else -1.0), abs(delta)
     sign = branch.sign
     if hold:
         t_held = min(max(t, low), high)
-        q2, q3, q4, _, _ = arm.member(rho, zz, psi + side * t_held, sign)
-        phi = family.wrap(psi + side * t_held)
+        q2, q3, q4, _, _ = _member(arm, rho, zz, psi + side * t_held, sign)
+        phi = wrap(psi + side * t_held)
         return (q1, _fix(q2), _fix(q3), _fix(q4)), phi, t_held != t
     eps = 1e-14 * (high - low)
     bl = -high if low == 0.0 else low + eps
-    bh = _TWO_PI - low if high == math.pi else high - eps
+    bh = TAU - low if high == math.pi else high - eps
     if low == 0.0 and high == math.pi:
         bl, bh = t - math.pi, t + math.pi
     t = min(max(t, bl), bh)
     p2, p3, p4 = prev[1], prev[2], prev[3]
     t_old = g_old = None
     for _ in range(60):
-        q2, q3, q4, d2, d3 = arm.member(rho, zz, psi + side * t, sign)
+        q2, q3, q4, d2, d3 = _member(arm, rho, zz, psi + side * t, sign)
         if d2 is None:  # numerically on a window end
             break
-        e2, e3, e4 = _diff(q2, p2), _diff(q3, p3), _diff(q4, p4)
+        e2, e3, e4 = difference(q2, p2), difference(q3, p3), difference(_fix(q4), p4)
         d4 = 1.0 - d2 - d3
         g = side * (e2 * d2 + e3 * d3 + e4 * d4)  # (1/2) df/dt
         if g > 0.0:
@@ -213,20 +192,21 @@ def _local(arm: _Arm, point, prev, branch: family.Branch, phi0: float, *, hold: 
         if abs(t_new - t) < 1e-13 or bh - bl < 1e-13:
             break
         t = t_new
-    phi = family.wrap(psi + side * t)
+    phi = wrap(psi + side * t)
     return (q1, _fix(q2), _fix(q3), _fix(q4)), phi, False
 
 
 def _step(q, prev) -> float:
-    return max(abs(_diff(a, b)) for a, b in zip(q, prev, strict=False))
+    return max(abs(difference(a, b)) for a, b in zip(q, prev, strict=False))
 
 
 def _held_candidates(arm, point, prev, phi):
     """Each branch at its pitch nearest ``phi`` (for a jump under the constant policy)."""
     out = []
-    for branch in family.BRANCHES:
-        q, pitch, _ = _local(arm, point, prev, branch, phi, hold=True)
-        out.append((_step(q, prev), q, branch, pitch))
+    for branch in BRANCHES:
+        found = _local(arm, point, prev, branch, phi, hold=True)
+        if found is not None:
+            out.append((_step(found[0], prev), found[0], branch, found[1]))
     return min(out, key=lambda c: c[0])
 
 
@@ -238,28 +218,38 @@ def _first(arm, point, seed, policy, pitch):
     """
     if policy == "constant" and pitch is not None:
         _, q, branch, pitch_now = _held_candidates(arm, point, seed, pitch)
-        return q, branch, pitch_now, abs(_diff(pitch_now, pitch)) > 1e-12
-    best = family.closest(point, seed, arm.links)
-    return tuple(float(v) for v in best.q), best.branch, best.pitch, False
+        return q, branch, pitch_now, abs(difference(pitch_now, pitch)) > 1e-12
+    return _nearest(arm, point, seed)
 
 
-def _unreachable_break(arm, targets, start, stop) -> PathBreak:
-    x, y, z = targets[start]
-    distance = math.sqrt(x * x + y * y + (z - arm.a1) ** 2)
+def _planar(arm: ArmGeometry, q) -> tuple[float, ...]:
+    """Planar angles [rad] of joint angles q, wrapped to (-pi, pi] (the paper's arm: q itself)."""
+    return tuple(q) if arm.identity_joints else tuple(wrap(v) for v in arm.planar_angles(q))
+
+
+def _nearest(arm: ArmGeometry, point, prev_t):
+    """(t, branch, pitch, False): the global family member nearest the planar angles ``prev_t``."""
+    best = family.closest(point, joints(arm, *prev_t), arm)
+    return _planar(arm, [float(v) for v in best.q]), best.branch, best.pitch, False
+
+
+def _unreachable_break(workspace: Workspace, targets, start, stop) -> PathBreak:
+    x, y, z = (float(v) for v in targets[start])
+    distance = workspace.distance((x, y, z))
     count = stop - start + 1
-    return PathBreak(start, "unreachable",
-                     f"point {start} target {[float(x), float(y), float(z)]} is out of reach (distance "
-                     f"{distance:.6g} m from the shoulder, reachable [{arm.links.inner_radius:.6g}, "
-                     f"{arm.links.reach:.6g}] m); {count} point(s) {start}..{stop} unsolved", stop)
+    return PathBreak(start, BreakKind.UNREACHABLE,
+                     f"point {start} target {[x, y, z]} is out of reach (distance "
+                     f"{distance:.6g} m from the shoulder, reachable [{workspace.r_in:.6g}, "
+                     f"{workspace.reach:.6g}] m); {count} point(s) {start}..{stop} unsolved", stop)
 
 
-def solve_path(targets, links: LinkLengths, *, seed=None, pitch_policy: str = "min-motion",
+def solve_path(targets, arm, *, seed=None, pitch_policy: str = "min-motion",
                pitch: float | None = None, max_joint_step: float = DEFAULT_MAX_JOINT_STEP) -> PathSolution:
     """Solve the targets (N, 3) [m] in order into a joint trajectory.
 
     Args:
         targets: (N >= 1, 3) [m].
-        links: the arm's link lengths [m].
+        arm: the arm: an ArmGeometry, or the paper's LinkLengths [m].
         seed: guess (4,) [rad] for the first point (default: the paper's guess).
         pitch_policy: ``"min-motion"`` (each point the member nearest the previous one) or
             ``"constant"`` (hold the pitch q2 + q3 + q4; where the branch cannot reach the
@@ -274,20 +264,20 @@ def solve_path(targets, links: LinkLengths, *, seed=None, pitch_policy: str = "m
     """
     from ..paper.tables import PAPER_GUESS
 
-    points = as_vector(targets, size=3, what="targets")
-    if points.ndim != 2 or len(points) < 1:
+    arm = family.arm_of(arm)
+    points = as_points(targets)
+    if len(points) < 1:
         raise InvalidInput("targets", points.shape, "must have shape (N, 3) with N >= 1")
     if pitch_policy not in PITCH_POLICIES:
         raise InvalidInput("pitch policy", pitch_policy, f"is not one of {', '.join(PITCH_POLICIES)}")
-    seed = as_vector(PAPER_GUESS if seed is None else seed, size=4, what="seed").astype(float)
-    if seed.shape != (4,):
-        raise InvalidInput("seed", seed.tolist(), "must be one vector of 4 angles [rad]")
+    seed = as_point(PAPER_GUESS if seed is None else seed, size=4, what="seed").astype(float)
     if pitch is not None:
-        pitch = family.wrap(float(as_vector([pitch], size=1, what="pitch")[0]))
-    threshold = float(as_vector([max_joint_step], size=1, what="max joint step")[0])
+        pitch = wrap(as_scalar(pitch, what="pitch"))
+    threshold = as_scalar(max_joint_step, what="max joint step")
     if threshold <= 0.0:
         raise InvalidInput("max joint step", max_joint_step, "must be > 0 rad")
-    arm, hold = _Arm(links), pitch_policy == "constant"
+    hold = pitch_policy == "constant"
+    workspace = workspace_of(arm)
     n = len(points)
     q_out, pitch_out, step_out = np.full((n, 4), np.nan), np.full(n, np.nan), np.full(n, np.nan)
     branches: list = [None] * n
@@ -296,53 +286,49 @@ def solve_path(targets, links: LinkLengths, *, seed=None, pitch_policy: str = "m
     phi = phi_prev = 0.0
     gap = None  # start of the current unreachable run
     held_ok, solved = True, 0
-    d2_min, d2_max, a1 = arm.d2_min, arm.d2_max, arm.a1
+    seed_t = _planar(arm, [wrap(v) for v in seed.tolist()])
     for i, point in enumerate(points.tolist()):
-        x, y, z = point
-        d2 = x * x + y * y + (z - a1) ** 2
-        if not d2_min <= d2 <= d2_max:
+        if not workspace.contains(*point):
             gap = i if gap is None else gap
             continue
         if gap is not None:
-            breaks.append(_unreachable_break(arm, points, gap, i - 1))
+            breaks.append(_unreachable_break(workspace, points, gap, i - 1))
             gap = None
         if prev is None:
-            q, branch, phi, moved = _first(arm, point, seed, pitch_policy, pitch)
+            q, branch, phi, moved = _first(arm, point, seed_t, pitch_policy, pitch)
             pitch = phi if hold and pitch is None else pitch
             step = 0.0
         else:
-            guess = pitch if hold else (phi + _diff(phi, phi_prev) if solved > 1 else phi)
-            q, phi_new, moved = _local(arm, point, prev, branch, guess, hold=hold)
-            step = _step(q, prev)
+            guess = pitch if hold else (phi + difference(phi, phi_prev) if solved > 1 else phi)
+            found = _local(arm, point, prev, branch, guess, hold=hold)
+            q, phi_new, moved = found if found is not None else (prev, phi, False)
+            step = _step(q, prev) if found is not None else math.inf
             if step > threshold:
                 if hold:
                     alt_step, alt_q, alt_branch, alt_phi = _held_candidates(arm, point, prev, pitch)
                 else:
-                    best = family.closest(point, prev, links)
-                    alt_q, alt_branch, alt_phi = tuple(float(v) for v in best.q), best.branch, best.pitch
+                    alt_q, alt_branch, alt_phi, _ = _nearest(arm, point, prev)
                     alt_step = _step(alt_q, prev)
                 if alt_step < step - 1e-12:
                     if alt_branch != branch:
-                        breaks.append(PathBreak(i, "branch", f"point {i}: branch {branch} -> {alt_branch} "
+                        breaks.append(PathBreak(i, BreakKind.BRANCH, f"point {i}: branch {branch} -> {alt_branch} "
                                                 f"(staying would move a joint {math.degrees(step):.4g} deg, "
                                                 f"switching {math.degrees(alt_step):.4g} deg)"))
                     q, branch, phi_new, step = alt_q, alt_branch, alt_phi, alt_step
-                    moved = hold and abs(_diff(phi_new, pitch)) > 1e-12
+                    moved = hold and abs(difference(phi_new, pitch)) > 1e-12
                 if step > threshold:
-                    breaks.append(PathBreak(i, "jump", f"point {i}: a joint moves "
+                    breaks.append(PathBreak(i, BreakKind.JUMP, f"point {i}: a joint moves "
                                             f"{math.degrees(step):.4g} deg, over the "
                                             f"{math.degrees(threshold):.4g} deg threshold"))
             phi_prev, phi = phi, phi_new
         if hold and moved and held_ok:
-            breaks.append(PathBreak(i, "pitch", f"point {i}: the pitch {math.degrees(pitch):.6g} deg cannot "
-                                    f"be held on branch {branch}; using {math.degrees(phi):.6g} deg"))
+            breaks.append(PathBreak(i, BreakKind.PITCH, f"point {i}: the pitch {math.degrees(pitch):.6g} deg "
+                                    f"cannot be held on branch {branch}; using {math.degrees(phi):.6g} deg"))
         held_ok = not moved
-        q_out[i], pitch_out[i], step_out[i], branches[i] = q, phi, step, branch
+        q_out[i], pitch_out[i], step_out[i], branches[i] = joints(arm, *q), phi, step, branch
         prev, solved = q, solved + 1
     if gap is not None:
-        breaks.append(_unreachable_break(arm, points, gap, n - 1))
+        breaks.append(_unreachable_break(workspace, points, gap, n - 1))
     breaks.sort(key=lambda b: (b.index, BREAK_KINDS.index(b.kind)))
     return PathSolution(points, q_out, tuple(branches), pitch_out, step_out, tuple(breaks), pitch_policy,
                         pitch if hold else None, seed)
-
-

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..kinematics.dh import PAPER_LINKS, LinkLengths, dh_table
+from ..kinematics.dh import LinkLengths, dh_table
 
 if TYPE_CHECKING:
     from yourdfpy import urdf as yu
@@ -135,7 +135,7 @@ def _cylinder_link(name: str, length: float, radius: float, along: str) -> yu.Li
     )
 
 
-def build_robot(links: LinkLengths = PAPER_LINKS, *, name: str = "rrrr") -> yu.Robot:
+def build_robot(links: LinkLengths, *, name: str = "rrrr") -> yu.Robot:
     """The arm as a yourdfpy :class:`~yourdfpy.urdf.Robot` for ``links`` [m]."""
     yu = _yourdfpy()
     rows = dh_table(links)
@@ -209,7 +209,7 @@ def build_robot(links: LinkLengths = PAPER_LINKS, *, name: str = "rrrr") -> yu.R
 _NEGATIVE_ZERO = re.compile(r"(?<![\w.])-0\.0(?=[\s\"])")
 
 
-def urdf_string(links: LinkLengths = PAPER_LINKS, *, name: str = "rrrr") -> str:
+def urdf_string(links: LinkLengths, *, name: str = "rrrr") -> str:
     """The URDF XML of the arm for ``links`` [m], as written by yourdfpy.
 
     The text is deterministic (the same links give the same bytes), starts with a comment

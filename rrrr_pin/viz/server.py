@@ -8,15 +8,45 @@ the zmq socket both bind the loopback address, runs its tornado loop in a daemon
 this process (so no server process can outlive it) and closes every socket in
 :meth:`LoopbackServer.close`. :func:`connect` gives a ``meshcat.Visualizer`` that talks to it
 without printing anything, and whose requests time out instead of hanging.
+
+Binding 127.0.0.1 keeps other machines out, but not web pages: any page the user visits can
+make the browser open ``ws://127.0.0.1:PORT/``, and a page on a domain whose DNS answer is
+switched to 127.0.0.1 (DNS rebinding) can read the server's answers as same-origin. So the
+server also refuses, with 403 and one ``WARNING`` line on the ``rrrr_pin.viz.server`` logger
+(no traceback, no tornado access-log line):
+
+* any HTTP request (static files, the websocket upgrade, ``/``, the favicon, unknown paths,
+  any method) whose ``Host`` header is not ``127.0.0.1:PORT`` or ``localhost:PORT``, PORT
+  the bound port (case-insensitive; a missing ``Host`` is refused too). ``[::1]`` is not
+  accepted: the server does not bind it.
+* a websocket whose ``Origin`` header is not exactly (case-insensitive) ``http://127.0.0.1:PORT`` or
+  ``http://localhost:PORT`` (the viewer's own page). ``Origin: null`` (sandboxed frames,
+  ``file://`` pages) is refused.
+
+A websocket **without** an ``Origin`` header is accepted. Browsers always send ``Origin`` on
+a websocket handshake (RFC 6455, section 4.1) and a page cannot remove it, so a missing
+``Origin`` means a non-browser program on this machine; such a program could as well send the
+scene commands to the zmq port, which has no authentication at all (it is loopback-only).
+Refusing it would only break local tools and scripts, not stop an attacker.
+
+``GET /`` (not a websocket upgrade) redirects (302) to ``/static/``, the viewer's page; the
+page's own websocket, opened at ``ws://HOST:PORT/``, works as in meshcat. A websocket message
+that is not the page's answer to ``capture_image`` (``{"type": "img", "data": "data:...;base64,..."}``
+while a capture is pending) is dropped; the first one of each connection is logged with one
+``WARNING`` line, later ones at ``DEBUG``, never with a traceback.
 """
 
 from __future__ import annotations
 
 import asyncio
+import base64
+import json
+import logging
 import threading
 
 import meshcat
 import tornado.web
+import tornado.websocket
 import zmq
 from meshcat.servers import zmqserver
 
@@ -29,20 +59,94 @@ REQUEST_TIMEOUT = 20.0
 """Seconds a request to the server (a scene command, the static export) may take."""
 START_TIMEOUT = 10.0  # s
 THREAD_NAME = "rrrr-pin-meshcat"
+VIEWER_PATH = "/static/"
+"""Path of the viewer's page; ``GET /`` redirects there."""
+
+log = logging.getLogger("rrrr_pin.viz.server")
+
+
+def _own_hosts(port: int) -> frozenset[str]:
+    """The ``Host`` header values of requests to this server on ``port`` (lower case)."""
+    return frozenset({f"{HOST}:{port}", f"localhost:{port}"})
+
+
+def _own_origins(port: int) -> frozenset[str]:
+    """The ``Origin`` header values of the viewer's own page on ``port`` (lower case)."""
+    return frozenset(f"http://{host}" for host in _own_hosts(port))
+
+
+def _refuse(handler: tornado.web.RequestHandler, why: str) -> None:
+    """Answer 403 and log one warning line; tornado's access log skips the request."""
+    handler.refused = True
+    request = handler.request
+    log.warning("refused %s %r from %s: %s", request.method, request.uri, request.remote_ip, why)
+    handler.set_status(403)
+    handler.finish("Forbidden\n")
+
+
+def _image_bytes(message) -> bytes | None:
+    """The image in the page's answer to ``capture_image``, or None if ``message`` is not one."""
+    try:
+        reply = json.loads(message)
+        mime, code = reply["data"].split(",", 1)
+        if reply.get("type") != "img" or not mime.startswith("data:image/"):
+            return None
+        return base64.b64decode(code, validate=True)
+    except Exception:  # anything a client sends: not JSON, not UTF-8, not a dict, bad base64...
+        return None
+
+
+class _AnyMethod(tuple):
+    """``SUPPORTED_METHODS`` that contains every method, so that all of them get the 403."""
+
+    def __contains__(self, method) -> bool:
+        return True
 
 
 class _QuietWebSocketHandler(zmqserver.WebSocketHandler):
-    """meshcat's websocket handler without its ``opened:``/``closed:`` prints."""
+    """meshcat's websocket handler without its prints, for the viewer's own page only.
+
+    A plain ``GET /`` is redirected to the page; a websocket from another origin is refused;
+    messages other than a pending ``capture_image`` answer are dropped.
+    """
+
+    refused = False
+    _warned = False
+
+    async def get(self, *args, **kwargs):  # noqa: D102
+        if self.request.headers.get("Upgrade", "").lower() != "websocket":
+            self.redirect(VIEWER_PATH)  # a browser or curl asking for http://127.0.0.1:PORT/
+            return
+        origin = self.request.headers.get("Origin")
+        if origin is not None and not self.check_origin(origin):
+            _refuse(self, f"websocket from foreign Origin {origin!r}")
+            return
+        await super().get(*args, **kwargs)
+
+    def head(self, *args, **kwargs):  # noqa: D102
+        self.redirect(VIEWER_PATH)
+
+    def check_origin(self, origin):  # noqa: D102
+        return origin.lower() in self.application.origins
 
     def open(self):  # noqa: D102
         self.bridge.websocket_pool.add(self)
         self.bridge.send_scene(self)
 
+    def on_message(self, message):  # noqa: D102
+        image = _image_bytes(message)
+        if image is not None and self.bridge.capture_pending:
+            self.bridge.capture_pending = False
+            self.bridge.zmq_stream.send(image)
+            return
+        why = "not an image" if image is None else "no capture_image is pending"
+        report = log.debug if self._warned else log.warning
+        self._warned = True
+        report("dropped a websocket message (%d %s, %s) from %s", len(message),
+               "bytes" if isinstance(message, bytes) else "characters", why, self.request.remote_ip)
+
     def on_close(self):  # noqa: D102
         self.bridge.websocket_pool.discard(self)
-
-    def check_origin(self, origin):  # noqa: D102
-        return True  # the static page and the socket share the loopback origin
 
 
 class _NoFavicon(tornado.web.RequestHandler):
@@ -52,18 +156,81 @@ class _NoFavicon(tornado.web.RequestHandler):
         self.set_status(204)
 
 
+class _Refused(tornado.web.RequestHandler):
+    """403 for a request whose ``Host`` is not this server, whatever its path and method."""
+
+    SUPPORTED_METHODS = _AnyMethod()
+    refused = False
+
+    def initialize(self, why: str) -> None:  # noqa: D102
+        self.why = why
+
+    def prepare(self):  # noqa: D102
+        _refuse(self, self.why)
+
+
 class _LoopbackApplication(tornado.web.Application):
-    """A tornado application whose ``listen`` binds 127.0.0.1 and keeps its server."""
+    """A tornado application bound to 127.0.0.1 that serves only requests addressed to it.
+
+    Until ``listen`` has bound the port, ``hosts`` and ``origins`` are empty (all refused).
+    """
 
     http_server = None
+    port: int | None = None
+    hosts: frozenset[str] = frozenset()
+    origins: frozenset[str] = frozenset()
 
     def listen(self, port, address=HOST, **kwargs):  # noqa: D102
         self.http_server = super().listen(port, address=HOST, **kwargs)
+        (self.port,) = {sock.getsockname()[1] for sock in self.http_server._sockets.values()}
+        self.hosts = _own_hosts(self.port)
+        self.origins = _own_origins(self.port)
         return self.http_server
+
+    def find_handler(self, request, **kwargs):  # noqa: D102
+        host = request.headers.get("Host")  # several Host headers come joined by ',': refused
+        if host is None or host.lower() not in self.hosts:
+            return self.get_handler_delegate(request, _Refused, {"why": f"foreign Host {host!r}"})
+        return super().find_handler(request, **kwargs)
+
+    def log_request(self, handler):  # noqa: D102
+        if not getattr(handler, "refused", False):  # refusals have logged their own line
+            super().log_request(handler)
 
 
 class _LoopbackBridge(zmqserver.ZMQWebSocketBridge):
-    """meshcat's zmq-to-websocket bridge bound to 127.0.0.1 (HTTP, websocket and zmq)."""
+    """meshcat's zmq-to-websocket bridge bound to 127.0.0.1 (HTTP, websocket and zmq).
+
+    ``capture_pending`` is true from a ``capture_image`` command until a page answers it, so
+    that an unasked (or second) answer is not sent on the zmq socket, which expects none.
+    Writes to a websocket that went away drop it instead of logging a traceback.
+    """
+
+    capture_pending = False
+
+    def handle_zmq(self, frames):  # noqa: D102
+        if frames and frames[0] == b"capture_image":
+            self.capture_pending = True
+        super().handle_zmq(frames)
+
+    def _write(self, websocket, data: bytes) -> None:
+        try:
+            future = websocket.write_message(data, binary=True)
+        except tornado.websocket.WebSocketClosedError:
+            self.websocket_pool.discard(websocket)
+            return
+        future.add_done_callback(lambda f: f.cancelled() or f.exception())  # retrieve, not log
+
+    def forward_to_websockets(self, frames):  # noqa: D102
+        cmd, path, data = frames
+        for websocket in list(self.websocket_pool):
+            self._write(websocket, data)
+
+    def send_scene(self, websocket):  # noqa: D102
+        for node in zmqserver.walk(self.tree):
+            for data in (node.object, *node.properties, node.transform, node.animation):
+                if data is not None:
+                    self._write(websocket, data)
 
     def make_app(self):  # noqa: D102
         return _LoopbackApplication([
@@ -119,9 +286,8 @@ class LoopbackServer:
             self._thread.join(START_TIMEOUT)
             raise ViewerError(self._failure)
         bridge = self._bridge
-        sockets = list(bridge.app.http_server._sockets.values())
-        self.port = int(sockets[0].getsockname()[1])
-        self.web_url = f"http://{HOST}:{self.port}/static/"
+        self.port = int(bridge.app.port)
+        self.web_url = bridge.web_url
         self.zmq_url = bridge.zmq_url
 
     def _serve(self, port: int) -> None:
@@ -145,6 +311,8 @@ class LoopbackServer:
         bridge.context = zmq.Context()  # its own, so that closing can wait for the socket to go
         try:
             bridge.__init__(zmq_url=f"tcp://{HOST}:*", host=HOST, port=port)
+            bridge.fileserver_port = bridge.app.port  # meshcat keeps the 0 asked for
+            bridge.web_url = f"http://{HOST}:{bridge.app.port}{VIEWER_PATH}"  # its ``url`` answer
             return bridge
         except OSError as exc:
             why = "is busy" if exc.errno in (98, 48) else f"cannot be bound ({exc.strerror or exc})"

@@ -5,25 +5,23 @@ Radians and metres. See :mod:`rrrr_pin.ik.family.branches` for the branch conven
 
 from __future__ import annotations
 
+from ...kinematics.planar import BRANCHES, SHOULDERS, Branch
 from .branches import (
-    BRANCHES,
-    SHOULDERS,
-    Branch,
+    arm_of,
     identify,
     pitch_windows,
     solutions_at_pitch,
     solve_at_pitch,
     solve_at_pitch_batch,
-    wrap,
 )
 from .search import FamilyBatch, FamilySolution, closest, closest_batch, min_norm, min_norm_batch
 from .validate import Validation, angle_distance, validate
 
 __all__ = [
+    "arm_of",
     "Branch",
     "BRANCHES",
     "SHOULDERS",
-    "wrap",
     "solve_at_pitch",
     "solutions_at_pitch",
     "pitch_windows",

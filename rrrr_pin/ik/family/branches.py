@@ -1,28 +1,25 @@
-"""The closed-form solution family of the RRRR arm's position IK, one target at a time.
+"""The closed-form solution family of the position IK, at a pitch, one target or many.
 
 Three equations, four joints: the solutions form a one-parameter family. The
-parameter is the last link's pitch ``phi = q2 + q3 + q4`` [rad] (wrapped to
-(-pi, pi]). For a target P = (x, y, z) [m] the arm plane has the radial
-coordinate ``rho`` and the height ``zz = z - a1`` about the shoulder; the wrist is
-``w = (rho - a4 cos phi, zz - a4 sin phi)`` and a 2R solve of (a2, a3) to w gives
-q2 and q3, then ``q4 = phi - q2 - q3``.
+parameter is the last link's pitch ``phi = t2 + t3 + t4`` [rad] in the arm plane
+(wrapped to (-pi, pi]); for the paper's arm ``phi = q2 + q3 + q4``. Everything is computed
+by the one planar kernel, :mod:`rrrr_pin.kinematics.planar`, for any
+:class:`~rrrr_pin.kinematics.planar.ArmGeometry`; the paper's
+:class:`~rrrr_pin.kinematics.dh.LinkLengths` may be passed wherever an arm is asked for.
 
-Branch convention (:class:`Branch`):
+Branch convention (:class:`~rrrr_pin.kinematics.planar.Branch`):
 
-* shoulder ``"front"``: q1 = atan2(y, x), rho = +sqrt(x^2 + y^2);
-  shoulder ``"back"``: q1 = atan2(y, x) + pi (wrapped), rho = -sqrt(x^2 + y^2)
-  (the arm leans over the base axis).
-* elbow, front shoulder: ``"up"`` <=> q3 <= 0 (the paper's branch, theta3 = -(pi - beta)),
-  ``"down"`` <=> q3 >= 0; back shoulder: the mirror, ``"up"`` <=> q3 >= 0.
-* both elbows of a shoulder exist on the same pitch windows and coincide at
-  their ends (straight or fully folded elbow).
-* on the base axis (x = y = 0) q1 is free: every branch uses the seed's q1 when
-  one is given, else 0; front and back are then the same set of configurations.
+* shoulder ``"front"``: the target at a positive radial coordinate of the arm plane
+  (paper's arm: q1 = atan2(y, x)); ``"back"``: at a negative one (q1 = atan2(y, x) + pi,
+  the arm leans over the base axis).
+* elbow, front shoulder: ``"up"`` <=> t3 <= 0 (the paper's branch, theta3 = -(pi - beta)),
+  ``"down"`` <=> t3 >= 0; back shoulder: the mirror, ``"up"`` <=> t3 >= 0.
+* both elbows of a shoulder exist on the same pitch windows and coincide at their ends
+  (straight or fully folded elbow).
+* on the base axis (x = y = 0, no lateral offset) q1 is free: every branch uses the
+  seed's q1 when one is given, else 0; front and back are then the same configurations.
 
-Every angle is wrapped to (-pi, pi] with atan2 (products of unit complex numbers),
-never by division or modulo. ``*_batch`` functions are the vectorised kernels
-(numpy, no Python loop over targets); :func:`closest` and :func:`min_norm` search the
-family over the pitch (dense grid, then a bracketed root of the derivative).
+Every angle is wrapped to (-pi, pi] (:mod:`rrrr_pin.angles`).
 """
 
 from __future__ import annotations
@@ -31,17 +28,31 @@ import math
 
 import numpy as np
 
-from ...checks import as_point, as_vector
+from ...angles import wrap, wrap_array
+from ...checks import as_point, as_points, as_scalar, per_target
 from ...errors import InvalidInput, NoSolution
 from ...kinematics.dh import LinkLengths
-from ...kinematics.planar import BRANCHES, SHOULDERS, Branch
-from ...kinematics.workspace import RELATIVE_SLACK, reachable_xyz
+from ...kinematics.planar import (
+    BRANCHES,
+    ELBOW_SIGNS,
+    SHOULDERS,
+    ArmGeometry,
+    Branch,
+    base_solve,
+    base_solve_array,
+    geometry_of,
+    solve_array,
+    solve_pair,
+    windows,
+)
+from ...kinematics.workspace import reachable_xyz, workspace_of
 
 __all__ = [
-    "Branch",
-    "BRANCHES",
-    "SHOULDERS",
-    "wrap",
+    "arm_of",
+    "joints",
+    "joints_array",
+    "plane",
+    "window_intervals",
     "solve_at_pitch",
     "solutions_at_pitch",
     "pitch_windows",
@@ -49,77 +60,42 @@ __all__ = [
     "solve_at_pitch_batch",
 ]
 
-WINDOW_SLACK = 4e-12
-"""Slack on the wrist distance, as a fraction of the reach, at the windows' ends."""
+CHUNK = 1 << 14
+"""Targets per block of the vectorised at-pitch solve."""
 
 
-
-def wrap(angle: float) -> float:
-    """``angle`` [rad] wrapped to (-pi, pi] through atan2."""
-    out = math.atan2(math.sin(angle), math.cos(angle))
-    return math.pi if out == -math.pi else out
+def arm_of(arm) -> ArmGeometry:
+    """The :class:`ArmGeometry` of ``arm`` (an ArmGeometry, or the paper's LinkLengths [m])."""
+    if isinstance(arm, ArmGeometry):
+        return arm
+    if isinstance(arm, LinkLengths):
+        return geometry_of(arm)
+    raise InvalidInput("arm", arm, "must be an ArmGeometry or LinkLengths")
 
 
 def _fix(angle: float) -> float:
     return math.pi if angle == -math.pi else angle
 
 
-def _constants(links: LinkLengths):
-    a2, a3 = links.a2, links.a3
-    hi, lo = a2 + a3, abs(a2 - a3)
-    tol = WINDOW_SLACK * links.reach
-    return hi * hi, lo * lo, (hi + tol) ** 2, max(lo - tol, 0.0) ** 2
+def joints(arm: ArmGeometry, t1: float, t2: float, t3: float, t4: float) -> tuple[float, float, float, float]:
+    """Joint angles q [rad], each in (-pi, pi], of planar angles t [rad] (atan2 outputs)."""
+    if arm.identity_joints:
+        return _fix(t1), _fix(t2), _fix(t3), _fix(t4)
+    return tuple(wrap(v) for v in arm.joint_angles((t1, t2, t3, t4)))
 
 
-def _planar(rho: float, zz: float, phi: float, sign: float, links: LinkLengths):
-    """(q2, q3, q4) [rad] reaching (rho, zz) [m] in the arm plane at pitch phi, or None."""
-    a2, a3, a4 = links.a2, links.a3, links.a4
-    hi2, lo2, w2_max, w2_min = _constants(links)
-    c, s = math.cos(phi), math.sin(phi)
-    wx, wz = rho - a4 * c, zz - a4 * s
-    w2 = wx * wx + wz * wz
-    if not w2_min <= w2 <= w2_max:
-        return None
-    u, v = max(hi2 - w2, 0.0), max(w2 - lo2, 0.0)
-    c3 = (v - u) / (4.0 * a2 * a3)
-    s3 = sign * math.sqrt(u * v) / (2.0 * a2 * a3)
-    q3 = math.atan2(s3, c3)
-    k1, k2 = a2 + a3 * c3, a3 * s3  # w = e(q2) * (k1 + i k2)
-    q2 = math.atan2(wz * k1 - wx * k2, wx * k1 + wz * k2)
-    if w2 == 0.0:  # wrist on the shoulder (a2 = a3): q2 is free, q4 follows from it
-        q4 = wrap(phi - q2 - q3)
-    else:  # e(q4) ~ e(phi) conj(w) (a3 + a2 conj(e(q3)))
-        l1, l2 = a3 + a2 * c3, -a2 * s3
-        pr, pi_ = wx * l1 + wz * l2, wx * l2 - wz * l1
-        q4 = math.atan2(s * pr + c * pi_, c * pr - s * pi_)
-    return _fix(q2), _fix(q3), _fix(q4)
+def joints_array(arm: ArmGeometry, t: np.ndarray) -> np.ndarray:
+    """:func:`joints` for an array (..., 4) of planar angles [rad], in place when possible."""
+    if arm.identity_joints:
+        t[t == -np.pi] = np.pi
+        return t
+    return wrap_array((t - np.asarray(arm.offsets)) * np.asarray(arm.signs))
 
 
-def _arm_plane(point, branch_shoulder: str, q1_axis: float):
-    """(q1 [rad], rho [m], z [m]) of a target for a shoulder; q1_axis is used on the base axis."""
+def plane(arm: ArmGeometry, point, shoulder: str, t1_axis: float):
+    """(t1 [rad], X [m], Z [m]) of the target about the shoulder, or None where that shoulder cannot face it."""
     x, y, z = point
-    rho = math.sqrt(x * x + y * y)
-    if rho == 0.0:
-        return q1_axis, (0.0 if branch_shoulder == "front" else -0.0), z
-    if branch_shoulder == "front":
-        return _fix(math.atan2(y, x)), rho, z
-    return _fix(math.atan2(-y, -x)), -rho, z
-
-
-def _window_params(rho: float, zz: float, links: LinkLengths) -> tuple[float, float, float]:
-    """(psi, A, B) [rad]: the shoulder's branches exist where B <= |phi - psi| <= A."""
-    a4 = links.a4
-    hi, lo = links.a2 + links.a3, abs(links.a2 - links.a3)
-    d = math.hypot(rho, zz)
-    psi = math.atan2(zz, rho)
-    if d == 0.0:
-        return psi, math.pi, 0.0
-    den = 4.0 * a4 * d  # (1 - cos A)/2 and (1 - cos B)/2, factored against cancellation
-    outer = (hi - d + a4) * (hi + d - a4) / den
-    inner = (lo - d + a4) * (lo + d - a4) / den
-    big = 2.0 * math.asin(math.sqrt(min(max(outer, 0.0), 1.0)))
-    small = 2.0 * math.asin(math.sqrt(min(max(inner, 0.0), 1.0)))
-    return psi, big, small
+    return base_solve(arm, x, y, z, shoulder == "back", t1_axis)
 
 
 def _wrap_interval(lo: float, hi: float) -> list[tuple[float, float]]:
@@ -133,8 +109,9 @@ def _wrap_interval(lo: float, hi: float) -> list[tuple[float, float]]:
     return [(start, math.pi), (-math.pi, end - 2.0 * math.pi)]
 
 
-def _windows(rho: float, zz: float, links: LinkLengths) -> list[tuple[float, float]]:
-    psi, big, small = _window_params(rho, zz, links)
+def window_intervals(arm: ArmGeometry, X: float, Z: float) -> list[tuple[float, float]]:
+    """Sorted pitch intervals [rad] in [-pi, pi] where a shoulder's branches exist, for (X, Z) [m]."""
+    psi, big, small = windows(arm, X, Z)
     if small == 0.0 and big == math.pi:
         return [(-math.pi, math.pi)]
     if small == 0.0:
@@ -151,183 +128,127 @@ def _check_shoulder(shoulder: str) -> None:
         raise InvalidInput("shoulder", shoulder, "must be 'front' or 'back'")
 
 
-def pitch_windows(target, links: LinkLengths, *, shoulder: str) -> list[tuple[float, float]]:
+def pitch_windows(target, arm, *, shoulder: str) -> list[tuple[float, float]]:
     """Sorted intervals [rad] of pitch phi in [-pi, pi] where ``shoulder``'s branches exist.
 
-    ``[(-pi, pi)]`` is the whole circle; an interval (p, p) is a single pitch (a
-    target on the workspace boundary). Raises :class:`Unreachable` outside the workspace.
+    ``[(-pi, pi)]`` is the whole circle; an interval (p, p) is a single pitch (a target on
+    the workspace boundary); [] when that shoulder cannot reach the target. Raises
+    :class:`~rrrr_pin.errors.Unreachable` outside the workspace.
     """
     _check_shoulder(shoulder)
-    point = reachable_xyz(target, links)
-    _, rho, z = _arm_plane(point, shoulder, 0.0)
-    return _windows(rho, z - links.a1, links)
+    arm = arm_of(arm)
+    point = reachable_xyz(target, arm)
+    found = plane(arm, point, shoulder, 0.0)
+    if found is None or not workspace_of(arm).in_range(found[1], found[2]):
+        return []
+    return window_intervals(arm, found[1], found[2])
 
 
-def _pitch(pitch) -> float:
-    if type(pitch) is float and math.isfinite(pitch):
-        return pitch
-    return float(as_vector([pitch], size=1, what="pitch")[0])
-
-
-def _q1_axis(seed) -> float:
+def _q1_axis(seed, arm: ArmGeometry) -> float:
     if seed is None:
         return 0.0
-    return wrap(float(as_point(seed, size=4, what="seed")[0]))
+    return wrap(arm.planar_angles(as_point(seed, size=4, what="seed").tolist())[0])
 
 
 def _format_windows(windows: list[tuple[float, float]]) -> str:
-    return ", ".join(f"[{math.degrees(a):.6g}, {math.degrees(b):.6g}] deg" for a, b in windows)
+    return ", ".join(f"[{math.degrees(a):.6g}, {math.degrees(b):.6g}] deg" for a, b in windows) or "no pitch"
 
 
-def solve_at_pitch(target, pitch: float, links: LinkLengths, *, branch: Branch, seed=None) -> np.ndarray:
+def _member(arm: ArmGeometry, point, branch: Branch, phi: float, t1_axis: float):
+    """q (4 floats) [rad] of ``branch`` at pitch ``phi``, or None where it has no member there."""
+    found = plane(arm, point, branch.shoulder, t1_axis)
+    if found is None:
+        return None
+    t1, X, Z = found
+    inside, minus, plus, _ = solve_pair(arm, X, Z, phi)
+    if not inside or not workspace_of(arm).in_range(X, Z):
+        return None
+    t2, t3, t4, _, _ = plus if branch.sign > 0 else minus
+    return joints(arm, t1, t2, t3, t4)
+
+
+def solve_at_pitch(target, pitch: float, arm, *, branch: Branch, seed=None) -> np.ndarray:
     """Joint angles q (4,) [rad] reaching ``target`` [m] on ``branch`` with pitch ``pitch`` [rad].
 
-    ``seed`` (4,) [rad] is optional; only its q1 is used, for a target on the base
-    axis where q1 is free. Raises :class:`Unreachable` outside the workspace and
-    :class:`NoSolution` when the branch has no solution at that pitch.
+    ``arm``: an ArmGeometry or the paper's LinkLengths. ``seed`` (4,) [rad] is optional;
+    only its q1 is used, for a target on the base axis where q1 is free. Raises
+    :class:`~rrrr_pin.errors.Unreachable` outside the workspace and :class:`NoSolution`
+    when the branch has no solution at that pitch.
     """
     if not isinstance(branch, Branch):
-        raise InvalidInput("branch", branch, "must be a rrrr_pin.family.Branch")
-    point = reachable_xyz(target, links)
-    phi = _pitch(pitch)
-    q1, rho, z = _arm_plane(point, branch.shoulder, _q1_axis(seed))
-    angles = _planar(rho, z - links.a1, phi, branch.sign, links)
-    if angles is None:
-        windows = _windows(rho, z - links.a1, links)
+        raise InvalidInput("branch", branch, "must be a rrrr_pin.kinematics.planar.Branch")
+    arm = arm_of(arm)
+    point = reachable_xyz(target, arm)
+    phi = as_scalar(pitch, what="pitch")
+    q = _member(arm, point, branch, phi, _q1_axis(seed, arm))
+    if q is None:
+        found = plane(arm, point, branch.shoulder, 0.0)
+        spans = [] if found is None else window_intervals(arm, found[1], found[2])
         raise NoSolution(
             f"target {list(point)} has no solution on branch {branch} at pitch "
             f"{math.degrees(phi):.6g} deg ({phi:.9g} rad); that branch exists for pitch in "
-            f"{_format_windows(windows)}",
+            f"{_format_windows(spans)}",
             target=point,
             pitch=phi,
         )
-    return np.array((q1, *angles))
+    return np.array(q)
 
 
-def solutions_at_pitch(target, pitch: float, links: LinkLengths, *, seed=None) -> dict[Branch, np.ndarray]:
+def solutions_at_pitch(target, pitch: float, arm, *, seed=None) -> dict[Branch, np.ndarray]:
     """The branches that exist at pitch ``pitch`` [rad], each with its q (4,) [rad]."""
-    point = reachable_xyz(target, links)
-    phi = _pitch(pitch)
-    q1_axis = _q1_axis(seed)
+    arm = arm_of(arm)
+    point = reachable_xyz(target, arm)
+    phi = as_scalar(pitch, what="pitch")
+    t1_axis = _q1_axis(seed, arm)
     found = {}
     for branch in BRANCHES:
-        q1, rho, z = _arm_plane(point, branch.shoulder, q1_axis)
-        angles = _planar(rho, z - links.a1, phi, branch.sign, links)
-        if angles is not None:
-            found[branch] = np.array((q1, *angles))
+        q = _member(arm, point, branch, phi, t1_axis)
+        if q is not None:
+            found[branch] = np.array(q)
     return found
 
 
-def identify(q, links: LinkLengths) -> tuple[Branch, float]:
+def identify(q, arm) -> tuple[Branch, float]:
     """The branch and the pitch [rad] of a configuration ``q`` (4,) [rad].
 
-    Front/back is the sign of the endpoint's radial coordinate in the arm plane
-    (the configuration's q1 against atan2(y, x) of its endpoint); an endpoint on
-    the base axis counts as front. The elbow follows the module's convention.
+    Front/back is the sign of the tool's radial coordinate in the arm plane (a tool on
+    the base axis counts as front); the elbow follows the module's convention.
     """
+    arm = arm_of(arm)
     q = as_point(q, size=4, what="q")
-    q2, q3 = float(q[1]), float(q[2])
-    phi = wrap(q2 + q3 + float(q[3]))
-    rho = links.a2 * math.cos(q2) + links.a3 * math.cos(q2 + q3) + links.a4 * math.cos(phi)
-    shoulder = "back" if rho < -1e-12 * links.reach else "front"
-    q3 = wrap(q3)
-    up = q3 <= 0.0 if shoulder == "front" else q3 >= 0.0
+    _, t2, t3, t4 = arm.planar_angles(q.tolist())
+    phi = wrap(t2 + t3 + t4)
+    r = arm.r0 + arm.a2 * math.cos(t2) + arm.a3 * math.cos(t2 + t3) + arm.a4 * math.cos(phi)
+    shoulder = "back" if r < -1e-12 * arm.reach else "front"
+    t3 = wrap(t3)
+    up = t3 <= 0.0 if shoulder == "front" else t3 >= 0.0
     return Branch(shoulder, "up" if up else "down"), phi
 
 
-# ----------------------------------------------------------------------------- batch kernels
-
-_CHUNK = 1 << 14
-_SIGNS = np.array([b.sign for b in BRANCHES])
-_SHOULDER_SIGN = np.array([1.0 if b.shoulder == "front" else -1.0 for b in BRANCHES])
-
-
-def _wrap_array(angle: np.ndarray) -> np.ndarray:
-    out = np.arctan2(np.sin(angle), np.cos(angle))
-    out[out == -np.pi] = np.pi
-    return out
-
-
-def _targets(targets, what: str = "targets") -> np.ndarray:
-    points = as_vector(targets, size=3, what=what)
-    if points.ndim != 2:
-        raise InvalidInput(what, targets, f"must have shape (N, 3), got {points.shape}")
-    return points
+def _block(arm: ArmGeometry, points, phi, t1_axis, out, valid) -> None:
+    """All four branches at pitch phi for a block of targets, into out (n, 4, 4) and valid (n, 4)."""
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    workspace = workspace_of(arm)
+    for shoulder in (0, 1):
+        t1, X, Z, ok = base_solve_array(arm, x, y, z, shoulder == 1, t1_axis)
+        ok &= workspace.in_range(X, Z)
+        signs = ELBOW_SIGNS[2 * shoulder: 2 * shoulder + 2, None]  # (2, 1): both elbows at once
+        t2, t3, t4, inside = solve_array(arm, X, Z, phi, signs)
+        for k, b in enumerate((2 * shoulder, 2 * shoulder + 1)):
+            out[:, b, 0] = t1
+            out[:, b, 1] = t2[k]
+            out[:, b, 2] = t3[k]
+            out[:, b, 3] = t4[k]
+            valid[:, b] = np.broadcast_to(inside, t2.shape)[k] & ok
 
 
-def _per_target(value, n: int, size: int | None, what: str) -> np.ndarray:
-    """A scalar/(size,) value broadcast to (n,) or (n, size), validated finite."""
-    if size is None:
-        array = as_vector(np.reshape(np.asarray(value), (-1, 1)), size=1, what=what)[:, 0]
-        if array.shape not in ((1,), (n,)):
-            raise InvalidInput(what, value, f"must be a scalar or have shape ({n},), got {array.shape}")
-        return np.broadcast_to(array, (n,))
-    array = as_vector(value, size=size, what=what)
-    if array.shape not in ((size,), (n, size)):
-        raise InvalidInput(what, value, f"must have shape ({size},) or ({n}, {size}), got {array.shape}")
-    return np.broadcast_to(array, (n, size))
-
-
-def _reach_ok(rho2: np.ndarray, zz: np.ndarray, links: LinkLengths) -> np.ndarray:
-    slack = RELATIVE_SLACK * links.reach
-    d2 = rho2 + zz * zz
-    return (d2 >= max(links.inner_radius - slack, 0.0) ** 2) & (d2 <= (links.reach + slack) ** 2)
-
-
-def _batch_chunk(p, c, s, phi, q1_axis, links, out, valid):
-    a2, a3, a4 = links.a2, links.a3, links.a4
-    hi2, lo2, w2_max, w2_min = _constants(links)
-    x, y, zz = p[:, 0], p[:, 1], p[:, 2] - links.a1
-    rho2 = x * x + y * y
-    rho = np.sqrt(rho2)
-    ok = _reach_ok(rho2, zz, links)
-    q1 = (np.arctan2(y, x), np.arctan2(-y, -x))
-    axis = rho == 0.0
-    if axis.any():
-        for angle in q1:
-            angle[axis] = q1_axis[axis]
-    for shoulder, r in ((0, rho), (1, -rho)):
-        wx = r - a4 * c
-        wz = zz - a4 * s
-        w2 = wx * wx + wz * wz
-        inside = (w2 <= w2_max) & (w2 >= w2_min) & ok
-        u = np.maximum(hi2 - w2, 0.0)
-        v = np.maximum(w2 - lo2, 0.0)
-        s3 = np.sqrt(u * v)
-        s3 *= 1.0 / (2.0 * a2 * a3)
-        c3 = v - u
-        c3 *= 1.0 / (4.0 * a2 * a3)
-        q3 = np.arctan2(s3, c3)
-        k1, k2 = a2 + a3 * c3, a3 * s3
-        l1, l2 = a3 + a2 * c3, a2 * s3
-        e0, e1, f0, f1 = wz * k1, wx * k2, wx * k1, wz * k2  # q2 = atan2(e0 - sg e1, f0 + sg f1)
-        c1, c2, d1, d2 = wx * l1, wz * l2, wx * l2, wz * l1
-        r0, r1 = c * c1 + s * d2, s * d1 - c * c2  # q4 = atan2(i0 - sg i1, r0 + sg r1)
-        i0, i1 = s * c1 - c * d2, s * c2 + c * d1
-        zero = w2 == 0.0
-        for b in (2 * shoulder, 2 * shoulder + 1):
-            sg = _SIGNS[b]
-            out[:, b, 0] = q1[shoulder]
-            np.arctan2(e0 - sg * e1, f0 + sg * f1, out=out[:, b, 1])
-            np.multiply(q3, sg, out=out[:, b, 2])
-            np.arctan2(i0 - sg * i1, r0 + sg * r1, out=out[:, b, 3])
-            if zero.any():
-                fix = out[zero, b]
-                fix[:, 3] = _wrap_array(np.broadcast_to(phi, zero.shape)[zero] - fix[:, 1] - fix[:, 2])
-                out[zero, b] = fix
-            valid[:, b] = inside
-    out[out == -np.pi] = np.pi
-    if not valid.all():
-        out[~valid] = np.nan
-
-
-def solve_at_pitch_batch(targets, pitch, links: LinkLengths, *, seeds=None) -> tuple[np.ndarray, np.ndarray]:
+def solve_at_pitch_batch(targets, pitch, arm, *, seeds=None) -> tuple[np.ndarray, np.ndarray]:
     """All four branches at a pitch for many targets, vectorised.
 
     Args:
         targets: (N, 3) [m].
         pitch: scalar or (N,) [rad].
-        links: the link lengths [m].
+        arm: an ArmGeometry or the paper's LinkLengths [m].
         seeds: optional (4,) or (N, 4) [rad]; only q1 is used, on the base axis.
 
     Returns:
@@ -335,20 +256,19 @@ def solve_at_pitch_batch(targets, pitch, links: LinkLengths, *, seeds=None) -> t
         a branch does not exist or the target is unreachable), valid (N, 4) bool.
 
     """
-    points = _targets(targets)
+    arm = arm_of(arm)
+    points = as_points(targets)
     n = len(points)
-    phi = _per_target(pitch, n, None, "pitch")
-    q1_axis = np.zeros(n) if seeds is None else _wrap_array(_per_target(seeds, n, 4, "seeds")[:, 0])
+    phi = per_target(pitch, n, None, "pitch")
+    t1_axis = np.zeros(n)
+    if seeds is not None:
+        t1_axis = wrap_array(per_target(seeds, n, 4, "seeds")[:, 0] * arm.signs[0] + arm.offsets[0])
     q = np.empty((n, 4, 4))
     valid = np.empty((n, 4), dtype=bool)
-    scalar = phi.strides == (0,)
-    for start in range(0, n, _CHUNK):
-        part = slice(start, min(start + _CHUNK, n))
-        angle = phi[part]
-        if scalar:
-            angle = float(phi[0])
-            c, s = math.cos(angle), math.sin(angle)
-        else:
-            c, s = np.cos(angle), np.sin(angle)
-        _batch_chunk(points[part], c, s, angle, q1_axis[part], links, q[part], valid[part])
+    for start in range(0, n, CHUNK):
+        part = slice(start, min(start + CHUNK, n))
+        _block(arm, points[part], phi[part], t1_axis[part], q[part], valid[part])
+    q = joints_array(arm, q)
+    if not valid.all():
+        q[~valid] = np.nan
     return q, valid

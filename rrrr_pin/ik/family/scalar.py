@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import math
 
-from .branches import BRANCHES, _constants, _fix, _window_params, wrap
+from ...angles import TAU, difference, wrap
+from ...kinematics.planar import ELBOW_SIGNS, ArmGeometry, base_solve, solve_pair, windows
 
 __all__ = ["closest_scalar"]
 
 _PHI_TOL = 1e-13
 """Pitch tolerance [rad] of the refinement (as the vectorised search's)."""
-_SIGN_OF = tuple(b.sign for b in BRANCHES)
+_SIGN_OF = tuple(float(s) for s in ELBOW_SIGNS)
 
 _COARSE = 9
 """Grid samples per window interval before subdivision."""
@@ -34,92 +35,49 @@ _MAX_SAMPLES = 600
 """Cap on the samples of one interval (only reached next to a wrist exactly on the shoulder)."""
 _ARC = 1.25
 """Assumed bound on (arc length of q) / (chord of q) between neighbouring samples."""
-_PI, _TAU = math.pi, 2.0 * math.pi
+_PI = math.pi
 
 
-def _wrapped(d: float) -> float:
-    """Wrap d [rad] to (-pi, pi] by adding multiples of 2 pi (|d| up to a few turns)."""
-    while d > _PI:
-        d -= _TAU
-    while d <= -_PI:
-        d += _TAU
-    return d
-
-
-def _link_constants(links):
-    a2, a3 = links.a2, links.a3
-    hi2, lo2, _, _ = _constants(links)
-    return a2, a3, links.a4, hi2, lo2, 1.0 / (4.0 * a2 * a3), 1.0 / (2.0 * a2 * a3)
-
-
-def _wrist(r, zz, phi, k, end: int):
-    """(cos phi, sin phi, wrist x, wrist z, |w|^2, u, v) at pitch phi [rad] in the arm plane.
-
-    u = (a2 + a3)^2 - |w|^2 and v = |w|^2 - (a2 - a3)^2, clamped at 0; ``end`` +1 / -1 forces
-    the exactly straight (u = 0) / folded (v = 0) elbow of an outer / inner window end.
-    """
-    a4, hi2, lo2 = k[2], k[3], k[4]
-    c, s = math.cos(phi), math.sin(phi)
-    wx, wz = r - a4 * c, zz - a4 * s
-    w2 = wx * wx + wz * wz
-    u, v = hi2 - w2, w2 - lo2
-    u, v = (u if u > 0.0 else 0.0), (v if v > 0.0 else 0.0)
-    if end:
-        u, v = (0.0, v) if end > 0 else (u, 0.0)
-    return c, s, wx, wz, w2, u, v
-
-
-def _pair(r, zz, th, phi, dphi, end, seed, k):
+def _pair(arm: ArmGeometry, r, zz, th, phi, dphi, end, seed):
     """Both elbows at theta [rad]: phi(theta) = phi [rad], dphi/dtheta = dphi.
 
     ``end`` is 0 inside, else (kind, side, h): kind +1 outer / -1 inner window end, side -1
     left / +1 right, h the interval's half width [rad]. Returns the list
-    [theta, phi, q2, f, df/dtheta (sign -1), q2, f, df/dtheta (sign +1), |q3|].
+    [theta, phi, q2, f, df/dtheta (sign -1), q2, f, df/dtheta (sign +1), |q3|]
+    (planar angles; f = squared distance of (t2, t3, t4) from the seed's, in (-pi, pi]).
     """
-    a2, a3, a4, hi2, lo2, i4, i2 = k
-    c, s, wx, wz, w2, u, v = _wrist(r, zz, phi, k, end[0] if end else 0)
-    c3, m3 = (v - u) * i4, math.sqrt(u * v) * i2
-    t3 = math.atan2(m3, c3)
-    k1, k2 = a2 + a3 * c3, a3 * m3
-    ea, eb, ec, ed = wz * k1, wx * k2, wx * k1, wz * k2
-    p, l1 = s * wx - c * wz, a3 + a2 * c3
-    reg2 = 0.0
+    _, minus, plus, (p, l1, w2, u, v) = solve_pair(arm, r, zz, phi, end[0] if end else 0)
     if end:  # limits at a window end: |dt3/dtheta| = 2 sqrt(a4 |p| h / v) (outer; u inner)
         kind, side, h = end
         rest = v if kind > 0 else u
-        dt3 = 2.0 * math.sqrt(a4 * abs(p) * h / rest) if rest > 0.0 else math.nan
+        dt3 = 2.0 * math.sqrt(arm.a4 * abs(p) * h / rest) if rest > 0.0 else math.nan
         dq3u = -kind * side * dt3
-        dq2u = -a3 * l1 / w2 * dq3u if w2 > 0.0 else math.nan
-    elif m3 > 0.0 and w2 > 0.0:
-        dq3u = -a4 * p / (a2 * a3 * m3) * dphi
-        dq2u = a4 * l1 * p / (a2 * m3 * w2) * dphi
-        reg2 = -a4 * (s * wz + c * wx) / w2 * dphi
-    else:
-        dq3u = dq2u = math.nan
-    d4 = _wrapped(phi - seed[3])
+        dq2u = -arm.a3 * l1 / w2 * dq3u if w2 > 0.0 else math.nan
     out = [th, phi]
-    for sg in (-1.0, 1.0):
-        q2 = math.atan2(ea - sg * eb, ec + sg * ed)
-        q3 = sg * t3
-        e2, e3, e4 = q2 - seed[1], q3 - seed[2], d4 - q2 - q3
-        e2 = e2 - _TAU if e2 > _PI else (e2 + _TAU if e2 <= -_PI else e2)
-        e3 = e3 - _TAU if e3 > _PI else (e3 + _TAU if e3 <= -_PI else e3)
-        e4 = e4 - _TAU if e4 > _PI else (e4 + _TAU if e4 <= -_PI else e4)
-        dq2, dq3 = sg * dq2u + reg2, sg * dq3u
+    for sg, (q2, q3, q4, d2, d3) in ((-1.0, minus), (1.0, plus)):
+        if end:
+            dq2, dq3 = sg * dq2u, sg * dq3u
+        else:
+            dq2, dq3 = d2 * dphi, d3 * dphi
+        e2, e3, e4 = difference(q2, seed[1]), difference(q3, seed[2]), difference(_fix(q4), seed[3])
         out += (q2, e2 * e2 + e3 * e3 + e4 * e4, 2.0 * (e2 * dq2 + e3 * dq3 + e4 * (dphi - dq2 - dq3)))
-    out.append(t3)
+    out.append(plus[1])
     return out
 
 
-def _intervals(r, zz, links):
+def _fix(angle: float) -> float:
+    return _PI if angle == -_PI else angle
+
+
+def _intervals(arm, r, zz):
     """[(c, h, periodic, left kind, right kind)]: the window as phi = c + h sin(theta) or c + theta."""
-    psi, big, small = _window_params(r, zz, links)
+    psi, big, small = windows(arm, r, zz)
     if small == 0.0 and big == _PI:
         return [(psi, 1.0, True, 0, 0, 0.0, 0.0)]
     if small == 0.0:
         return [(psi, big, False, 1, 1, psi - big, psi + big)]
     if big == _PI:
-        return [(psi + _PI, _PI - small, False, -1, -1, psi + small, psi + _TAU - small)]
+        return [(psi + _PI, _PI - small, False, -1, -1, psi + small, psi + TAU - small)]
     mid, half = 0.5 * (big + small), 0.5 * (big - small)
     return [(psi + mid, half, False, -1, 1, psi + small, psi + big),
             (psi - mid, half, False, 1, -1, psi - big, psi - small)]
@@ -130,8 +88,7 @@ def _moves(a, b):
     dt3, dphi = b[8] - a[8], b[1] - a[1]
     m = abs(dt3)
     for i, sg in ((2, -1.0), (5, 1.0)):
-        d2 = b[i] - a[i]
-        d2 = d2 - _TAU if d2 > _PI else (d2 + _TAU if d2 <= -_PI else d2)
+        d2 = difference(b[i], a[i])
         m = max(m, abs(d2), abs(dphi - d2 - sg * dt3))
     return m
 
@@ -152,19 +109,18 @@ def _hidden(a, b):
 def _chord(a, b, j):
     """||q(b) - q(a)|| [rad] on elbow j (0: sign -1, 1: sign +1)."""
     i, sg = 2 + 3 * j, 2.0 * j - 1.0
-    dt3, d2 = sg * (b[8] - a[8]), b[i] - a[i]
-    d2 = d2 - _TAU if d2 > _PI else (d2 + _TAU if d2 <= -_PI else d2)
+    dt3, d2 = sg * (b[8] - a[8]), difference(b[i], a[i])
     return math.sqrt(d2 * d2 + dt3 * dt3 + (b[1] - a[1] - d2 - dt3) ** 2)
 
 
-def _samples(r, zz, interval, seed, k, links):
+def _samples(arm, r, zz, interval, seed):
     """Subdivided grid of :func:`_pair` samples over one interval, both ends included.
 
     q3 is extremal where w2 is (phi = psi: theta = 0 when c = psi; phi = psi + pi); when
     that extremum nearly touches a window bound, q3 has a near-kink of width ``width``.
     """
     c, h, periodic, left, right, phi_left, phi_right = interval
-    a4, (_, _, _, hi2, lo2, _, _) = links.a4, k
+    a4, hi2, lo2 = arm.a4, arm.constants[3], arm.constants[4]
     d = math.hypot(r, zz)
     near, far = _kink_width(d, a4, (d - a4) ** 2 - lo2), _kink_width(d, a4, hi2 - (d + a4) ** 2)
     if periodic:
@@ -175,18 +131,18 @@ def _samples(r, zz, interval, seed, k, links):
         kinks = [(0.0, far / h)] if h > 0.0 else []
     lo_end = _PI if periodic else 0.5 * _PI
     if periodic:
-        step = _TAU / (_COARSE - 1)
-        grid = [_pair(r, zz, th, c + th, 1.0, 0, seed, k) for th in
+        step = TAU / (_COARSE - 1)
+        grid = [_pair(arm, r, zz, th, c + th, 1.0, 0, seed) for th in
                 [-_PI + i * step for i in range(_COARSE - 1)] + [_PI]]
     elif h == 0.0:
-        return [_pair(r, zz, 0.0, c, 0.0, 0, seed, k)]
+        return [_pair(arm, r, zz, 0.0, c, 0.0, 0, seed)]
     else:
         step = _PI / (_COARSE - 1)
-        grid = [_pair(r, zz, -0.5 * _PI, phi_left, 0.0, (left, -1, h), seed, k)]
+        grid = [_pair(arm, r, zz, -0.5 * _PI, phi_left, 0.0, (left, -1, h), seed)]
         for i in range(1, _COARSE - 1):
             th = -0.5 * _PI + i * step
-            grid.append(_pair(r, zz, th, c + h * math.sin(th), h * math.cos(th), 0, seed, k))
-        grid.append(_pair(r, zz, 0.5 * _PI, phi_right, 0.0, (right, 1, h), seed, k))
+            grid.append(_pair(arm, r, zz, th, c + h * math.sin(th), h * math.cos(th), 0, seed))
+        grid.append(_pair(arm, r, zz, 0.5 * _PI, phi_right, 0.0, (right, 1, h), seed))
     for th0, width in kinks:  # a geometric ladder of samples resolves a near-kink of q3
         offset, extra = width, []
         while offset < 0.5 * step and len(extra) < 60:
@@ -195,7 +151,7 @@ def _samples(r, zz, interval, seed, k, links):
         for th in extra:
             if -lo_end <= th <= lo_end:
                 phi, dphi = (c + th, 1.0) if periodic else (c + h * math.sin(th), h * math.cos(th))
-                grid.append(_pair(r, zz, th, phi, dphi, 0, seed, k))
+                grid.append(_pair(arm, r, zz, th, phi, dphi, 0, seed))
         grid.sort(key=lambda sample: sample[0])
     i = 0
     while i < len(grid) - 1 and len(grid) < _MAX_SAMPLES:
@@ -203,7 +159,7 @@ def _samples(r, zz, interval, seed, k, links):
         if b[0] - a[0] > _MIN_STEP and (_moves(a, b) > _CHORD or _hidden(a, b)):
             th = 0.5 * (a[0] + b[0])
             phi, dphi = (c + th, 1.0) if periodic else (c + h * math.sin(th), h * math.cos(th))
-            grid.insert(i + 1, _pair(r, zz, th, phi, dphi, 0, seed, k))
+            grid.insert(i + 1, _pair(arm, r, zz, th, phi, dphi, 0, seed))
         else:
             i += 1
     return grid
@@ -214,29 +170,16 @@ def _kink_width(d, a4, gap):
     return math.sqrt(max(gap, 0.0) / (a4 * d)) if d > 0.0 else math.inf
 
 
-def _single(r, zz, phi, sg, seed, k, end=0):
-    """(f, df/dphi, q2, q3, q4) of the elbow of sign ``sg`` at pitch phi [rad]; q as :func:`_evaluate`.
+def _single(arm, r, zz, phi, sg, seed, end=0):
+    """(f, df/dphi, t2, t3, t4) of the elbow of sign ``sg`` at pitch phi [rad] (planar angles, t4 in (-pi, pi]).
 
     ``end`` +1 / -1: phi is an outer / inner window end (the elbow exactly straight / folded).
     """
-    a2, a3, a4, hi2, lo2, i4, i2 = k
-    c, s, wx, wz, w2, u, v = _wrist(r, zz, phi, k, end)
-    c3, s3 = (v - u) * i4, sg * math.sqrt(u * v) * i2
-    q3 = math.atan2(s3, c3)
-    k1, k2 = a2 + a3 * c3, a3 * s3
-    q2 = math.atan2(wz * k1 - wx * k2, wx * k1 + wz * k2)
-    l1, l2 = a3 + a2 * c3, -a2 * s3
-    pr, pim = wx * l1 + wz * l2, wx * l2 - wz * l1
-    q4 = math.atan2(s * pr + c * pim, c * pr - s * pim) if w2 != 0.0 else _wrapped(phi - q2 - q3)
-    e2, e3, e4 = _wrapped(q2 - seed[1]), _wrapped(q3 - seed[2]), _wrapped(q4 - seed[3])
-    det = a2 * s3
-    if det != 0.0 and w2 > 0.0:
-        p = s * wx - c * wz
-        dq3 = -a4 * p / (a3 * det)
-        dq2 = a4 * (l1 * p / det - (s * wz + c * wx)) / w2
-        g = 2.0 * (e2 * dq2 + e3 * dq3 + e4 * (1.0 - dq2 - dq3))
-    else:
-        g = math.nan
+    _, minus, plus, _ = solve_pair(arm, r, zz, phi, end)
+    q2, q3, q4, d2, d3 = plus if sg > 0.0 else minus
+    q4 = _fix(q4)
+    e2, e3, e4 = difference(q2, seed[1]), difference(q3, seed[2]), difference(q4, seed[3])
+    g = 2.0 * (e2 * d2 + e3 * d3 + e4 * (1.0 - d2 - d3))
     return e2 * e2 + e3 * e3 + e4 * e4, g, q2, q3, q4
 
 
@@ -269,26 +212,27 @@ def _root(lo, hi, glo, ghi, slope_of, h):
     return 0.5 * (lo + hi)
 
 
-def closest_scalar(point, seed, links, branch_ids):
-    """(q (4 floats), branch index, pitch, distance) [rad] for one reachable target; seed wrapped."""
-    k = _link_constants(links)
+def closest_scalar(arm: ArmGeometry, point, seed, branch_ids, in_range):
+    """(t (4 floats), branch index, pitch, distance) [rad] for one reachable target.
+
+    Planar angles throughout: ``seed`` is the seed's planar angles, wrapped to (-pi, pi];
+    the distance is ||wrap(t - seed)|| (equal to that of the joint angles, the signs
+    being +-1). ``in_range(X, Z)`` says whether a shoulder reaches its in-plane target.
+    """
     x, y, z = point
-    zz = z - links.a1
-    rho = math.sqrt(x * x + y * y)
     best_d, best = math.inf, None
     pending = []
+    zz = 0.0
     for shoulder in (0, 1):
         ids = [b for b in branch_ids if b // 2 == shoulder]
-        if not ids:
+        found = base_solve(arm, x, y, z, shoulder == 1, seed[0]) if ids else None
+        if found is None or not in_range(found[1], found[2]):
             continue
-        if rho == 0.0:
-            q1, r = seed[0], (0.0 if shoulder == 0 else -0.0)
-        else:
-            q1 = _fix(math.atan2(y, x) if shoulder == 0 else math.atan2(-y, -x))
-            r = rho if shoulder == 0 else -rho
-        f1 = _wrapped(q1 - seed[0]) ** 2
-        for interval in _intervals(r, zz, links):
-            grid = _samples(r, zz, interval, seed, k, links)
+        q1, r, zz = found
+        q1 = _fix(q1)
+        f1 = difference(q1, seed[0]) ** 2
+        for interval in _intervals(arm, r, zz):
+            grid = _samples(arm, r, zz, interval, seed)
             for b in ids:
                 j = 1 if _SIGN_OF[b] > 0.0 else 0
                 fi, gi = 3 + 3 * j, 4 + 3 * j
@@ -297,28 +241,28 @@ def closest_scalar(point, seed, links, branch_ids):
                 if d < best_d:
                     end = 0 if interval[2] else (interval[3] if low == 0 else (
                         interval[4] if low == len(grid) - 1 else 0))
-                    best_d, best = d, (b, grid[low][1], r, q1, end)
+                    best_d, best = d, (b, grid[low][1], r, zz, q1, end)
                 for a, e in zip(grid, grid[1:], strict=False):
                     if a[gi] < 0.0 < e[gi]:
                         bound = 0.5 * (math.sqrt(a[fi] + f1) + math.sqrt(e[fi] + f1) - _ARC * _chord(a, e, j))
-                        pending.append((min(a[fi], e[fi]), bound, b, r, q1, f1, interval, a, e, gi))
+                        pending.append((min(a[fi], e[fi]), bound, b, r, zz, q1, f1, interval, a, e, gi))
     pending.sort(key=lambda item: item[0])
-    for _, bound, b, r, q1, f1, (c, h, periodic, *_), a, e, gi in pending:
+    for _, bound, b, r, zz, q1, f1, (c, h, periodic, *_), a, e, gi in pending:
         if bound >= best_d:
             continue
         sg = _SIGN_OF[b]
 
-        def slope_of(th, r=r, sg=sg, c=c, h=h, periodic=periodic):
+        def slope_of(th, r=r, zz=zz, sg=sg, c=c, h=h, periodic=periodic):
             if periodic:
-                return _single(r, zz, c + th, sg, seed, k)[1]
-            return _single(r, zz, c + h * math.sin(th), sg, seed, k)[1] * h * math.cos(th)
+                return _single(arm, r, zz, c + th, sg, seed)[1]
+            return _single(arm, r, zz, c + h * math.sin(th), sg, seed)[1] * h * math.cos(th)
 
         th = _root(a[0], e[0], a[gi], e[gi], slope_of, 1.0 if periodic else h)
         phi = c + th if periodic else c + h * math.sin(th)
-        dist = math.sqrt(_single(r, zz, phi, sg, seed, k)[0] + f1)
+        dist = math.sqrt(_single(arm, r, zz, phi, sg, seed)[0] + f1)
         if dist < best_d:
-            best_d, best = dist, (b, phi, r, q1, 0)
-    b, phi, r, q1, end = best
-    q = [q1, *(_fix(angle) for angle in _single(r, zz, phi, _SIGN_OF[b], seed, k, end)[2:])]
-    distance = math.sqrt(sum(_wrapped(angle - s) ** 2 for angle, s in zip(q, seed, strict=True)))
+            best_d, best = dist, (b, phi, r, zz, q1, 0)
+    b, phi, r, zz, q1, end = best
+    q = [q1, *(_fix(angle) for angle in _single(arm, r, zz, phi, _SIGN_OF[b], seed, end)[2:])]
+    distance = math.sqrt(sum(difference(angle, s) ** 2 for angle, s in zip(q, seed, strict=True)))
     return q, b, wrap(phi), distance

@@ -16,45 +16,16 @@ branch and pitch up to what its own residual accounts for.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from ...checks import as_point
 from ...errors import NoSolution
-from ...kinematics.dh import LinkLengths, fk_points, fk_position, jacobian
-from .branches import Branch, identify, solve_at_pitch
+from ..result import Validation
+from .branches import arm_of, identify, solve_at_pitch
 from .search import closest
 
 __all__ = ["Validation", "validate", "angle_distance"]
-
-
-@dataclass(frozen=True)
-class Validation:
-    """The verdict of :func:`validate`.
-
-    Attributes:
-        ok: both checks passed.
-        branch: the family branch of q.
-        pitch: q2+q3+q4, wrapped [rad].
-        q_closed_form: the family member q was compared with [rad], or None.
-        joint_difference: max |wrap(q - q_closed_form)| [rad] (inf if none).
-        position_error: |eq.1 FK(q) - target| [m].
-        correction: |pinv(J) e|, the first-order joint change the residual implies [rad].
-        singular: q is at (or next to) a singularity, where joints are only determined
-            to about sqrt(residual / reach) (see :func:`validate`).
-        joint_tolerance: the bound joint_difference was held to [rad].
-    """
-
-    ok: bool
-    branch: Branch
-    pitch: float
-    q_closed_form: np.ndarray | None
-    joint_difference: float
-    position_error: float
-    correction: float
-    singular: bool = False
-    joint_tolerance: float = 0.0
 
 
 def angle_distance(a, b) -> np.ndarray:
@@ -74,7 +45,7 @@ ELBOW = 1e-4
 """|sin q3| below which the elbow counts as straight or folded (a pitch-window end)."""
 
 
-def _difference(q, closed, target, links, error: float) -> float:
+def _difference(q, closed, target, arm, error: float) -> float:
     """max |wrap(q - closed)| over the joints, q1 measured against its own allowance.
 
     q1 turns the endpoint about the base axis, at the distance r of the target from it:
@@ -84,7 +55,7 @@ def _difference(q, closed, target, links, error: float) -> float:
         return math.inf
     diff = np.abs(angle_distance(q, closed))
     r = math.hypot(target[0], target[1])
-    slack = error + 1e-15 * links.reach
+    slack = error + 1e-15 * arm.reach
     # The endpoint is within |e| of the target, so at a distance r +- |e| from the axis: the
     # angle between the two about the axis is at most 2 asin(|e| / (r - |e|)).
     q1_allowance = math.pi if r <= 2.0 * slack else 2.0 * math.asin(min(1.0, slack / (r - slack)))
@@ -92,7 +63,7 @@ def _difference(q, closed, target, links, error: float) -> float:
     return float(np.max(diff))
 
 
-def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Validation:
+def validate(q, target, arm, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Validation:
     """Check the answer ``q`` [rad] for ``target`` [m] against the closed-form family.
 
     Regular configurations: q, after the first-order correction of its residual, must
@@ -114,34 +85,37 @@ def validate(q, target, links: LinkLengths, *, q_tol: float = 1e-9, p_tol: float
     """
     q = as_point(q, size=4, what="q")
     target = as_point(target, size=3, what="target")
-    residual = target - fk_position(q, links)
+    arm = arm_of(arm)
+    residual = target - arm.fk(q)
     error = float(np.linalg.norm(residual))
-    jac = jacobian(q, links)
+    jac = arm.jacobian(q)
     step = np.linalg.lstsq(jac, residual, rcond=1e-12)[0]
     if np.linalg.norm(step) > MAX_CORRECTION:  # next to a singularity: not a first-order matter
         step = np.zeros_like(step)
     corrected = q + step
-    branch, pitch = identify(corrected, links)
+    branch, pitch = identify(corrected, arm)
     try:
-        closed = solve_at_pitch(target, pitch, links, branch=branch, seed=corrected)
+        closed = solve_at_pitch(target, pitch, arm, branch=branch, seed=corrected)
     except NoSolution:
         closed = None
-    difference = _difference(corrected, closed, target, links, error)
+    difference = _difference(corrected, closed, target, arm, error)
     tolerance, singular = q_tol, False
-    if difference > q_tol and (np.linalg.svd(jac, compute_uv=False)[-1] < SINGULAR * links.reach
-                               or abs(math.sin(q[2])) < ELBOW):
+    if difference > q_tol and (np.linalg.svd(jac, compute_uv=False)[-1] < SINGULAR * arm.reach
+                               or abs(math.sin(arm.planar_angles(q.tolist())[2])) < ELBOW):
         singular = True
-        tolerance = q_tol + 10.0 * math.sqrt((error + 1e-15 * links.reach) / links.reach)
-        branch = identify(q, links)[0]
-        nearest = closest(target, q, links, branch=branch)
+        tolerance = q_tol + 10.0 * math.sqrt((error + 1e-15 * arm.reach) / arm.reach)
+        branch = identify(q, arm)[0]
+        nearest = closest(target, q, arm, branch=branch)
         closed, pitch = nearest.q, nearest.pitch
-        difference = _difference(q, closed, target, links, error)
-        wrist = fk_points(q, links)[3]
-        if np.linalg.norm(wrist - (0.0, 0.0, links.a1)) <= 1e-9 * links.reach + error:
+        difference = _difference(q, closed, target, arm, error)
+        _, t2, t3, _ = arm.planar_angles(q.tolist())
+        wrist = math.hypot(arm.a2 * math.cos(t2) + arm.a3 * math.cos(t2 + t3),
+                           arm.a2 * math.sin(t2) + arm.a3 * math.sin(t2 + t3))  # from the shoulder, in the plane
+        if wrist <= 1e-9 * arm.reach + error:
             # a2 = a3 and the elbow folded: the wrist is on the shoulder and q2 turns freely
             # (q4 with it, the pitch fixed); only FK can judge such a q.
             difference = 0.0
-    tol_p = p_tol * max(1.0, links.reach)
+    tol_p = p_tol * max(1.0, arm.reach)
     return Validation(
         ok=difference <= tolerance and error <= tol_p,
         branch=branch,

@@ -1,0 +1,37 @@
+"""One wrapping convention, (-pi, pi], in both the scalar and the array form."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from rrrr_pin.angles import difference, difference_array, wrap, wrap_array
+
+angles = st.floats(-1e4, 1e4)
+principal = st.floats(-math.pi, math.pi).map(lambda a: math.pi if a == -math.pi else a)
+
+
+@given(angles)
+def test_wrap_is_in_the_half_open_range_and_keeps_the_angle(a):
+    w = wrap(a)
+    assert -math.pi < w <= math.pi
+    assert math.isclose(math.cos(w), math.cos(a), abs_tol=1e-12) and math.isclose(math.sin(w), math.sin(a),
+                                                                                   abs_tol=1e-12)
+    assert math.isclose(wrap_array(np.array([a]))[0], w, abs_tol=4e-15)
+
+
+def test_minus_pi_is_pi():
+    assert wrap(-math.pi) == math.pi
+    assert wrap_array(np.array([-math.pi, math.pi]))[0] == math.pi
+    assert difference(-math.pi, 0.0) == math.pi
+
+
+@given(principal, principal)
+def test_difference_is_the_wrapped_difference(a, b):
+    d = difference(a, b)
+    assert -math.pi < d <= math.pi
+    assert math.isclose(d, wrap(a - b), abs_tol=1e-12) or math.isclose(abs(d), math.pi, abs_tol=1e-12)
+    assert difference_array(np.array([a]), np.array([b]))[0] == d
