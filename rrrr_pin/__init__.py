@@ -40,6 +40,11 @@ _LAZY = {
     "solve": "methods",
     "solve_all": "methods",
     "METHODS": "methods",
+    "IKResult": "ik.result",
+    "IKBatchResult": "ik.result",
+    "Status": "ik.result",
+    "NewtonOptions": "ik.newton",
+    "PaperOptions": "paper.newton",
 }
 """Name -> module (under rrrr_pin) that defines it, imported when the name is first used."""
 

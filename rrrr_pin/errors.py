@@ -12,6 +12,7 @@ __all__ = [
     "InvalidInput",
     "InvalidLinkLengths",
     "InvalidURDF",
+    "OutsideArmClass",
     "UnknownFrame",
     "Unreachable",
     "NoSolution",
@@ -48,6 +49,21 @@ class InvalidURDF(RrrrPinError):
         self.source = source
         self.why = why
         super().__init__(f"URDF {source}: {why}")
+
+
+class OutsideArmClass(RrrrPinError):
+    """A chain that is not a base-yaw + three-parallel-pitch arm, so the closed forms do not apply.
+
+    Attributes:
+        test: the structural test that failed (e.g. "parallel pitch axes"); why: what was found.
+
+    The numeric solvers (``newton``) still work on such a chain.
+    """
+
+    def __init__(self, test: str, why: str) -> None:
+        self.test = test
+        self.why = why
+        super().__init__(f"not a base-yaw + three-parallel-pitch arm ({test}): {why}")
 
 
 class UnknownFrame(RrrrPinError, KeyError):

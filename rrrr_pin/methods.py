@@ -1,82 +1,176 @@
-"""One entry point for every IK method of the RRRR arm, with a uniform result.
+"""One entry point for every IK method of the RRRR arm, a registry of the methods, one result type.
 
-Methods (``METHODS``):
+Methods (``METHODS``, in this order; :data:`REGISTRY` maps each name to its :class:`Method`):
 
 * ``newton`` (default): the corrected damped Newton-pinv on Pinocchio data
-  (:mod:`rrrr_pin.newton`), validated against the closed-form family.
+  (:mod:`rrrr_pin.ik.newton`), validated against the closed-form family.
+  Options: :class:`~rrrr_pin.ik.newton.NewtonOptions`.
 * ``paper``: InvKin_Newton.m as printed (:mod:`rrrr_pin.paper`), degrees and all.
+  Options: :class:`~rrrr_pin.paper.newton.PaperOptions`.
 * ``geometric``: InvKin_Geometric.m as printed (last link horizontal, elbow up).
 * ``closest``: the closed-form family member closest to the guess.
 * ``min-norm``: the closed-form family member of least joint-vector norm.
 
-Radians and metres in and out (``q_deg`` is a convenience); the paper method's guess
-may be given in degrees (``guess_deg``) so that its inputs are bit-exact.
+Every method returns an :class:`~rrrr_pin.ik.result.IKResult`. Radians and metres in and
+out (``q_deg`` is a convenience); the paper method's guess may be given in degrees
+(``guess_deg``) so that its inputs are bit-exact.
 """
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
+import pinocchio as pin
 
-from . import paper
 from .checks import as_point, as_vector
 from .errors import InvalidInput, RrrrPinError
 from .ik import family
 from .ik.batch import newton_batch
-from .ik.family import Validation, validate
-from .ik.newton import DEFAULT_MAX_ITER, DEFAULT_TOL, newton
+from .ik.family import validate
+from .ik.newton import NewtonOptions, newton_kernel
+from .ik.result import IKResult, Status
 from .kinematics.workspace import check_reachable
 from .paper import geometric
+from .paper.newton import PaperOptions, paper_kernel
 from .paper.tables import PAPER_GUESS, PAPER_GUESS_DEG
-from .robot.model import Robot, endpoint_position
+from .robot.model import Robot
 
 __all__ = [
     "METHODS",
-    "SolveResult",
+    "REGISTRY",
+    "Method",
     "solve",
     "solve_all",
 ]
 
-METHODS = ("newton", "paper", "geometric", "closest", "min-norm")
+
 @dataclass(frozen=True)
-class SolveResult:
-    """What :func:`solve` returns.
+class Method:
+    """One entry of :data:`REGISTRY`.
 
     Attributes:
-        method: the method name.
-        target: the target (3,) [m].
-        q: the answer (4,) [rad].
-        converged: the answer reaches the target (Newton: residual below tol; paper:
-            its step criterion met; closed forms: always True when they return).
-        status: ``converged`` or the solver's reason for stopping.
-        iterations: iterations (None for closed forms).
-        abs_err: the paper method's last step norm [deg] (None otherwise).
-        position_error: |FK(q) - target| from Pinocchio [m].
-        branch, pitch: the family branch and pitch [rad] of q (None if not validated).
-        validated: the family reproduces q at that branch and pitch (None: not checked).
-        validation: the full :class:`~rrrr_pin.validate.Validation` (or None).
-        iterates: (k+1, 4) iterates [rad] when ``record=True`` for iterative methods.
+        name: the method's name (as in :data:`METHODS` and ``--method``).
+        run: ``run(robot, target [m], seed [rad], seed_deg [deg], options, record) -> IKResult``
+            on inputs :func:`solve` has already checked (no family validation yet).
+        options: the method's options type (None: the method takes none).
+        iterative: the method iterates (it reports iterations and can record iterates).
+        validate_tol: the joint [rad] and position [m] tolerance its answers are validated to.
+        summary: one line for help texts.
     """
 
-    method: str
-    target: np.ndarray
-    q: np.ndarray
-    converged: bool
-    status: str
-    iterations: int | None
-    abs_err: float | None
-    position_error: float
-    branch: family.Branch | None
-    pitch: float | None
-    validated: bool | None
-    validation: Validation | None = None
-    iterates: np.ndarray | None = None
+    name: str
+    run: Callable[..., IKResult]
+    options: type | None
+    iterative: bool
+    validate_tol: float
+    summary: str
 
-    @property
-    def q_deg(self) -> np.ndarray:
-        """The answer in degrees."""
-        return np.degrees(self.q)
+    def make_options(self, options=None, *, tol=None, max_iter=None, respect_limits=None):
+        """The options to run with: ``options`` (or the defaults) with the old keywords applied.
+
+        ``tol`` is ``tol_m`` [m] for ``newton`` and ``tol_deg`` [deg] for ``paper`` (an
+        options object says which unambiguously); ``max_iter`` the iteration cap;
+        ``respect_limits`` applies to ``newton`` only (True elsewhere raises). Methods
+        without options ignore ``tol`` and ``max_iter``, as they always did.
+        Raises :class:`InvalidInput` for an options object of another method or a bad value.
+        """
+        if self.options is None:
+            if options is not None:
+                raise InvalidInput("options", options, f"are not taken by the {self.name} method")
+            if respect_limits:
+                raise InvalidInput("respect_limits", respect_limits, "applies to the newton method only")
+            return None
+        if options is None:
+            options = self.options()
+        elif not isinstance(options, self.options):
+            raise InvalidInput("options", options, f"must be a {self.options.__name__} for the {self.name} method")
+        fields = {f.name for f in dataclasses.fields(self.options)}
+        tol_field = "tol_m" if "tol_m" in fields else "tol_deg"
+        changes = {tol_field: tol, "max_iter": max_iter}
+        if "respect_limits" in fields:
+            changes["respect_limits"] = respect_limits
+        elif respect_limits:
+            raise InvalidInput("respect_limits", respect_limits, "applies to the newton method only")
+        changes = {k: v for k, v in changes.items() if v is not None}
+        return dataclasses.replace(options, **changes) if changes else options
+
+
+def _run_newton(robot, target, seed, seed_deg, options, record) -> IKResult:
+    return newton_kernel(robot.model, robot.data, robot.frame_id, target, seed, options, record=record)
+
+
+def _run_paper(robot, target, seed, seed_deg, options, record) -> IKResult:
+    return paper_kernel(robot.model, robot.data, robot.frame_id, target, seed_deg, options, record=record)
+
+
+def _closed_form(method: str, q, target, solution=None) -> IKResult:
+    return IKResult(
+        q=np.asarray(q, dtype=float),
+        status=Status.CONVERGED,
+        iterations=None,
+        residual=float("nan"),  # set by _finish
+        method=method,
+        target=target,
+        branch=None if solution is None else solution.branch,
+        pitch=None if solution is None else solution.pitch,
+        distance=None if solution is None else solution.distance,
+    )
+
+
+def _run_geometric(robot, target, seed, seed_deg, options, record) -> IKResult:
+    return _closed_form("geometric", geometric.paper_geometric(target, robot.links), target)
+
+
+def _run_closest(robot, target, seed, seed_deg, options, record) -> IKResult:
+    found = family.closest(target, seed, robot.links)
+    return _closed_form("closest", found.q, target, found)
+
+
+def _run_min_norm(robot, target, seed, seed_deg, options, record) -> IKResult:
+    found = family.min_norm(target, robot.links)
+    return _closed_form("min-norm", found.q, target, found)
+
+
+REGISTRY: Mapping[str, Method] = MappingProxyType({
+    m.name: m
+    for m in (
+        Method("newton", _run_newton, NewtonOptions, True, 1e-9, "corrected damped Newton (LM) on Pinocchio"),
+        # The paper's answers are only as exact as its 1e-6 deg step stop allows.
+        Method("paper", _run_paper, PaperOptions, True, 1e-5, "InvKin_Newton.m as printed (degrees)"),
+        Method("geometric", _run_geometric, None, False, 1e-9, "InvKin_Geometric.m (one branch)"),
+        Method("closest", _run_closest, None, False, 1e-9, "the family member nearest the guess"),
+        Method("min-norm", _run_min_norm, None, False, 1e-9, "the family member of least norm"),
+    )
+})
+"""Method name -> :class:`Method`, in the order of :data:`METHODS`."""
+
+METHODS = tuple(REGISTRY)
+"""The method names: ``("newton", "paper", "geometric", "closest", "min-norm")``."""
+
+
+def _method(method: str) -> Method:
+    spec = REGISTRY.get(method) if isinstance(method, str) else None
+    if spec is None:
+        raise InvalidInput("method", method, f"is not one of {', '.join(METHODS)}")
+    return spec
+
+
+def _finish(robot: Robot, spec: Method, result: IKResult, check: bool) -> IKResult:
+    """Pinocchio's FK error of the answer [m] and the family's verdict on it (``check``)."""
+    q = result.q
+    pin.forwardKinematics(robot.model, robot.data, q)
+    position = pin.updateFramePlacement(robot.model, robot.data, robot.frame_id).translation
+    residual = float(np.linalg.norm(position - result.target))
+    changes = {"residual": residual}
+    if check:
+        tol = spec.validate_tol
+        verdict = validate(q, result.target, robot.links, q_tol=tol, p_tol=tol)
+        changes.update(validation=verdict, branch=verdict.branch, pitch=verdict.pitch)
+    return dataclasses.replace(result, **changes)
 
 
 def solve(
@@ -86,100 +180,56 @@ def solve(
     method: str = "newton",
     guess=None,
     guess_deg=None,
-    tol: float | None = None,
-    max_iter: int | None = None,
-    respect_limits: bool = False,
+    options=None,
     record: bool = False,
     check: bool = True,
-) -> SolveResult:
+    tol: float | None = None,
+    max_iter: int | None = None,
+    respect_limits: bool | None = None,
+) -> IKResult:
     """Solve the position IK of ``robot``'s endpoint for ``target`` [m] with ``method``.
 
     Args:
-        robot: from :func:`rrrr_pin.model.load`.
+        robot: from :func:`rrrr_pin.robot.model.load`.
         target: (3,) [m].
         method: one of :data:`METHODS`.
         guess: seed (4,) [rad] for ``newton``, ``paper`` and ``closest``
             (default: :data:`PAPER_GUESS`). Not with ``guess_deg``.
         guess_deg: the same seed in degrees.
-        tol: ``newton``: residual tolerance [m] (default 1e-10); ``paper``: step-norm
-            tolerance [deg] (default 1e-6).
-        max_iter: iteration cap (default 100 for ``newton``, 100000 for ``paper``).
-        respect_limits: ``newton`` keeps iterates inside the URDF's joint limits.
-        record: keep the iterates of iterative methods.
-        check: validate the answer against the closed-form family.
+        options: the method's options, :class:`~rrrr_pin.ik.newton.NewtonOptions` or
+            :class:`~rrrr_pin.paper.newton.PaperOptions` (the unambiguous way to set them).
+        record: keep the iterates [rad] of iterative methods.
+        check: validate the answer against the closed-form family (sets ``validation``,
+            ``branch`` and ``pitch``).
+        tol: older shorthand: ``newton``: residual tolerance ``tol_m`` [m] (default 1e-10);
+            ``paper``: step-norm tolerance ``tol_deg`` [deg] (default 1e-6).
+        max_iter: older shorthand for the options' iteration cap (default 100 for
+            ``newton``, 100000 for ``paper``).
+        respect_limits: older shorthand: ``newton`` keeps iterates inside the URDF's joint limits.
+
+    Returns:
+        An :class:`~rrrr_pin.ik.result.IKResult`; its ``residual`` is Pinocchio's
+        |FK(q) - target| [m] at the returned q.
 
     Raises:
         Unreachable: the target is outside the workspace.
         NoSolution: ``geometric``'s branch has no solution for this target.
-        InvalidInput: an unknown method, a malformed target or guess, bad tol/max_iter.
+        InvalidInput: an unknown method, a malformed target or guess, bad options.
     """
-    if method not in METHODS:
-        raise InvalidInput("method", method, f"is not one of {', '.join(METHODS)}")
+    spec = _method(method)
+    opts = spec.make_options(options, tol=tol, max_iter=max_iter, respect_limits=respect_limits)
     if guess is not None and guess_deg is not None:
         raise InvalidInput("guess", (guess, guess_deg), "give guess (rad) or guess_deg, not both")
-    links = robot.links
-    target = check_reachable(target, links)
+    target = check_reachable(target, robot.links)
     if guess_deg is not None:
-        seed_deg = as_vector(guess_deg, size=4, what="guess").astype(float)
+        seed_deg = as_point(guess_deg, size=4, what="guess")
         seed = np.radians(seed_deg)
+    elif guess is not None:
+        seed = as_point(guess, size=4, what="guess")
+        seed_deg = np.degrees(seed)
     else:
-        seed = as_vector(PAPER_GUESS if guess is None else guess, size=4, what="guess").astype(float)
-        seed_deg = np.degrees(seed) if guess is not None else np.array(PAPER_GUESS_DEG)
-    if seed.shape != (4,):
-        raise InvalidInput("guess", seed.tolist(), "must be one vector of 4 angles")
-    model, data, frame = robot.model, robot.data, robot.frame_id
-    iterations = abs_err = iterates = None
-    status = "converged"
-    if method == "newton":
-        result = newton(
-            model, data, frame, target, seed,
-            tol=DEFAULT_TOL if tol is None else tol,
-            max_iter=DEFAULT_MAX_ITER if max_iter is None else max_iter,
-            respect_limits=respect_limits, record=record,
-        )
-        q, converged, status, iterations = result.q, result.converged, result.status, result.iterations
-        iterates = result.iterates
-    elif method == "paper":
-        result = paper.paper_newton(
-            model, data, frame, target, seed_deg,
-            tol=paper.PAPER_TOL if tol is None else tol,
-            max_iter=100_000 if max_iter is None else max_iter, record=record,
-        )
-        q, converged = np.radians(result.q_deg), result.converged
-        status = "converged" if converged else "max_iter"
-        iterations, abs_err = result.iterations, result.abs_err
-        iterates = None if result.iterates_deg is None else np.radians(result.iterates_deg)
-    elif method == "geometric":
-        q, converged = geometric.paper_geometric(target, links), True
-    elif method == "closest":
-        q, converged = family.closest(target, seed, links).q, True
-    else:
-        q, converged = family.min_norm(target, links).q, True
-    return _result(robot, method, target, q, converged, status, iterations, abs_err, iterates, check)
-
-
-def _result(robot, method, target, q, converged, status, iterations, abs_err, iterates, check) -> SolveResult:
-    """The uniform result: Pinocchio's FK error and the family's verdict on ``q``."""
-    q = np.asarray(q, dtype=float)
-    position_error = float(np.linalg.norm(endpoint_position(robot.model, robot.data, q, robot.frame_id) - target))
-    # The paper's answers are only as exact as its 1e-6 deg step stop allows.
-    tol = 1e-5 if method == "paper" else 1e-9
-    verdict = validate(q, target, robot.links, q_tol=tol, p_tol=tol) if check else None
-    return SolveResult(
-        method=method,
-        target=target,
-        q=q,
-        converged=bool(converged),
-        status=status,
-        iterations=iterations,
-        abs_err=abs_err,
-        position_error=position_error,
-        branch=None if verdict is None else verdict.branch,
-        pitch=None if verdict is None else verdict.pitch,
-        validated=None if verdict is None else verdict.ok,
-        validation=verdict,
-        iterates=iterates,
-    )
+        seed, seed_deg = np.array(PAPER_GUESS), np.array(PAPER_GUESS_DEG)
+    return _finish(robot, spec, spec.run(robot, target, seed, seed_deg, opts, record), check)
 
 
 def solve_all(
@@ -188,15 +238,17 @@ def solve_all(
     *,
     method: str = "newton",
     guesses_deg=None,
+    options=None,
+    check: bool = True,
     tol: float | None = None,
     max_iter: int | None = None,
-    respect_limits: bool = False,
-    check: bool = True,
-) -> list[SolveResult | RrrrPinError]:
-    """Solve many targets; one entry per target: its result, or the error it raised.
+    respect_limits: bool | None = None,
+) -> list[IKResult | RrrrPinError]:
+    """Solve many targets; one entry per target: its :class:`IKResult`, or the error it raised.
 
-    ``newton`` runs the vectorised :func:`rrrr_pin.batch.newton_batch` (targets it does
-    not converge are retried by the single solver with its restarts); ``closest`` and
+    ``newton`` runs the vectorised :func:`rrrr_pin.ik.batch.newton_batch` (targets it does
+    not converge are retried by the single solver with its restarts; with
+    ``respect_limits`` every target goes to the single solver); ``closest`` and
     ``min-norm`` run the family's batch searches; ``paper`` and ``geometric`` go one by
     one. A bad target does not stop the others.
 
@@ -205,8 +257,8 @@ def solve_all(
         guesses_deg: (N, 4) or (4,) seeds [deg] (default: the paper's guess).
         Other arguments as :func:`solve`.
     """
-    if method not in METHODS:
-        raise InvalidInput("method", method, f"is not one of {', '.join(METHODS)}")
+    spec = _method(method)
+    opts = spec.make_options(options, tol=tol, max_iter=max_iter, respect_limits=respect_limits)
     rows = list(targets)
     n = len(rows)
     guesses = as_vector(PAPER_GUESS_DEG if guesses_deg is None else guesses_deg, size=4, what="guesses")
@@ -224,25 +276,30 @@ def solve_all(
             out[i] = exc
     idx = np.array(reachable, dtype=int)
     links = robot.links
-    if method == "newton" and not respect_limits and len(idx):
+    if method == "newton" and not opts.respect_limits and len(idx):
         batch = newton_batch(points[idx], np.radians(guesses[idx]), links,
-                             tol=DEFAULT_TOL if tol is None else tol,
-                             max_iter=DEFAULT_MAX_ITER if max_iter is None else max_iter)
+                             tol=opts.tol_m, max_iter=opts.max_iter, damping=opts.damping)
         for k, i in enumerate(idx):
-            if batch.converged[k]:
-                out[i] = _result(robot, method, points[i], batch.q[k], True, "converged",
-                                 int(batch.iterations[k]), None, None, check)
+            if batch.status[k] is Status.CONVERGED:
+                row = IKResult(q=batch.q[k], status=Status.CONVERGED, iterations=int(batch.iterations[k]),
+                               residual=float(batch.residual[k]), method=method, target=points[i])
+                out[i] = _finish(robot, spec, row, check)
         idx = np.array([i for i in idx if out[i] is None], dtype=int)
     elif method in ("closest", "min-norm") and len(idx):
         found = (family.closest_batch(points[idx], np.radians(guesses[idx]), links) if method == "closest"
                  else family.min_norm_batch(points[idx], links))
         for k, i in enumerate(idx):
-            out[i] = _result(robot, method, points[i], found.q[k], True, "converged", None, None, None, check)
+            b = int(found.branch[k])
+            row = IKResult(q=found.q[k], status=Status.CONVERGED, iterations=None, residual=float("nan"),
+                           method=method, target=points[i], branch=family.BRANCHES[b] if b >= 0 else None,
+                           pitch=float(found.pitch[k]) if b >= 0 else None, distance=float(found.distance[k]))
+            out[i] = _finish(robot, spec, row, check)
         idx = idx[:0]
-    for i in idx:
+    for i in idx:  # one by one, on the inputs checked above
+        seed_deg = np.array(guesses[i])
         try:
-            out[i] = solve(robot, points[i], method=method, guess_deg=guesses[i], tol=tol, max_iter=max_iter,
-                           respect_limits=respect_limits, check=check)
+            result = spec.run(robot, points[i], np.radians(seed_deg), seed_deg, opts, False)
+            out[i] = _finish(robot, spec, result, check)
         except RrrrPinError as exc:
             out[i] = exc
     return out

@@ -10,11 +10,15 @@ import numpy as np
 import pytest
 
 from rrrr_pin.cli import main
+from rrrr_pin.ik.result import to_json
 from rrrr_pin.kinematics.dh import fk_position
+from rrrr_pin.methods import solve
 from rrrr_pin.paper import TABLE2
+from rrrr_pin.paper.tables import PAPER_GUESS_DEG
+from rrrr_pin.robot.model import load
 
 FIELDS = {"method", "target", "q_deg", "q_rad", "iterations", "abs_err", "position_error", "converged",
-          "branch", "pitch_deg", "validated"}
+          "status", "branch", "pitch_deg", "validated"}
 
 
 def run(capsys, *argv):
@@ -28,7 +32,10 @@ def test_json_contract_for_every_method(capsys, method):
     code, out, err = run(capsys, "solve", "1.5", "-1", "2.5", "--method", method, "--json")
     assert code == 0, err
     obj = json.loads(out)
-    assert FIELDS <= set(obj)
+    assert set(obj) == FIELDS
+    # The object is to_json of the library's result, nothing added or changed on the way.
+    assert obj == to_json(solve(load(), [1.5, -1.0, 2.5], method=method, guess_deg=PAPER_GUESS_DEG))
+    assert obj["status"] == "converged"
     assert obj["method"] == method and obj["target"] == [1.5, -1.0, 2.5]
     assert obj["q_rad"] == pytest.approx(np.radians(obj["q_deg"]).tolist())
     assert np.linalg.norm(fk_position(obj["q_rad"]) - [1.5, -1, 2.5]) < (5e-6 if method == "paper" else 1e-10)
@@ -90,7 +97,7 @@ def test_unreachable_with_json_prints_error_object(capsys):
 
 def test_not_converged_exits_non_zero(capsys):
     code, out, _ = run(capsys, "solve", "1.5", "-1", "2.5", "--method", "paper", "--max-iter", "10", "--json")
-    assert code == 1 and json.loads(out)["converged"] is False
+    assert code == 1 and json.loads(out)["converged"] is False and json.loads(out)["status"] == "max_iter"
 
 
 def test_batch_file_with_a_bad_row(tmp_path, capsys):
@@ -108,7 +115,7 @@ def test_batch_file_with_a_bad_row(tmp_path, capsys):
     assert "error" in objs[2] and "line 4" in objs[2]["error"]["message"]
     assert objs[3]["error"]["type"] == "Unreachable"
     good = [o for o in objs if "error" not in o]
-    assert len(good) == 5
+    assert len(good) == 5 and all(set(o) == FIELDS | {"line"} for o in good)
     for obj, target in zip(good, targets):
         assert obj["target"] == pytest.approx(target.tolist(), abs=0)
         assert np.linalg.norm(fk_position(obj["q_rad"]) - target) < 1e-10

@@ -50,13 +50,16 @@ def _newton(report, row):
 def test_table2_cells_match_the_printed_precision(report, row):
     case = _newton(report, row)
     ours = case["paper"]
-    assert [f"{v:.4f}" for v in ours["q_deg"]] == [f"{v:.4f}" for v in row.q_deg]
-    assert f"{np.linalg.norm(ours['q_deg']):.2f}" == f"{row.norm:.2f}"
+    q_deg = ours["details"]["q_deg"]  # the paper's own degree vector
+    assert ours["method"] == "paper" and ours["status"] == "converged"
+    assert np.allclose(np.radians(q_deg), ours["q"], rtol=0, atol=1e-15)
+    assert [f"{v:.4f}" for v in q_deg] == [f"{v:.4f}" for v in row.q_deg]
+    assert f"{np.linalg.norm(q_deg):.2f}" == f"{row.norm:.2f}"
     assert ours["iterations"] == row.iterations
     assert f"{ours['abs_err']:.4e}" == f"{row.abs_err:.4e}"
     # The report's own verdicts agree with ours, and the answer is a real IK solution.
     assert all(check["matches"] for check in case["checks"])
-    assert np.linalg.norm(fk_position(np.radians(ours["q_deg"])) - np.array(row.target)) < 5e-6
+    assert np.linalg.norm(fk_position(np.radians(q_deg)) - np.array(row.target)) < 5e-6
 
 
 @pytest.mark.parametrize("row", TABLE3, ids=lambda r: f"test{r.test}")
@@ -117,14 +120,16 @@ def test_normalizer_fires_at_iteration_2_on_zero_seeds_and_changes_their_rows(re
     for row in TABLE2:
         case = _newton(report, row)
         if row.guess_deg == (0.0, 0.0, 0.0, 0.0):
-            assert case["paper"]["normalizer_iterations"] == [2]
+            assert case["paper"]["details"]["normalizer_iterations"] == [2]
             bare = case["without_normalizer"]
+            bare_deg = bare["details"]["q_deg"]
             printed = [f"{v:.4f}" for v in row.q_deg]
-            assert [f"{v:.4f}" for v in bare["q_deg"]] != printed or bare["iterations"] != row.iterations
+            assert [f"{v:.4f}" for v in bare_deg] != printed or bare["iterations"] != row.iterations
+            assert bare["details"]["normalizer_iterations"] == []
             # Without it the iteration still lands on a solution, just not the printed one.
-            assert np.linalg.norm(fk_position(np.radians(bare["q_deg"])) - np.array(row.target)) < 5e-6
+            assert np.linalg.norm(fk_position(np.radians(bare_deg)) - np.array(row.target)) < 5e-6
         else:
-            assert case["paper"]["normalizer_iterations"] == []
+            assert case["paper"]["details"]["normalizer_iterations"] == []
 
 
 def test_predicted_iterations_track_the_observed_ones(report):
@@ -142,7 +147,7 @@ def test_geometric_coverage_agrees_with_an_independent_monte_carlo(report):
     solved = 0
     for point in inside:
         try:
-            q = paper_geometric(point)
+            q = paper_geometric(point, PAPER_LINKS)
         except NoSolution:
             continue
         assert np.linalg.norm(fk_position(q) - point) < 1e-9
@@ -155,7 +160,7 @@ def test_named_unsolvable_target_is_reachable_and_unsolved(report):
     example = np.array(report["json"]["coverage"]["example"])
     assert np.linalg.norm(example - [0.0, 0.0, 2.0]) <= 2.5
     with pytest.raises(NoSolution):
-        paper_geometric(example)
+        paper_geometric(example, PAPER_LINKS)
     assert "[" + ", ".join(f"{v:.4f}" for v in example) + "] m" in report["stdout"]
 
 

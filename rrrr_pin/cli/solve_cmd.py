@@ -3,8 +3,9 @@
 Angles on the command line and in ``q_deg`` are degrees; positions are metres.
 ``--json`` prints one object per target with the fields ``method``, ``target``,
 ``q_deg``, ``q_rad``, ``iterations``, ``abs_err``, ``position_error``, ``converged``,
-``branch``, ``pitch_deg``, ``validated`` (a stable contract: fields are added, never
-renamed). Exit 0 when every target is solved, 1 when one is not, 2 for bad input.
+``status``, ``branch``, ``pitch_deg``, ``validated`` (and ``line`` in a batch), made by
+:func:`rrrr_pin.ik.result.to_json` (a stable contract: fields are added, never renamed).
+Exit 0 when every target is solved, 1 when one is not, 2 for bad input.
 """
 
 from __future__ import annotations
@@ -14,11 +15,12 @@ import math
 import sys
 
 from ..errors import InvalidInput, RrrrPinError
-from ..methods import METHODS, SolveResult, solve, solve_all
+from ..ik.result import IKResult, to_json
+from ..methods import METHODS, solve, solve_all
 from ..paper.tables import PAPER_GUESS_DEG
 from ._common import add_robot_options, fail, finite_float, positive_float, positive_int, print_json, robot_from_args
 
-__all__ = ["register", "run", "result_object"]
+__all__ = ["register", "run"]
 
 
 def register(sub) -> None:
@@ -43,38 +45,19 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def result_object(result: SolveResult) -> dict:
-    """The JSON object of one solved target (the CLI contract)."""
-    branch = None if result.branch is None else {"shoulder": result.branch.shoulder, "elbow": result.branch.elbow}
-    return {
-        "method": result.method,
-        "target": [float(v) for v in result.target],
-        "q_deg": [float(v) for v in result.q_deg],
-        "q_rad": [float(v) for v in result.q],
-        "iterations": result.iterations,
-        "abs_err": result.abs_err,
-        "position_error": result.position_error,
-        "converged": result.converged,
-        "status": result.status,
-        "branch": branch,
-        "pitch_deg": None if result.pitch is None else math.degrees(result.pitch),
-        "validated": result.validated,
-    }
-
-
-def _solve_one(robot, args, target, guess_deg) -> SolveResult:
+def _solve_one(robot, args, target, guess_deg) -> IKResult:
     return solve(robot, target, method=args.method, guess_deg=guess_deg, tol=args.tol, max_iter=args.max_iter,
                  respect_limits=args.respect_limits)
 
 
-def _human(result: SolveResult) -> str:
+def _human(result: IKResult) -> str:
     q = " ".join(f"{v:10.4f}" for v in result.q_deg)
     lines = [
         f"method          {result.method}",
         f"target [m]      {' '.join(f'{v:g}' for v in result.target)}",
         f"q [deg]         {q}",
         f"|q| [deg]       {math.sqrt(sum(v * v for v in result.q_deg)):.2f}",
-        f"converged       {result.converged} ({result.status})",
+        f"converged       {result.converged} ({result.status.value})",
         f"position error  {result.position_error:.3e} m",
     ]
     if result.iterations is not None:
@@ -88,14 +71,14 @@ def _human(result: SolveResult) -> str:
     return "\n".join(lines)
 
 
-def _report(result: SolveResult, args) -> int:
+def _report(result: IKResult, args) -> int:
     if args.json:
-        print_json(result_object(result))
+        print_json(to_json(result))
     else:
         print(_human(result))
     ok = result.converged and result.validated is not False
     if not ok and not args.json:
-        print(f"error: {result.method} did not solve the target ({result.status}, "
+        print(f"error: {result.method} did not solve the target ({result.status.value}, "
               f"position error {result.position_error:.3e} m)", file=sys.stderr)
     return 0 if ok else 1
 
@@ -180,16 +163,17 @@ def _run_batch(args) -> int:
     return 0 if failures == 0 else 1
 
 
-def _emit(result: SolveResult, args, line: int) -> bool:
+def _emit(result: IKResult, args, line: int) -> bool:
     ok = result.converged and result.validated is not False
     if args.json:
-        obj = result_object(result)
+        obj = to_json(result)
         obj["line"] = line
         print_json(obj)
     else:
         q = " ".join(f"{v:.6f}" for v in result.q_deg)
         print(f"{line}: {' '.join(f'{v:g}' for v in result.target)} -> {q} deg "
-              f"({'ok' if ok else result.status}, err {result.position_error:.1e} m)")
+              f"({'ok' if ok else result.status.value}, err {result.position_error:.1e} m)")
     if not ok:
-        print(f"error: line {line}: {result.method} did not solve the target ({result.status})", file=sys.stderr)
+        print(f"error: line {line}: {result.method} did not solve the target ({result.status.value})",
+              file=sys.stderr)
     return ok

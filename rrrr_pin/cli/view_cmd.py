@@ -16,14 +16,15 @@ import threading
 import numpy as np
 
 from ..errors import InvalidInput, NoSolution
+from ..ik.result import IKResult
 from ..io import check_output_path, write_atomic
-from ..methods import METHODS, SolveResult, solve
+from ..methods import METHODS, REGISTRY, solve
 from ._common import add_robot_options, finite_float, output_file, robot_from_args
 
 __all__ = ["register", "run", "scene_for"]
 
 DEFAULT_PORT = 7000
-ITERATIVE = ("newton", "paper")
+ITERATIVE = tuple(name for name, method in REGISTRY.items() if method.iterative)
 
 
 def _port(text: str) -> int:
@@ -58,12 +59,12 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def _label(result: SolveResult) -> str:
+def _label(result: IKResult) -> str:
     branch = "" if result.branch is None else f" {result.branch}"
     return f"{result.method}{branch}"
 
 
-def scene_for(robot, result: SolveResult, *, all_branches: bool = False, animate: bool = False):
+def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: bool = False):
     """The :class:`~rrrr_pin.viz.Scene` of a solve: the answer, the target, ghosts, iterates."""
     from ..ik import family
     from ..viz.scene import Arm, Scene

@@ -1,6 +1,6 @@
 """Vectorised corrected Newton for many targets at once (numpy, no Python loop over targets).
 
-The same damped Newton (Levenberg-Marquardt) step as :mod:`rrrr_pin.newton`,
+The same damped Newton (Levenberg-Marquardt) step as :mod:`rrrr_pin.ik.newton`,
 ``dq = J^T (J J^T + lambda I)^-1 e`` with ``lambda = damping |e|^2``, on the closed-form
 FK (eq. 1) and Jacobian (eq. 2) of the RRRR arm. Radians and metres. How it is fast:
 
@@ -26,7 +26,6 @@ Each target's result depends only on its own target and seed. Memory is linear i
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -35,8 +34,9 @@ from ..errors import InvalidInput
 from ..kinematics.dh import LinkLengths
 from ..kinematics.fastmath import sincos_into
 from .newton import DEFAULT_MAX_ITER, DEFAULT_TOL
+from .result import IKBatchResult, Status
 
-__all__ = ["BatchNewtonResult", "newton_batch", "CHUNK", "BOUND"]
+__all__ = ["newton_batch", "CHUNK", "BOUND"]
 
 BOUND = 1e6
 """rad: the absolute angles p are clipped to [-BOUND, BOUND] (sin and cos stay exact there)."""
@@ -46,24 +46,6 @@ CHUNK = 8192
 
 _TWO_PI_HI = 6.28318530717958623200e00  # 2 pi = hi + lo
 _TWO_PI_LO = 2.44929359829470635445e-16
-
-
-@dataclass(frozen=True)
-class BatchNewtonResult:
-    """Per-target outcome of :func:`newton_batch` (arrays of length N).
-
-    Attributes:
-        q: (N, 4) answers, wrapped to [-pi, pi] [rad].
-        converged: (N,) residual below tol.
-        iterations: (N,) Newton steps each target took.
-        position_error: (N,) |FK(q) - target| [m] (eq. 1).
-
-    """
-
-    q: np.ndarray
-    converged: np.ndarray
-    iterations: np.ndarray
-    position_error: np.ndarray
 
 
 class _Slots:
@@ -252,7 +234,7 @@ def newton_batch(
     tol: float = DEFAULT_TOL,
     max_iter: int = DEFAULT_MAX_ITER,
     damping: float = 0.1,
-) -> BatchNewtonResult:
+) -> IKBatchResult:
     """Solve N position-IK problems of the RRRR arm at once.
 
     Args:
@@ -261,8 +243,12 @@ def newton_batch(
         links: the arm's link lengths [m].
         tol: per-target residual tolerance [m].
         max_iter: iteration cap per target.
-        damping: LM damping, lambda = damping * |e|^2 (as :func:`rrrr_pin.newton.newton`).
+        damping: LM damping, lambda = damping * |e|^2 (as :func:`rrrr_pin.ik.newton.newton`).
 
+    Returns:
+        An :class:`IKBatchResult`: q (N, 4) wrapped to [-pi, pi] [rad], status
+        ``CONVERGED`` (residual below ``tol``) or ``MAX_ITER`` per row, iterations,
+        residual [m]; branch -1 and pitch NaN (not identified); no row errors.
     """
     targets = as_vector(targets, size=3, what="targets").reshape(-1, 3)
     n = len(targets)
@@ -272,10 +258,7 @@ def newton_batch(
     check_stop(tol, max_iter, unit="m")
     damping = check_damping(damping)
     if n == 0:
-        empty = np.empty(0)
-        return BatchNewtonResult(
-            q=np.empty((0, 4)), converged=empty > 0, iterations=np.empty(0, np.int64), position_error=empty
-        )
+        return _result(np.empty((0, 4)), np.empty(0), np.empty(0, np.int64), tol)
     new = np.empty((_ROWS, n))
     seeds = seeds.reshape(-1, 4)
     new[0:2] = seeds[:, 0:2].T  # absolute angles (q1, q2, q2+q3, q2+q3+q4)
@@ -299,4 +282,13 @@ def newton_batch(
     q = p.T  # (N, 4), column-major: a C-order copy would cost a pass over 32 MB per million
     error = out[4].copy()
     iterations = out[5].astype(np.int64)
-    return BatchNewtonResult(q=q, converged=error < tol, iterations=iterations, position_error=error)
+    return _result(q, error, iterations, tol)
+
+
+def _result(q: np.ndarray, error: np.ndarray, iterations: np.ndarray, tol: float) -> IKBatchResult:
+    n = len(error)
+    status = np.empty(n, dtype=object)
+    status.fill(Status.MAX_ITER)  # not np.full: it would store the member as a plain str
+    status[error < tol] = Status.CONVERGED
+    return IKBatchResult(q=q, status=status, iterations=iterations, residual=error,
+                         branch=np.full(n, -1, dtype=np.int64), pitch=np.full(n, math.nan), errors=(None,) * n)

@@ -16,6 +16,7 @@ Any Pinocchio model and frame will do (UR5, Panda, ...): it is position-only.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -24,12 +25,21 @@ from operator import mul
 import numpy as np
 import pinocchio as pin
 
-from ..checks import as_vector, check_count, check_damping, check_stop
+from ..angles import wrap as wrap_angle
+from ..checks import as_point, check_count, check_damping, check_stop
 from ..errors import InvalidInput
 from ..robot.model import check_frame
-from .family.branches import wrap
+from .result import IKResult, Status
 
-__all__ = ["NewtonResult", "newton", "wrap_angles", "DEFAULT_TOL", "DEFAULT_MAX_ITER"]
+__all__ = [
+    "NewtonOptions",
+    "newton",
+    "newton_kernel",
+    "random_configuration",
+    "wrap_angles",
+    "DEFAULT_TOL",
+    "DEFAULT_MAX_ITER",
+]
 
 DEFAULT_TOL = 1e-10
 """Default position tolerance [m]."""
@@ -41,30 +51,42 @@ STALL_STEPS = 12
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
+def _check_flag(value, what: str) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidInput(what, value, "must be True or False")
+    return bool(value)
+
+
 @dataclass(frozen=True)
-class NewtonResult:
-    """Outcome of :func:`newton`.
+class NewtonOptions:
+    """Options of :func:`newton` (validated when made: :class:`InvalidInput` names a bad one).
 
     Attributes:
-        q: final configuration (model.nq,) [rad for revolute joints].
-        converged: True only when the position residual is below ``tol``.
-        status: ``"converged"``, ``"max_iter"`` (cap reached), ``"stalled"`` (the step
-            vanished before the residual did: a singularity or a joint limit it cannot
-            leave) or ``"joint_limit"`` (``respect_limits`` and the answer sits on a limit
-            without converging).
-        iterations: Newton steps taken.
-        position_error: |FK(q) - target| [m].
-        restarts: random restarts used (0 = the given seed sufficed).
-        iterates: (k+1, nq) configurations visited, seed first, when ``record=True``.
+        tol_m: stop when |FK(q) - target| < tol_m [m].
+        max_iter: iteration cap per attempt.
+        damping: lambda = damping * |e|^2 [1/m^2]; 0 gives plain Gauss-Newton.
+        restarts: extra attempts from uniformly random configurations within the
+            limits (or [-pi, pi] [rad]) when an attempt does not converge.
+        respect_limits: project every iterate onto the model's position limits.
+        wrap: wrap the answer's revolute angles to (-pi, pi] [rad] (where limits allow).
     """
 
-    q: np.ndarray
-    converged: bool
-    status: str
-    iterations: int
-    position_error: float
-    restarts: int = 0
-    iterates: np.ndarray | None = None
+    tol_m: float = DEFAULT_TOL
+    max_iter: int = DEFAULT_MAX_ITER
+    damping: float = 0.1
+    restarts: int = 4
+    respect_limits: bool = False
+    wrap: bool = True
+
+    def __post_init__(self) -> None:
+        check_stop(self.tol_m, self.max_iter, unit="m")
+        set_ = object.__setattr__
+        set_(self, "tol_m", float(self.tol_m))
+        set_(self, "max_iter", int(self.max_iter))
+        set_(self, "damping", check_damping(self.damping))
+        set_(self, "restarts", check_count(self.restarts, "restarts", minimum=0))
+        set_(self, "respect_limits", _check_flag(self.respect_limits, "respect_limits"))
+        set_(self, "wrap", _check_flag(self.wrap, "wrap"))
 
 
 @lru_cache(maxsize=16)
@@ -85,15 +107,10 @@ def wrap_angles(q: np.ndarray, model: pin.Model) -> np.ndarray:
     out = np.array(q, dtype=float).tolist()
     lower, upper = model.lowerPositionLimit.tolist(), model.upperPositionLimit.tolist()
     for i in _revolute_indices(model):
-        wrapped = wrap(out[i])
+        wrapped = wrap_angle(out[i])
         if lower[i] - 1e-12 <= wrapped <= upper[i] + 1e-12:
             out[i] = wrapped
     return np.array(out)
-
-
-def _check_options(tol: float, max_iter: int, damping: float) -> None:
-    check_stop(tol, max_iter, unit="m")
-    check_damping(damping)
 
 
 def _solve3(a00, a01, a02, a11, a12, a22, ex, ey, ez):
@@ -149,15 +166,23 @@ class _Progress:
 
 
 def _solve(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record):
-    """One LM run from ``q``; returns (q, status, iterations, error, iterates).
+    """One LM run from ``q``; returns (q, status, iterations, error [m], iterates).
 
-    The hot loop works on Python floats: for 3xN matrices this beats numpy's per-call
-    overhead. One Pinocchio call per iteration (computeFrameJacobian also updates the
-    frame placement, read through a live reference to ``data.oMf[frame]``). Models
-    with four coordinates (the RRRR arm) take an unrolled path.
+    Models with four coordinates (the RRRR arm) take the unrolled :func:`_solve4`, all
+    others the generic :func:`_solve_generic`; both are the same iteration.
     """
     if model.nq == model.nv == 4:
         return _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record)
+    return _solve_generic(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record)
+
+
+def _solve_generic(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record):
+    """One LM run from ``q`` for any model; returns (q, status, iterations, error [m], iterates).
+
+    The hot loop works on Python floats: for 3xN matrices this beats numpy's per-call
+    overhead. One Pinocchio call per iteration (computeFrameJacobian also updates the
+    frame placement, read through a live reference to ``data.oMf[frame]``).
+    """
     nq_is_nv = model.nq == model.nv
     tol2 = tol * tol
     tx, ty, tz = float(target[0]), float(target[1]), float(target[2])
@@ -172,14 +197,15 @@ def _solve(model, data, frame, target, q, tol, max_iter, damping, lower, upper, 
         ex, ey, ez = tx - x, ty - y, tz - z
         err2 = ex * ex + ey * ey + ez * ez
         if err2 < tol2:
-            return q, "converged", it, math.sqrt(err2), iterates
+            return q, Status.CONVERGED, it, math.sqrt(err2), iterates
         if it == max_iter:
             break
         if progress.stalled(err2):
-            return q, "stalled", it, math.sqrt(err2), iterates
+            return q, Status.STALLED, it, math.sqrt(err2), iterates
         j0, j1, j2 = jac[:3].tolist()
         lam = damping * err2
-        a00, a11, a22 = lam + sum(map(mul, j0, j0)), lam + sum(map(mul, j1, j1)), lam + sum(map(mul, j2, j2))
+        # sum(..., lam) adds in the order _solve4 does (lam first): the two paths agree bit for bit.
+        a00, a11, a22 = sum(map(mul, j0, j0), lam), sum(map(mul, j1, j1), lam), sum(map(mul, j2, j2), lam)
         a01, a02, a12 = sum(map(mul, j0, j1)), sum(map(mul, j0, j2)), sum(map(mul, j1, j2))
         det = a00 * (a11 * a22 - a12 * a12) + a01 * (a02 * a12 - a01 * a22) + a02 * (a01 * a12 - a02 * a11)
         if det > ILL_CONDITIONED * a00 * a11 * a22:
@@ -192,7 +218,7 @@ def _solve(model, data, frame, target, q, tol, max_iter, damping, lower, upper, 
             np.clip(q, lower, upper, out=q)
         if record:
             iterates.append(q.copy())
-    return q, "max_iter", max_iter, math.sqrt(err2), iterates
+    return q, Status.MAX_ITER, max_iter, math.sqrt(err2), iterates
 
 
 def _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record):
@@ -217,7 +243,7 @@ def _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper,
         ex, ey, ez = tx - x, ty - y, tz - z
         err2 = ex * ex + ey * ey + ez * ez
         if err2 < tol2:
-            return q, "converged", it, math.sqrt(err2), iterates
+            return q, Status.CONVERGED, it, math.sqrt(err2), iterates
         if it == max_iter:
             break
         if err2 < 0.98 * best:  # the stall test of _Progress, inlined
@@ -225,7 +251,7 @@ def _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper,
         else:
             since += 1
             if since >= STALL_STEPS:
-                return q, "stalled", it, math.sqrt(err2), iterates
+                return q, Status.STALLED, it, math.sqrt(err2), iterates
         (p0, p1, p2, p3), (r0, r1, r2, r3), (s0, s1, s2, s3) = jac[:3].tolist()
         lam = damping * err2
         a00 = lam + p0 * p0 + p1 * p1 + p2 * p2 + p3 * p3
@@ -261,54 +287,53 @@ def _solve4(model, data, frame, target, q, tol, max_iter, damping, lower, upper,
         q[0], q[1], q[2], q[3] = q0, q1, q2, q3
         if record:
             iterates.append(q.copy())
-    return q, "max_iter", max_iter, math.sqrt(err2), iterates
+    return q, Status.MAX_ITER, max_iter, math.sqrt(err2), iterates
 
 
-def newton(
+def random_configuration(model: pin.Model, rng: np.random.Generator) -> np.ndarray:
+    """A configuration (model.nq,) drawn with ``rng`` only, uniformly per degree of freedom [rad or m].
+
+    Each one-coordinate joint (revolute, prismatic) is drawn uniformly within its position
+    limits intersected with [-pi, pi]; every other joint (a continuous revolute, whose
+    coordinates are (cos, sin); a spherical or free joint) gets a tangent vector drawn
+    uniformly in [-pi, pi] per velocity coordinate, mapped by ``pin.integrate`` from the
+    neutral configuration (a continuous joint: (cos, sin) of a uniform angle).
+    Unlike ``pin.randomConfiguration`` (Pinocchio's own generator) it is reproducible.
+    """
+    lower = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -math.pi)
+    upper = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, math.pi)
+    lower, upper = np.maximum(lower, -math.pi), np.minimum(upper, math.pi)
+    if model.nq == model.nv:
+        return rng.uniform(lower, upper)
+    lo, hi = np.full(model.nv, -math.pi), np.full(model.nv, math.pi)
+    for joint in model.joints[1:]:
+        if joint.nq == joint.nv:
+            iq, iv, n = joint.idx_q, joint.idx_v, joint.nq
+            lo[iv : iv + n], hi[iv : iv + n] = lower[iq : iq + n], upper[iq : iq + n]
+    return pin.integrate(model, pin.neutral(model), rng.uniform(lo, hi))
+
+
+def newton_kernel(
     model: pin.Model,
     data: pin.Data,
     frame: int,
-    target,
-    q0,
+    target: np.ndarray,
+    q0: np.ndarray,
+    options: NewtonOptions,
     *,
-    tol: float = DEFAULT_TOL,
-    max_iter: int = DEFAULT_MAX_ITER,
-    damping: float = 0.1,
-    respect_limits: bool = False,
-    wrap: bool = True,
-    restarts: int = 4,
     rng: np.random.Generator | None = None,
     record: bool = False,
-) -> NewtonResult:
-    """Solve FK(q)[frame] = target for q by damped Newton (LM) on Pinocchio data.
+) -> IKResult:
+    """:func:`newton` on trusted inputs: nothing is checked again.
 
-    Args:
-        model, data: the Pinocchio model and a data of it.
-        frame: frame index (e.g. ``Robot.frame_id``).
-        target: desired frame position (3,) [m], world frame.
-        q0: seed configuration (model.nq,) [rad].
-        tol: stop when |FK(q) - target| < tol [m].
-        max_iter: iteration cap per attempt.
-        damping: lambda = damping * |e|^2 [1/m^2 scale]; 0 gives plain Gauss-Newton.
-        respect_limits: project every iterate onto the model's position limits.
-        wrap: wrap revolute angles of the answer to (-pi, pi] (where limits allow).
-        restarts: extra attempts from uniformly random configurations within the
-            limits (or [-pi, pi]) when an attempt does not converge.
-        rng: generator for the restarts (default: seeded 0, so results are deterministic).
-        record: keep the iterates (of the last attempt).
-
-    Returns:
-        A :class:`NewtonResult`; ``converged`` is False unless the residual met ``tol``.
+    For callers that validated at their own public boundary (:func:`rrrr_pin.solve`):
+    ``frame`` a valid index, ``target`` a finite float array (3,) [m], ``q0`` a finite
+    float array (model.nq,) [rad] (not modified), ``options`` a :class:`NewtonOptions`.
     """
-    target = as_vector(target, size=3, what="target")
-    q = as_vector(q0, size=model.nq, what="seed q0").astype(float, copy=True)
-    if target.shape != (3,) or q.shape != (model.nq,):
-        raise InvalidInput("target/seed", (target.shape, q.shape), "must be one vector each")
-    _check_options(tol, max_iter, damping)
-    check_count(restarts, "restarts", minimum=0)
-    frame = check_frame(model, frame)
+    tol, max_iter, damping = options.tol_m, options.max_iter, options.damping
+    q = np.array(q0, dtype=float)
     lower = upper = None
-    if respect_limits:
+    if options.respect_limits:
         lower = np.asarray(model.lowerPositionLimit, dtype=float)
         upper = np.asarray(model.upperPositionLimit, dtype=float)
         q = np.clip(q, lower, upper)
@@ -319,25 +344,98 @@ def newton(
             model, data, frame, target, q, tol, max_iter, damping, lower, upper, record
         )
         total += its
-        if status == "converged" or attempt >= restarts:
+        if status is Status.CONVERGED or attempt >= options.restarts:
             break
         attempt += 1
         rng = rng if rng is not None else np.random.default_rng(0)
-        lo = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -math.pi)
-        hi = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, math.pi)
-        lo, hi = np.maximum(lo, -math.pi), np.minimum(hi, math.pi)
-        q = rng.uniform(lo, hi) if model.nq == model.nv else pin.randomConfiguration(model)
-    if wrap:
+        q = random_configuration(model, rng)
+    if options.wrap:
         q_end = wrap_angles(q_end, model)
-    if respect_limits and status != "converged":
+    if options.respect_limits and status is not Status.CONVERGED:
         on_limit = np.any(np.isclose(q_end, lower) | np.isclose(q_end, upper))
-        status = "joint_limit" if on_limit else status
-    return NewtonResult(
+        status = Status.JOINT_LIMIT if on_limit else status
+    return IKResult(
         q=q_end,
-        converged=status == "converged",
         status=status,
         iterations=total,
-        position_error=err,
+        residual=err,
+        method="newton",
+        target=target,
         restarts=attempt,
         iterates=None if iterates is None else np.array(iterates),
     )
+
+
+_LEGACY = {"tol": "tol_m", "max_iter": "max_iter", "damping": "damping", "restarts": "restarts",
+           "respect_limits": "respect_limits", "wrap": "wrap"}
+
+_DEFAULT_OPTIONS = NewtonOptions()
+
+
+@lru_cache(maxsize=64, typed=True)
+def _cached_options(**fields) -> NewtonOptions:
+    return NewtonOptions(**fields)
+
+
+def _options(options: NewtonOptions | None, changes: dict) -> NewtonOptions:
+    """``options`` (default: the defaults) with ``changes`` applied; validated, cached for the common calls."""
+    if options is None:
+        if not changes:
+            return _DEFAULT_OPTIONS
+        try:
+            return _cached_options(**changes)  # a solver called in a loop with the same keywords
+        except TypeError:  # an unhashable value: let NewtonOptions say what is wrong with it
+            return NewtonOptions(**changes)
+    if not isinstance(options, NewtonOptions):
+        raise InvalidInput("options", options, "must be a NewtonOptions")
+    return dataclasses.replace(options, **changes) if changes else options
+
+
+def newton(
+    model: pin.Model,
+    data: pin.Data,
+    frame: int,
+    target,
+    q0,
+    *,
+    options: NewtonOptions | None = None,
+    tol: float | None = None,
+    max_iter: int | None = None,
+    damping: float | None = None,
+    respect_limits: bool | None = None,
+    wrap: bool | None = None,
+    restarts: int | None = None,
+    rng: np.random.Generator | None = None,
+    record: bool = False,
+) -> IKResult:
+    """Solve FK(q)[frame] = target for q by damped Newton (LM) on Pinocchio data.
+
+    Args:
+        model, data: the Pinocchio model and a data of it.
+        frame: frame index (e.g. ``Robot.frame_id``).
+        target: desired frame position (3,) [m], world frame.
+        q0: seed configuration (model.nq,) [rad].
+        options: a :class:`NewtonOptions` (default: its defaults).
+        tol, max_iter, damping, respect_limits, wrap, restarts: the same options one by
+            one (``tol`` is :attr:`NewtonOptions.tol_m` [m]); a keyword given overrides
+            that field of ``options``.
+        rng: generator for the restarts (default: seeded 0, so results are deterministic);
+            used for every model, also those whose nq differs from nv.
+        record: keep the iterates (of the last attempt) [rad].
+
+    Returns:
+        An :class:`IKResult` (method ``"newton"``); its status is
+        :attr:`Status.CONVERGED` only when the residual met ``tol_m``, otherwise
+        ``MAX_ITER`` (cap reached), ``STALLED`` (the step vanished before the residual
+        did: a singularity or a joint limit it cannot leave) or ``JOINT_LIMIT``
+        (``respect_limits`` and the answer sits on a limit without converging).
+    """
+    given = {"tol": tol, "max_iter": max_iter, "damping": damping, "respect_limits": respect_limits,
+             "wrap": wrap, "restarts": restarts}
+    options = _options(options, {_LEGACY[k]: v for k, v in given.items() if v is not None})
+    target = as_point(target, size=3, what="target")
+    q = as_point(q0, size=model.nq, what="seed q0")
+    frame = check_frame(model, frame)
+    if rng is not None and not isinstance(rng, np.random.Generator):
+        raise InvalidInput("rng", rng, "must be a numpy.random.Generator")
+    return newton_kernel(model, data, frame, target, q, options, rng=rng, record=record)

@@ -23,12 +23,13 @@ import numpy as np
 
 from ..errors import InvalidInput, NoSolution
 from ..ik.family import FamilySolution, closest, min_norm
-from ..ik.newton import NewtonResult, newton
+from ..ik.newton import newton
+from ..ik.result import IKResult
 from ..kinematics.dh import LinkLengths, fk_position
 from ..kinematics.workspace import sample_reachable, shoulder_distance
 from ..robot.model import Robot
 from .geometric import paper_geometric, paper_solvable, unsolvable_example
-from .newton import PaperResult, paper_newton, predicted_iterations
+from .newton import paper_newton, predicted_iterations
 from .tables import TABLE2, TABLE3, Table2Row, Table3Row
 
 __all__ = [
@@ -92,14 +93,15 @@ class NewtonCase:
 
     Attributes:
         row: the printed row.
-        paper: :func:`paper_newton` from the row's guess (iterates recorded, degrees).
+        paper: :func:`paper_newton` from the row's guess (iterates recorded; its degree
+            vectors in ``details``).
         runtime_ms: median wall time of ``paper`` on this machine [ms].
         checks: q_f, norm, iterations, abs_err against the printed row.
         paper_errors: |FK(q_k) - P| [m] of every paper iterate, seed first.
         predicted_early: iterations predicted by :func:`predicted_iterations` from the
             step at :data:`EARLY_ITERATION` (NaN if the run was shorter).
         predicted_late: the same from the step at :data:`LATE_ITERATION`.
-        without_normalizer: :func:`paper_newton` with ``normalizer=False`` (degrees).
+        without_normalizer: :func:`paper_newton` with ``normalizer=False``.
         corrected: :func:`newton` from the guess in radians (iterates recorded).
         corrected_runtime_ms: its median wall time [ms].
         corrected_errors: |FK(q_k) - P| [m] of its iterates.
@@ -108,14 +110,14 @@ class NewtonCase:
     """
 
     row: Table2Row
-    paper: PaperResult
+    paper: IKResult
     runtime_ms: float
     checks: tuple[Check, ...]
     paper_errors: np.ndarray
     predicted_early: float
     predicted_late: float
-    without_normalizer: PaperResult
-    corrected: NewtonResult
+    without_normalizer: IKResult
+    corrected: IKResult
     corrected_runtime_ms: float
     corrected_errors: np.ndarray
     closest: FamilySolution
@@ -226,8 +228,8 @@ def _errors(q_rad: np.ndarray, target, links: LinkLengths) -> np.ndarray:
     return np.linalg.norm(fk_position(q_rad, links) - np.asarray(target, dtype=float), axis=-1)
 
 
-def _predictions(result: PaperResult) -> tuple[float, float]:
-    iterates = result.iterates_deg
+def _predictions(result: IKResult) -> tuple[float, float]:
+    iterates = result.details["iterates_deg"]
     out = []
     for k in (EARLY_ITERATION, LATE_ITERATION):
         if k + 1 >= len(iterates):
@@ -242,9 +244,10 @@ def _newton_case(robot: Robot, row: Table2Row, repeats: int) -> NewtonCase:
     model, data, frame, links = robot.model, robot.data, robot.frame_id, robot.links
     result = paper_newton(model, data, frame, row.target, row.guess_deg, record=True)
     runtime = _median_ms(lambda: paper_newton(model, data, frame, row.target, row.guess_deg), repeats)
+    q_deg = result.details["q_deg"]  # the paper's own degree vector, bit-exact
     checks = (
-        _check("q_f", row.q_deg, result.q_deg),
-        _check("norm", row.norm, np.linalg.norm(result.q_deg)),
+        _check("q_f", row.q_deg, q_deg),
+        _check("norm", row.norm, np.linalg.norm(q_deg)),
         _check("iterations", row.iterations, result.iterations),
         _check("abs_err", row.abs_err, result.abs_err),
     )
@@ -257,7 +260,7 @@ def _newton_case(robot: Robot, row: Table2Row, repeats: int) -> NewtonCase:
         paper=result,
         runtime_ms=runtime,
         checks=checks,
-        paper_errors=_errors(np.radians(result.iterates_deg), row.target, links),
+        paper_errors=_errors(np.radians(result.details["iterates_deg"]), row.target, links),
         predicted_early=first,
         predicted_late=late,
         without_normalizer=paper_newton(model, data, frame, row.target, row.guess_deg, normalizer=False),

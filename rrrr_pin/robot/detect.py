@@ -1,0 +1,236 @@
+"""Structure detection: whether a Pinocchio chain is a base-yaw + three-parallel-pitch arm, and which one.
+
+:func:`detect_arm` reads a model whose chain to the tool frame has exactly four revolute
+joints (reduce it first with :func:`reduce_chain`) at its neutral configuration: each
+joint's axis in the world (``oMi.rotation`` times the joint's own axis) and a point on it
+(``oMi.translation``). The class (what the closed-form family needs) is:
+
+1. joint 1's axis is the base axis;
+2. joints 2, 3 and 4 turn about parallel axes (within ``angle_tol`` [rad]);
+3. those axes are perpendicular to the base axis (within ``angle_tol``).
+
+Each test that fails raises :class:`~rrrr_pin.errors.OutsideArmClass` naming it and the
+angle. The geometry (:class:`~rrrr_pin.kinematics.planar.ArmGeometry`) is then read in a
+base frame whose z is the base axis (pointing up where it is near vertical) and whose x,
+at q1 = 0, is the arm plane's radial direction towards the tool: the shoulder position
+(r0, h0), the lateral offset of the chain, the link vectors (their lengths a2..a4 and
+directions, which become the joint zero offsets) and each joint's axis sign. Finally the
+closed-form FK of that geometry is compared with Pinocchio's at random configurations;
+the largest difference is kept (``fk_error`` [m]): it is what axes that are parallel only
+to within the tolerance cost, and what the polish by Newton on the full model removes.
+Radians and metres throughout.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import OutsideArmClass
+from ..kinematics.planar import ArmGeometry
+
+__all__ = ["ANGLE_TOL", "DetectedArm", "detect_arm", "chain_joints", "reduce_chain", "arm_chain"]
+
+ANGLE_TOL = 1e-3
+"""rad: how far from parallel (or perpendicular) detected axes may be (URDFs write pi/2 as 1.5708)."""
+
+_REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
+
+
+@dataclass(frozen=True)
+class DetectedArm:
+    """A detected arm: its geometry, its base frame in the world, and its four joints.
+
+    Attributes:
+        geometry: the closed-form geometry in the base frame.
+        rotation: world <- base rotation (3, 3); origin: the base frame's origin in the world [m].
+        joint_ids: the four Pinocchio joint indices; q_index: their indices in q.
+        names: the four joint names.
+        lower, upper: their position limits (4,) [rad] (+-inf where the URDF gives none).
+        axis_error: the largest deviation [rad] from parallel / perpendicular found.
+        fk_error: the largest |closed-form FK - Pinocchio FK| [m] over the probe configurations.
+
+    """
+
+    geometry: ArmGeometry
+    rotation: np.ndarray
+    origin: np.ndarray
+    joint_ids: tuple[int, ...]
+    q_index: tuple[int, ...]
+    names: tuple[str, ...]
+    lower: np.ndarray
+    upper: np.ndarray
+    axis_error: float
+    fk_error: float
+
+    def to_base(self, point) -> np.ndarray:
+        """A world point [m] in the base frame."""
+        return self.rotation.T @ (np.asarray(point, dtype=float) - self.origin)
+
+    def to_world(self, point) -> np.ndarray:
+        """A base-frame point (..., 3) [m] in the world."""
+        return np.asarray(point, dtype=float) @ self.rotation.T + self.origin
+
+    def within_limits(self, q, *, slack: float = 1e-9) -> np.ndarray:
+        """Whether joint angles (..., 4) [rad] are inside the limits (with ``slack`` [rad])."""
+        q = np.asarray(q, dtype=float)
+        return np.all((q >= self.lower - slack) & (q <= self.upper + slack), axis=-1)
+
+
+def chain_joints(model: pin.Model, frame: int) -> list[int]:
+    """Joint indices (root first) on the chain from the root to frame ``frame``."""
+    joints, j = [], model.frames[frame].parentJoint
+    while j > 0:
+        joints.append(j)
+        j = model.parents[j]
+    return joints[::-1]
+
+
+def reduce_chain(model: pin.Model, frame_name: str, lock: dict[int, float] | None = None, *, keep: int | None = None):
+    """The model reduced to the chain to ``frame_name``: (model, locked joint indices of the input model).
+
+    Joints off the chain are locked at their neutral value, those in ``lock`` (joint index ->
+    value [rad or m]) at that value, and with ``keep`` only the first ``keep`` unlocked
+    revolute joints of the chain stay free (the rest at neutral).
+    """
+    lock = dict(lock or {})
+    frame = model.getFrameId(frame_name)
+    chain = chain_joints(model, frame)
+    q_ref = pin.neutral(model)
+    for j, value in lock.items():
+        q_ref[model.joints[j].idx_q] = value
+    free = [j for j in chain if j not in lock]
+    if keep is not None:
+        free = free[:keep]
+    locked = [j for j in range(1, model.njoints) if j not in free]
+    return pin.buildReducedModel(model, locked, q_ref), locked
+
+
+def arm_chain(model: pin.Model, frame_name: str, lock: dict[int, float] | None = None):
+    """The arm's chain for the closed form: (reduced model, names of the chain joints held at neutral).
+
+    The first four unlocked joints of the chain to the frame stay free. A further unlocked
+    joint of the chain is held at its neutral value only when that does not lose a
+    position degree of freedom: it must not move the tool point (a wrist roll about an axis
+    through the tool, a joint past the tool's own link). Otherwise :class:`OutsideArmClass`
+    names it (lock it to use the closed form).
+    """
+    lock = dict(lock or {})
+    frame = model.getFrameId(frame_name)
+    free = [j for j in chain_joints(model, frame) if j not in lock]
+    held = free[4:]
+    if held:
+        data = model.createData()
+        q = pin.neutral(model)
+        for j, value in lock.items():
+            q[model.joints[j].idx_q] = value
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        tool = data.oMf[frame].translation
+        for j in held:
+            jac = pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            lever = float(np.linalg.norm(jac[:3, model.joints[j].idx_v]))
+            if lever > 1e-9 * max(1.0, float(np.linalg.norm(tool - data.oMi[j].translation))):
+                raise OutsideArmClass("four joints that move the tool",
+                                      f"joint {model.names[j]} (the chain's joint {len(free[:4]) + held.index(j) + 1}) "
+                                      f"also moves the tool ({lever:.3g} m/rad); the closed form solves four "
+                                      f"joints: lock it (--lock {model.names[j]}=VALUE)")
+    reduced, _ = reduce_chain(model, frame_name, lock, keep=4)
+    return reduced, tuple(model.names[j] for j in held)
+
+
+def _axis(model: pin.Model, data: pin.Data, j: int) -> np.ndarray:
+    """Joint ``j``'s axis (unit, world) at the configuration of ``data``."""
+    jac = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.LOCAL)
+    local = jac[3:, model.joints[j].idx_v]
+    return data.oMi[j].rotation @ (local / np.linalg.norm(local))
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle [rad] between two unit vectors, sign-blind (0 when parallel or antiparallel)."""
+    return math.atan2(float(np.linalg.norm(np.cross(a, b))), abs(float(a @ b)))
+
+
+def detect_arm(model: pin.Model, frame: int, *, angle_tol: float = ANGLE_TOL) -> DetectedArm:
+    """Detect the base-yaw + three-parallel-pitch structure of ``model``'s chain to ``frame``.
+
+    ``model`` must have exactly four one-DOF revolute joints, forming the chain to the
+    frame (see :func:`reduce_chain`). Raises :class:`OutsideArmClass` naming the failed test.
+    """
+    joints = chain_joints(model, frame)
+    kinds = [model.joints[j].shortname() for j in joints]
+    names = tuple(model.names[j] for j in joints)
+    if len(joints) != 4 or model.nq != 4 or any(k not in _REVOLUTE for k in kinds):
+        described = ", ".join(f"{n} ({k.removeprefix('JointModel')})" for n, k in zip(names, kinds, strict=True))
+        raise OutsideArmClass("four revolute joints", f"the chain to the tool frame has {len(joints)} joints "
+                              f"({described or 'none'}); the closed form needs four revolute ones")
+    data = model.createData()
+    q0 = pin.neutral(model)
+    pin.computeJointJacobians(model, data, q0)
+    pin.updateFramePlacements(model, data)
+    axes = [_axis(model, data, j) for j in joints]
+    points = [data.oMi[j].translation.copy() for j in joints]
+    tool = data.oMf[frame].translation.copy()
+    error = 0.0
+    for k in (2, 3):
+        off = _angle(axes[k], axes[1])
+        error = max(error, off)
+        if off > angle_tol:
+            raise OutsideArmClass("parallel pitch axes", f"joint {k + 1}'s axis ({names[k]}) is {off:.3g} rad from "
+                                  f"joint 2's ({names[1]}); parallel within {angle_tol:g} rad is needed")
+    for k in (1, 2, 3):
+        off = abs(math.pi / 2 - _angle(axes[k], axes[0]))
+        error = max(error, off)
+        if off > angle_tol:
+            raise OutsideArmClass("pitch axes perpendicular to the base axis",
+                                  f"joint {k + 1}'s axis ({names[k]}) is {math.pi / 2 - off:.3g} rad from the base "
+                                  f"axis ({names[0]}); perpendicular within {angle_tol:g} rad is needed")
+    z = axes[0] * (1.0 if axes[0][2] >= 0.0 else -1.0)  # the base axis, up where it can be
+    s1 = 1.0 if axes[0] @ z > 0.0 else -1.0
+    n = axes[1] - (axes[1] @ z) * z  # the pitch direction, made exactly perpendicular
+    n /= np.linalg.norm(n)
+    origin = points[0]  # on the base axis: joint 1's origin
+    u = np.cross(z, n)
+    reach_points = (points[1], points[2], points[3], tool)
+    radial = [(p - origin) @ u for p in reach_points]
+    if radial[-1] < 0.0 or (radial[-1] == 0.0 and next((r for r in radial[::-1] if r != 0.0), 0.0) < 0.0):
+        n, u = -n, -u  # x towards the tool at q = 0: the arm's "front"
+    signs = [s1] + [1.0 if axes[k] @ n > 0.0 else -1.0 for k in (1, 2, 3)]
+    y = np.cross(z, u)
+    rotation = np.column_stack([u, y, z])
+    plane = [((p - origin) @ u, (p - origin) @ z) for p in reach_points]
+    vectors = [(plane[k + 1][0] - plane[k][0], plane[k + 1][1] - plane[k][1]) for k in range(3)]
+    lengths = [math.hypot(*v) for v in vectors]
+    if min(lengths) <= 1e-9 * max(max(lengths), 1e-300):
+        which = ("shoulder to elbow", "elbow to wrist", "wrist to tool")[int(np.argmin(lengths))]
+        raise OutsideArmClass("three links", f"the {which} link has no length in the arm plane "
+                              f"({min(lengths):.3g} m); the closed form needs three links")
+    beta = [math.atan2(v[1], v[0]) for v in vectors]
+    geometry = ArmGeometry(
+        lengths[0], lengths[1], lengths[2], r0=plane[0][0], h0=plane[0][1], lateral=float((tool - origin) @ y),
+        signs=tuple(signs), offsets=(0.0, beta[0], beta[1] - beta[0], beta[2] - beta[1]))
+    idx = tuple(model.joints[j].idx_q for j in joints)
+    lower = np.array([model.lowerPositionLimit[i] for i in idx])
+    upper = np.array([model.upperPositionLimit[i] for i in idx])
+    detected = DetectedArm(geometry, rotation, origin, tuple(joints), idx, names, lower, upper, error, 0.0)
+    return _with_fk_error(model, data, frame, detected)
+
+
+def _with_fk_error(model, data, frame: int, arm: DetectedArm) -> DetectedArm:
+    """``arm`` with its fk_error: the largest closed-form vs Pinocchio FK difference at probe q [m]."""
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for q in rng.uniform(-math.pi, math.pi, (16, 4)):
+        full = pin.neutral(model)
+        full[list(arm.q_index)] = q
+        pin.framesForwardKinematics(model, data, full)
+        mine = arm.to_world(arm.geometry.fk(q))
+        worst = max(worst, float(np.linalg.norm(mine - data.oMf[frame].translation)))
+    bound = 1e-9 * max(1.0, arm.geometry.reach) + 10.0 * arm.axis_error * arm.geometry.reach
+    if worst > bound:
+        raise OutsideArmClass("closed-form FK", f"the detected geometry misses Pinocchio's FK by {worst:.3g} m "
+                              f"(allowed {bound:.3g} m); the chain is not a base-yaw + parallel-pitch arm")
+    return DetectedArm(**{**arm.__dict__, "fk_error": worst})
