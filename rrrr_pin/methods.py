@@ -30,10 +30,9 @@ from .checks import as_point, as_vector
 from .errors import InvalidInput, RrrrPinError
 from .ik import family
 from .ik.batch import newton_batch
-from .ik.family import validate
+from .ik.family.arms import closest_on, min_norm_on, reachable_target, validate_on
 from .ik.newton import NewtonOptions, newton_kernel
 from .ik.result import IKResult, Status
-from .kinematics.workspace import check_reachable
 from .paper import geometric
 from .paper.newton import PaperOptions, paper_kernel
 from .paper.tables import PAPER_GUESS, PAPER_GUESS_DEG
@@ -69,13 +68,14 @@ class Method:
     validate_tol: float
     summary: str
 
-    def make_options(self, options=None, *, tol=None, max_iter=None, respect_limits=None):
+    def make_options(self, options=None, *, tol=None, max_iter=None, respect_limits=None, limits_default=False):
         """The options to run with: ``options`` (or the defaults) with the old keywords applied.
 
         ``tol`` is ``tol_m`` [m] for ``newton`` and ``tol_deg`` [deg] for ``paper`` (an
         options object says which unambiguously); ``max_iter`` the iteration cap;
-        ``respect_limits`` applies to ``newton`` only (True elsewhere raises). Methods
-        without options ignore ``tol`` and ``max_iter``, as they always did.
+        ``respect_limits`` applies to ``newton``, ``closest`` and ``min-norm`` (True elsewhere
+        raises); when neither it nor ``options`` is given, ``limits_default`` (the robot's)
+        is used. Methods without a tolerance ignore ``tol`` and ``max_iter``, as they always did.
         Raises :class:`InvalidInput` for an options object of another method or a bad value.
         """
         if self.options is None:
@@ -86,25 +86,35 @@ class Method:
             return None
         if options is None:
             options = self.options()
+            if respect_limits is None and "respect_limits" in {f.name for f in dataclasses.fields(self.options)}:
+                respect_limits = limits_default
         elif not isinstance(options, self.options):
             raise InvalidInput("options", options, f"must be a {self.options.__name__} for the {self.name} method")
         fields = {f.name for f in dataclasses.fields(self.options)}
-        tol_field = "tol_m" if "tol_m" in fields else "tol_deg"
-        changes = {tol_field: tol, "max_iter": max_iter}
+        changes = {}
+        if "max_iter" in fields:
+            changes = {"tol_m" if "tol_m" in fields else "tol_deg": tol, "max_iter": max_iter}
         if "respect_limits" in fields:
             changes["respect_limits"] = respect_limits
         elif respect_limits:
-            raise InvalidInput("respect_limits", respect_limits, "applies to the newton method only")
+            raise InvalidInput("respect_limits", respect_limits, "applies to newton, closest and min-norm only")
         changes = {k: v for k, v in changes.items() if v is not None}
         return dataclasses.replace(options, **changes) if changes else options
 
 
 def _run_newton(robot, target, seed, seed_deg, options, record) -> IKResult:
-    return newton_kernel(robot.model, robot.data, robot.frame_id, target, seed, options, record=record)
+    return newton_kernel(robot.model, robot.thread_data(), robot.frame_id, target, seed, options, record=record)
+
+
+def _paper_arm_only(robot: Robot, method: str) -> None:
+    if robot.links is None:
+        raise InvalidInput("method", method, "is the paper's own method for its RRRR arm; use newton, closest or "
+                           "min-norm for this robot")
 
 
 def _run_paper(robot, target, seed, seed_deg, options, record) -> IKResult:
-    return paper_kernel(robot.model, robot.data, robot.frame_id, target, seed_deg, options, record=record)
+    _paper_arm_only(robot, "paper")
+    return paper_kernel(robot.model, robot.thread_data(), robot.frame_id, target, seed_deg, options, record=record)
 
 
 def _closed_form(method: str, q, target, solution=None) -> IKResult:
@@ -118,20 +128,34 @@ def _closed_form(method: str, q, target, solution=None) -> IKResult:
         branch=None if solution is None else solution.branch,
         pitch=None if solution is None else solution.pitch,
         distance=None if solution is None else solution.distance,
+        details=None if solution is None else getattr(solution, "details", None),
     )
 
 
 def _run_geometric(robot, target, seed, seed_deg, options, record) -> IKResult:
+    _paper_arm_only(robot, "geometric")
     return _closed_form("geometric", geometric.paper_geometric(target, robot.links), target)
 
 
+@dataclass(frozen=True)
+class FamilyOptions:
+    """Options of the closed-form family methods (``closest``, ``min-norm``).
+
+    Attributes:
+        respect_limits: answer only with members inside the URDF's joint limits (the
+            default for a URDF arm; the paper's arm has +-pi, where every member is inside).
+    """
+
+    respect_limits: bool = True
+
+
 def _run_closest(robot, target, seed, seed_deg, options, record) -> IKResult:
-    found = family.closest(target, seed, robot.links)
+    found = closest_on(robot, target, seed, limits=options.respect_limits)
     return _closed_form("closest", found.q, target, found)
 
 
 def _run_min_norm(robot, target, seed, seed_deg, options, record) -> IKResult:
-    found = family.min_norm(target, robot.links)
+    found = min_norm_on(robot, target, limits=options.respect_limits)
     return _closed_form("min-norm", found.q, target, found)
 
 
@@ -142,8 +166,8 @@ REGISTRY: Mapping[str, Method] = MappingProxyType({
         # The paper's answers are only as exact as its 1e-6 deg step stop allows.
         Method("paper", _run_paper, PaperOptions, True, 1e-5, "InvKin_Newton.m as printed (degrees)"),
         Method("geometric", _run_geometric, None, False, 1e-9, "InvKin_Geometric.m (one branch)"),
-        Method("closest", _run_closest, None, False, 1e-9, "the family member nearest the guess"),
-        Method("min-norm", _run_min_norm, None, False, 1e-9, "the family member of least norm"),
+        Method("closest", _run_closest, FamilyOptions, False, 1e-9, "the family member nearest the guess"),
+        Method("min-norm", _run_min_norm, FamilyOptions, False, 1e-9, "the family member of least norm"),
     )
 })
 """Method name -> :class:`Method`, in the order of :data:`METHODS`."""
@@ -162,14 +186,15 @@ def _method(method: str) -> Method:
 def _finish(robot: Robot, spec: Method, result: IKResult, check: bool) -> IKResult:
     """Pinocchio's FK error of the answer [m] and the family's verdict on it (``check``)."""
     q = result.q
-    pin.forwardKinematics(robot.model, robot.data, q)
-    position = pin.updateFramePlacement(robot.model, robot.data, robot.frame_id).translation
+    data = robot.thread_data()
+    pin.forwardKinematics(robot.model, data, q)
+    position = pin.updateFramePlacement(robot.model, data, robot.frame_id).translation
     residual = float(np.linalg.norm(position - result.target))
     changes = {"residual": residual}
     if check:
-        tol = spec.validate_tol
-        verdict = validate(q, result.target, robot.links, q_tol=tol, p_tol=tol)
-        changes.update(validation=verdict, branch=verdict.branch, pitch=verdict.pitch)
+        verdict = validate_on(robot, q, result.target, tol=spec.validate_tol)
+        if verdict is not None:
+            changes.update(validation=verdict, branch=verdict.branch, pitch=verdict.pitch)
     return dataclasses.replace(result, **changes)
 
 
@@ -217,19 +242,37 @@ def solve(
         InvalidInput: an unknown method, a malformed target or guess, bad options.
     """
     spec = _method(method)
-    opts = spec.make_options(options, tol=tol, max_iter=max_iter, respect_limits=respect_limits)
+    robot = _robot(robot)
+    opts = spec.make_options(options, tol=tol, max_iter=max_iter, respect_limits=respect_limits,
+                             limits_default=robot.respect_limits)
     if guess is not None and guess_deg is not None:
         raise InvalidInput("guess", (guess, guess_deg), "give guess (rad) or guess_deg, not both")
-    target = check_reachable(target, robot.links)
+    target = reachable_target(robot, target)
+    nq = robot.model.nq
     if guess_deg is not None:
-        seed_deg = as_point(guess_deg, size=4, what="guess")
+        seed_deg = as_point(guess_deg, size=nq, what="guess")
         seed = np.radians(seed_deg)
     elif guess is not None:
-        seed = as_point(guess, size=4, what="guess")
+        seed = as_point(guess, size=nq, what="guess")
         seed_deg = np.degrees(seed)
     else:
-        seed, seed_deg = np.array(PAPER_GUESS), np.array(PAPER_GUESS_DEG)
+        seed = default_guess(robot)
+        seed_deg = np.array(PAPER_GUESS_DEG) if robot.links is not None else np.degrees(seed)
     return _finish(robot, spec, spec.run(robot, target, seed, seed_deg, opts, record), check)
+
+
+def _robot(robot) -> Robot:
+    if not isinstance(robot, Robot):
+        raise InvalidInput("robot", type(robot).__name__, "must be a rrrr_pin.Robot (from rrrr_pin.load)")
+    return robot
+
+
+def default_guess(robot: Robot) -> np.ndarray:
+    """The default seed [rad]: the paper driver's guess for the paper's arm, else the neutral q inside the limits."""
+    if robot.links is not None:
+        return np.array(PAPER_GUESS)
+    q = pin.neutral(robot.model)
+    return np.clip(q, robot.model.lowerPositionLimit, robot.model.upperPositionLimit)
 
 
 def solve_all(
@@ -258,25 +301,31 @@ def solve_all(
         Other arguments as :func:`solve`.
     """
     spec = _method(method)
-    opts = spec.make_options(options, tol=tol, max_iter=max_iter, respect_limits=respect_limits)
+    robot = _robot(robot)
+    opts = spec.make_options(options, tol=tol, max_iter=max_iter, respect_limits=respect_limits,
+                             limits_default=robot.respect_limits)
     rows = list(targets)
     n = len(rows)
-    guesses = as_vector(PAPER_GUESS_DEG if guesses_deg is None else guesses_deg, size=4, what="guesses")
-    if guesses.shape not in ((4,), (n, 4)):
-        raise InvalidInput("guesses", guesses.shape, f"must have shape (4,) or ({n}, 4)")
-    guesses = np.broadcast_to(guesses, (n, 4))
+    nq = robot.model.nq
+    default = PAPER_GUESS_DEG if robot.links is not None else np.degrees(default_guess(robot))
+    guesses = as_vector(default if guesses_deg is None else guesses_deg, size=nq, what="guesses")
+    if guesses.shape not in ((nq,), (n, nq)):
+        raise InvalidInput("guesses", guesses.shape, f"must have shape ({nq},) or ({n}, {nq})")
+    guesses = np.broadcast_to(guesses, (n, nq))
     points = np.full((n, 3), np.nan)
     out: list = [None] * n
     reachable = []
     for i, row in enumerate(rows):  # each target on its own: a bad one does not stop the others
         try:
-            points[i] = check_reachable(as_point(row, size=3, what="target"), robot.links)
+            points[i] = reachable_target(robot, row)
             reachable.append(i)
         except RrrrPinError as exc:
             out[i] = exc
     idx = np.array(reachable, dtype=int)
     links = robot.links
-    if method == "newton" and not opts.respect_limits and len(idx):
+    if links is None:  # another arm: one by one (the vectorised kernels are the paper arm's)
+        pass
+    elif method == "newton" and not opts.respect_limits and len(idx):
         batch = newton_batch(points[idx], np.radians(guesses[idx]), links,
                              tol=opts.tol_m, max_iter=opts.max_iter, damping=opts.damping)
         for k, i in enumerate(idx):

@@ -9,8 +9,9 @@ import pinocchio as pin
 import pytest
 from lxml import etree
 
-from rrrr_pin.errors import InvalidInput, InvalidURDF, RrrrPinError, UnknownFrame
+from rrrr_pin.errors import InvalidInput, InvalidURDF, OutsideArmClass, RrrrPinError, UnknownFrame
 from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_points, fk_position, jacobian
+from rrrr_pin.methods import solve
 from rrrr_pin.robot import model as rmodel
 from rrrr_pin.robot.model import endpoint_jacobian, endpoint_position, frame_id, links_from_model, load
 from rrrr_pin.robot.urdf import DEFAULT_URDF, LINK_COLOURS, urdf_string
@@ -187,19 +188,19 @@ BAD_URDFS = {
     "not-xml": ("this is <not xml", "not well-formed XML"),
     "empty": ("", "not well-formed XML"),
     "not-robot": ("<sdf version='1.6'><model name='x'/></sdf>", "root element is <sdf>"),
-    "prismatic": (
-        _edited(lambda r: _joint(r, "j2").set("type", "prismatic")),
-        "not revolute: j2 (JointModelPZ)",
-    ),
-    "continuous": (_edited(lambda r: _joint(r, "j3").set("type", "continuous")), "not revolute: j3"),
-    "three-joints": (_edited(_three_joints), "exactly 4 revolute joints, found 3"),
     "no-endpoint": (_edited(_no_endpoint), "no frame named 'endpoint'"),
-    "endpoint-early": (_edited(_endpoint_on_link2), "must follow the last joint, not j2"),
-    "branched": (_edited(_branch), "j4 hangs from j2"),
-    "zero-a4": (_edited(_zero_a4), "link length a4 0.0 must be > 0"),
     "no-links": ("<robot name='x'/>", "is not a valid URDF (No link elements found"),
     "no-limits": (_edited(_no_limits), "Joint [j3] is of type REVOLUTE but it does not specify limits"),
-    "missing-mesh": (_edited(_missing_mesh), "geometry cannot be loaded (Mesh package://nothere/tip.stl"),
+}
+
+OUTSIDE_THE_CLASS = {
+    "prismatic": (lambda r: _joint(r, "j2").set("type", "prismatic"), "four revolute joints"),
+    "continuous": (lambda r: _joint(r, "j3").set("type", "continuous"), "four revolute joints"),
+    "three-joints": (_three_joints, "four revolute joints"),
+    "endpoint-early": (_endpoint_on_link2, "four revolute joints"),
+    "branched": (_branch, "four revolute joints"),
+    "zero-a4": (_zero_a4, "three links"),
+    "j3-about-x": (lambda r: _joint(r, "j3").find("axis").set("xyz", "1 0 0"), "parallel pitch axes"),
 }
 
 
@@ -215,6 +216,32 @@ def test_loader_rejects(case, tmp_path, capfd):
     assert why in message, message
     assert str(path) in message and "\n" not in message
     assert info.value.source == str(path)
+
+
+@pytest.mark.parametrize("case", list(OUTSIDE_THE_CLASS))
+def test_arms_outside_the_class_load_for_newton_and_refuse_the_closed_forms(case, tmp_path, capfd):
+    """Once refused by load(); now loaded: newton solves them, the closed forms say which test failed."""
+    edit, test = OUTSIDE_THE_CLASS[case]
+    path = tmp_path / f"{case}.urdf"
+    path.write_text(_edited(edit), encoding="utf-8")
+    robot = load(path)
+    assert capfd.readouterr() == ("", "")
+    assert robot.arm is None and robot.links is None and robot.arm_error.test == test
+    q = np.clip(np.full(robot.model.nq, 0.3), robot.model.lowerPositionLimit, robot.model.upperPositionLimit)
+    target = endpoint_position(robot.model, robot.data, q, robot.frame_id)
+    for method in ("closest", "min-norm"):
+        with pytest.raises(OutsideArmClass, match=test):
+            solve(robot, target, method=method)
+    result = solve(robot, target, method="newton", guess=np.zeros(robot.model.nq))
+    assert result.converged and result.residual < 1e-10 and result.validation is None
+
+
+def test_missing_meshes_load_for_kinematics_with_a_note(tmp_path):
+    path = tmp_path / "mesh.urdf"
+    path.write_text(_edited(_missing_mesh), encoding="utf-8")
+    robot = load(path)
+    assert robot.links == PAPER_LINKS and "package://nothere/tip.stl" in robot.geometry_note
+    assert robot.visual_model.ngeoms == 0
 
 
 def test_loader_rejects_missing_file_and_directory(tmp_path):
@@ -376,14 +403,10 @@ def test_robot_is_frozen_and_data_is_fresh():
     assert isinstance(r.data, pin.Data)
 
 
-def test_an_arm_whose_axes_do_not_follow_the_dh_table_is_refused(tmp_path):
-    """Four revolute joints at the right distances, but j3 turns about x: eq. 1 does not hold."""
-    xml = urdf_string(PAPER_LINKS)
-    start = xml.index('<joint name="j3"')
-    end = xml.index("</joint>", start)
-    changed = xml[:start] + xml[start:end].replace('<axis xyz="0.0 0.0 1.0"/>', '<axis xyz="1.0 0.0 0.0"/>') + xml[end:]
-    assert changed != xml
-    path = tmp_path / "bent.urdf"
-    path.write_text(changed)
-    with pytest.raises(InvalidURDF, match="DH table"):
-        load(path)
+def test_repr_is_one_short_line():
+    robot = load()
+    text = repr(robot)
+    assert "\n" not in text and len(text) < 200
+    assert text == (f"Robot(source={str(robot.source)!r}, nq=4, frame='endpoint', "
+                    "links=LinkLengths(2.0, 1.0, 1.0, 0.5))")
+    assert repr(load(links=[1.5, 1.0, 0.75, 0.25])).startswith("Robot(source='<generated>', nq=4,")

@@ -29,6 +29,7 @@ from rrrr_pin.errors import (
     InvalidLinkLengths,
     InvalidURDF,
     NoSolution,
+    OutsideArmClass,
     RrrrPinError,
     Unreachable,
     ViewerError,
@@ -497,13 +498,13 @@ BAD = [
         ("view", *PS, "--urdf", "{files}/not_robot.urdf", "--html", "{files}/x.html"),
         "<model>",
     ),
-    Bad(
+    Bad(  # it loads (newton solves any chain); the closed forms say which structural test failed
         "urdf-prismatic",
-        lambda c: load(c.files / "prismatic.urdf"),
-        InvalidURDF,
-        "j2 (JointModelP",
-        ("solve", *PS, "--urdf", "{files}/prismatic.urdf"),
-        "not revolute: j2",
+        lambda c: solve(load(c.files / "prismatic.urdf"), (1.5, -1.0, 2.5), method="min-norm"),
+        OutsideArmClass,
+        "four revolute joints",
+        ("solve", *PS, "--urdf", "{files}/prismatic.urdf", "--method", "min-norm"),
+        "j2 (PZ)",
     ),
     Bad(
         "urdf-missing-joint",
@@ -1013,7 +1014,7 @@ def _run(*args):
 def test_console_script_errors_have_no_traceback(files, busy_port):
     cases = [
         (["solve", "nan", "0", "1"], 2, "'nan'"),
-        (["solve", *PS, "--urdf", files / "prismatic.urdf"], 2, "not revolute"),
+        (["solve", *PS, "--urdf", files / "prismatic.urdf", "--method", "closest"], 2, "four revolute joints"),
         (["solve", "0.01", "0", "0.3", *HOLE_ARGS], 2, "inner hole"),
         (["urdf", "-o", files / "a_dir"], 2, "is a directory"),
         (["view", *PS, "--port", busy_port], 2, f"port {busy_port}"),

@@ -10,7 +10,7 @@ from rrrr_pin.ik.newton import NewtonOptions
 from rrrr_pin.ik.result import IKResult, Status, to_json
 from rrrr_pin.kinematics.dh import LinkLengths, fk_position
 from rrrr_pin.kinematics.workspace import sample_reachable
-from rrrr_pin.methods import METHODS, REGISTRY, solve, solve_all
+from rrrr_pin.methods import METHODS, REGISTRY, FamilyOptions, solve, solve_all
 from rrrr_pin.paper import TABLE2, TABLE3, paper_newton
 from rrrr_pin.paper.newton import PaperOptions
 from rrrr_pin.paper.tables import PAPER_GUESS
@@ -89,7 +89,8 @@ def test_registry_lists_the_methods_in_order():
     assert tuple(REGISTRY) == METHODS
     assert REGISTRY["newton"].options is NewtonOptions and REGISTRY["paper"].options is PaperOptions
     assert [m for m in METHODS if REGISTRY[m].iterative] == ["newton", "paper"]
-    assert all(REGISTRY[m].options is None for m in ("geometric", "closest", "min-norm"))
+    assert REGISTRY["geometric"].options is None
+    assert all(REGISTRY[m].options is FamilyOptions for m in ("closest", "min-norm"))
 
 
 def test_options_objects_equal_the_old_keywords(robot):

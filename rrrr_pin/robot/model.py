@@ -6,21 +6,21 @@ function; nothing here keeps hidden state. Radians and metres throughout.
 
 from __future__ import annotations
 
-import contextlib
-import os
-import re
-import tempfile
+import math
 import threading
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-from lxml import etree
 
 from ..checks import as_vector
-from ..errors import InvalidInput, InvalidLinkLengths, InvalidURDF, UnknownFrame
+from ..errors import InvalidInput, InvalidLinkLengths, InvalidURDF, OutsideArmClass, UnknownFrame
 from ..kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from ..kinematics.planar import geometry_of
+from .detect import DetectedArm, arm_chain, detect_arm, reduce_chain
+from .parse import build_model, captured_stderr, read_urdf, reason
 from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
 
 __all__ = [
@@ -34,18 +34,29 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Robot:
-    """What :func:`load` gives: the Pinocchio model, a data for it, geometry and the endpoint.
+    """What :func:`load` gives: the Pinocchio model, a data for it, geometry, the tool frame and the arm.
 
     Attributes:
-        model: ``pinocchio.Model`` (nq = 4 for the RRRR arm).
-        data: a ``pinocchio.Data`` of ``model``; make more with ``model.createData()``.
-        visual_model, collision_model: ``pinocchio.GeometryModel`` of the URDF's geometry.
-        frame_id: index of the ``endpoint`` frame in ``model.frames``.
-        links: the link lengths read back from the model [m].
+        model: ``pinocchio.Model`` of the chain from the root to the tool frame (locked joints
+            and joints off that chain removed; nq = 4 for the paper's arm).
+        data: a ``pinocchio.Data`` of ``model`` for the caller's own use. The solvers do not
+            use it: each thread gets its own (:meth:`thread_data`), so threads may share a Robot.
+        visual_model, collision_model: ``pinocchio.GeometryModel`` of the URDF's geometry
+            (empty where the meshes do not resolve; see ``geometry_note``).
+        frame_id: index of the tool frame in ``model.frames``.
+        links: the paper arm's link lengths [m], or None for another arm.
         source: where the URDF came from (a path, or ``"<generated>"``).
         xml: the URDF text.
+        arm: the detected base-yaw + three-parallel-pitch structure (the closed forms need
+            it), or None; arm_error: why not (an OutsideArmClass), or None.
+        arm_q_index: where the arm's four joints are in ``q``.
+        joint_names: the solved joints, in the order of ``q``.
+        locked: joints held at a given value (name -> rad or m).
+        held: joints of the chain held at neutral for the closed forms (e.g. a wrist roll).
+        geometry_note: one line when meshes could not be loaded (links are then drawn).
+        respect_limits: whether solvers keep to the joint limits by default.
 
     """
 
@@ -54,9 +65,48 @@ class Robot:
     visual_model: pin.GeometryModel
     collision_model: pin.GeometryModel
     frame_id: int
-    links: LinkLengths
+    links: LinkLengths | None
     source: str
     xml: str
+    arm: DetectedArm | None = None
+    arm_error: OutsideArmClass | None = None
+    arm_q_index: tuple[int, ...] = (0, 1, 2, 3)
+    joint_names: tuple[str, ...] = ()
+    locked: Mapping[str, float] = field(default_factory=dict)
+    held: tuple[str, ...] = ()
+    geometry_note: str | None = None
+    respect_limits: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_local", threading.local())
+
+    def thread_data(self) -> pin.Data:
+        """The calling thread's own ``pinocchio.Data`` of ``model`` (made on first use)."""
+        local = self._local
+        data = getattr(local, "data", None)
+        if data is None:
+            data = local.data = self.model.createData()
+        return data
+
+    @property
+    def frame_name(self) -> str:
+        """The tool frame's name."""
+        return self.model.frames[self.frame_id].name
+
+    def require_arm(self) -> DetectedArm:
+        """The detected arm; raises its :class:`OutsideArmClass` when the chain is not of the class."""
+        if self.arm is None:
+            raise self.arm_error or OutsideArmClass("structure", "no arm was detected")
+        return self.arm
+
+    def __repr__(self) -> str:
+        """One line: where the URDF came from, nq, the tool frame and the link lengths [m] or the arm."""
+        if self.links is not None:
+            links = ", ".join(repr(float(v)) for v in self.links.as_tuple())
+            shape = f"links=LinkLengths({links})"
+        else:
+            shape = "arm=" + ("detected" if self.arm is not None else "outside the closed-form class")
+        return f"Robot(source={self.source!r}, nq={self.model.nq}, frame={self.frame_name!r}, {shape})"
 
 
 def frame_id(model: pin.Model, name: str) -> int:
@@ -100,52 +150,6 @@ def links_from_model(model: pin.Model, endpoint: int) -> LinkLengths:
     return LinkLengths(*(float(np.linalg.norm(offset)) for offset in offsets))
 
 
-def _check_xml(xml: str, source: str) -> None:
-    """Refuse text that is not well-formed XML with a <robot> root, before urdfdom sees it."""
-    try:
-        root = etree.fromstring(xml.encode("utf-8"), etree.XMLParser(resolve_entities=False, no_network=True))
-    except etree.XMLSyntaxError as exc:
-        raise InvalidURDF(source, f"is not well-formed XML ({exc})") from None
-    if root.tag != "robot":
-        raise InvalidURDF(source, f"is XML but not URDF: its root element is <{root.tag}>, not <robot>")
-
-
-_STDERR_LOCK = threading.Lock()
-
-
-@contextlib.contextmanager
-def _captured_stderr(log: list[str]):
-    """Collect what C++ code (urdfdom's console_bridge) writes to file descriptor 2 into ``log``.
-
-    A library must not print; urdfdom explains a rejected file only there, so the
-    lines are kept and the first error is put in the exception's message instead.
-    """
-    with _STDERR_LOCK, tempfile.TemporaryFile(mode="w+b") as sink:
-        try:
-            saved = os.dup(2)
-        except OSError:  # no file descriptor 2 at all: nothing to capture
-            yield
-            return
-        try:
-            os.dup2(sink.fileno(), 2)
-            yield
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            sink.seek(0)
-            log.extend(sink.read().decode("utf-8", "replace").splitlines())
-
-
-def _reason(exc: Exception, log: list[str]) -> str:
-    """The most telling one-line reason: urdfdom's first ``Error:`` line, else the exception's."""
-    for line in log:
-        match = re.match(r"\s*Error:\s*(.+)", line)
-        if match:
-            return match.group(1).strip()
-    text = str(exc).strip()
-    return text.splitlines()[0] if text else type(exc).__name__
-
-
 _PROBES = np.array(
     [[0.0, 0.0, 0.0, 0.0], [0.3, -0.7, 1.1, 0.4], [-2.0, 1.3, -0.6, 2.5], [1.0, 2.9, -2.2, -1.4]]
 )
@@ -167,80 +171,180 @@ def _check_kinematics(model: pin.Model, endpoint: int, links: LinkLengths, sourc
                               f"its endpoint is {miss:.3g} m from eq. 1 with links {list(links.as_tuple())} m")
 
 
-def _build(xml: str, source: str, directory: str | None) -> Robot:
-    _check_xml(xml, source)
+def _geometry(model: pin.Model, xml: str, source: str, dirs: list[str], *, strict: bool):
+    """(visual, collision, note): the URDF's geometry models; where meshes do not resolve, empty ones and a note.
+
+    ``strict`` (the paper's generated arm, primitives only) raises :class:`InvalidURDF` instead.
+    """
     log: list[str] = []
     try:
-        with _captured_stderr(log):
-            model = pin.buildModelFromXML(xml)
+        with captured_stderr(log):
+            visual = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL, package_dirs=dirs)
+            collision = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.COLLISION, package_dirs=dirs)
+        return visual, collision, None
     except (RuntimeError, ValueError) as exc:
-        raise InvalidURDF(source, f"is not a valid URDF ({_reason(exc, log)})") from None
+        if strict:
+            raise InvalidURDF(source, f"geometry cannot be loaded ({reason(exc, log)})") from None
+        note = f"the URDF's geometry cannot be loaded ({reason(exc, log)}); the links are drawn from the joint origins"
+        return pin.GeometryModel(), pin.GeometryModel(), " ".join(note.split())
+
+
+def _paper_arm(model: pin.Model, links: LinkLengths) -> DetectedArm:
+    """The paper's arm as a detected arm: its own geometry, the world as its base frame."""
+    return DetectedArm(geometry_of(links), np.eye(3), np.zeros(3), (1, 2, 3, 4), (0, 1, 2, 3),
+                       tuple(model.names[1:5]), model.lowerPositionLimit.copy(), model.upperPositionLimit.copy(),
+                       0.0, 0.0)
+
+
+def _paper_links(model: pin.Model, frame: int, source: str) -> LinkLengths:
+    """The link lengths [m] of a model that follows the paper's DH table; InvalidURDF saying why not."""
     check_rrrr(model, source)
+    if model.frames[frame].parentJoint != model.njoints - 1:
+        parent = model.names[model.frames[frame].parentJoint]
+        raise InvalidURDF(source, f"frame {model.frames[frame].name!r} must follow the last joint, not {parent}")
+    try:
+        links = links_from_model(model, frame)
+    except InvalidLinkLengths as exc:
+        raise InvalidURDF(source, f"does not give an RRRR arm: {exc}") from None
+    _check_kinematics(model, frame, links, source)
+    return links
+
+
+def _check_limits(model: pin.Model, source: str) -> None:
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        for i in range(joint.idx_q, joint.idx_q + joint.nq):
+            lo, hi = float(model.lowerPositionLimit[i]), float(model.upperPositionLimit[i])
+            if lo > hi:
+                raise InvalidURDF(source, f"joint {model.names[j]} has its lower limit {lo:g} above its upper "
+                                  f"limit {hi:g}")
+
+
+def _locks(model: pin.Model, lock, frame: int, source: str) -> dict[int, float]:
+    """Joint index -> value [rad or m] of ``lock`` (joint name -> value), checked."""
+    out = {}
+    for name, value in dict(lock or {}).items():
+        if not isinstance(name, str) or not model.existJointName(name):
+            names = ", ".join(model.names[1:])
+            raise InvalidInput("locked joint", name, f"is not a joint of {source}; its joints: {names}")
+        j = model.getJointId(name)
+        joint = model.joints[j]
+        if joint.nq != 1:
+            raise InvalidInput("locked joint", name, f"has {joint.nq} coordinates; only one-coordinate joints lock")
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not (
+                math.isfinite(value)):
+            raise InvalidInput(f"lock value of {name}", value, "must be a finite number (rad or m)")
+        lo, hi = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
+        if not lo - 1e-12 <= value <= hi + 1e-12:
+            raise InvalidInput(f"lock value of {name}", value, f"is outside its limits [{lo:g}, {hi:g}]")
+        out[j] = float(value)
+    return out
+
+
+def _arm_of(full: pin.Model, reduced: pin.Model, frame_name: str, lock: dict[int, float]):
+    """(arm, error, q index in ``reduced``, held names): the structure of the chain, mapped into ``reduced``."""
+    try:
+        chain, held = arm_chain(full, frame_name, lock)
+        arm = detect_arm(chain, chain.getFrameId(frame_name))
+    except OutsideArmClass as exc:
+        return None, exc, (), ()
+    index = tuple(reduced.joints[reduced.getJointId(name)].idx_q for name in arm.names)
+    return arm, None, index, held
+
+
+def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, lock) -> Robot:
+    """Any URDF: the chain to ``frame_name`` (default: ``endpoint``; locks applied), its structure detected."""
+    full = build_model(xml, source)
+    _check_limits(full, source)
+    if frame_name is None:
+        if not full.existFrame(ENDPOINT_FRAME):
+            raise InvalidURDF(source, f"has no frame named {ENDPOINT_FRAME!r}: name the tool frame "
+                              f"(frame=... in Python, --frame NAME on the command line)")
+        frame_name = ENDPOINT_FRAME
+    if not full.existFrame(frame_name):
+        raise UnknownFrame(frame_name, [f.name for f in full.frames])
+    frame_full = int(full.getFrameId(frame_name))
+    locks = _locks(full, lock, frame_full, source)
+    visual, collision, note = _geometry(full, xml, source, dirs, strict=False)
+    reduced, locked = reduce_chain(full, frame_name, locks)
+    q_ref = pin.neutral(full)
+    for j, value in locks.items():
+        q_ref[full.joints[j].idx_q] = value
+    _, (visual, collision) = pin.buildReducedModel(full, [visual, collision], locked, q_ref)
+    frame = int(reduced.getFrameId(frame_name))
+    names = tuple(reduced.names[1:])
+    locked_names = {full.names[j]: v for j, v in locks.items()}
+    try:
+        links = _paper_links(reduced, frame, source)
+    except InvalidURDF:
+        links = None
+    if links is not None:
+        return Robot(reduced, reduced.createData(), visual, collision, frame, links, source, xml,
+                     arm=_paper_arm(reduced, links), joint_names=names, locked=locked_names, geometry_note=note)
+    arm, error, index, held = _arm_of(full, reduced, frame_name, locks)
+    return Robot(reduced, reduced.createData(), visual, collision, frame, None, source, xml, arm=arm,
+                 arm_error=error, arm_q_index=index or (0, 1, 2, 3), joint_names=names, locked=locked_names,
+                 held=held, geometry_note=note, respect_limits=True)
+
+
+def _build(xml: str, source: str, directory: str | None) -> Robot:
+    """The paper's arm from URDF text that must follow its DH table (the generated and default files)."""
+    model = build_model(xml, source)
     if not model.existFrame(ENDPOINT_FRAME):
         raise InvalidURDF(source, f"has no frame named {ENDPOINT_FRAME!r} (a link or fixed joint)")
     endpoint = int(model.getFrameId(ENDPOINT_FRAME))
-    if model.frames[endpoint].parentJoint != model.njoints - 1:
-        parent = model.names[model.frames[endpoint].parentJoint]
-        raise InvalidURDF(source, f"frame {ENDPOINT_FRAME!r} must follow the last joint, not {parent}")
-    try:
-        links = links_from_model(model, endpoint)
-    except InvalidLinkLengths as exc:
-        raise InvalidURDF(source, f"does not give an RRRR arm: {exc}") from None
-    _check_kinematics(model, endpoint, links, source)
-    dirs = [directory] if directory else []
-    log.clear()
-    try:
-        with _captured_stderr(log):
-            visual = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL, package_dirs=dirs)
-            collision = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.COLLISION, package_dirs=dirs)
-    except (RuntimeError, ValueError) as exc:
-        raise InvalidURDF(source, f"geometry cannot be loaded ({_reason(exc, log)})") from None
-    return Robot(
-        model=model,
-        data=model.createData(),
-        visual_model=visual,
-        collision_model=collision,
-        frame_id=endpoint,
-        links=links,
-        source=source,
-        xml=xml,
-    )
+    links = _paper_links(model, endpoint, source)
+    visual, collision, _ = _geometry(model, xml, source, [directory] if directory else [], strict=True)
+    return Robot(model, model.createData(), visual, collision, endpoint, links, source, xml,
+                 arm=_paper_arm(model, links), joint_names=tuple(model.names[1:]))
 
 
-def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None) -> Robot:
-    """Load the RRRR arm into Pinocchio.
+def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None, frame: str | None = None,
+         lock: Mapping[str, float] | None = None, package_dirs=()) -> Robot:
+    """Load an arm into Pinocchio.
 
     Args:
-        urdf: path of a URDF file. Default: the committed ``robots/.../rrrr.urdf``
-            (the paper's arm), unless ``links`` is given. Where that file is not
-            installed (a wheel install), the paper's URDF is generated in memory.
-        links: link lengths [m] (a LinkLengths or four numbers); the URDF is then
-            generated in memory. Not with ``urdf``.
+        urdf: path of a URDF file. Default: the paper's arm (package data), unless ``links``
+            is given.
+        links: the paper arm's link lengths [m] (a LinkLengths or four numbers); its URDF is
+            then generated in memory. Not with ``urdf``.
+        frame: the tool frame (default ``"endpoint"``, the paper arm's). With a URDF, the
+            chain from the root to this frame is what is solved.
+        lock: joints to hold, name -> value [rad for revolute, m for prismatic]. Joints off the
+            chain to the frame need no lock (they are held at their neutral value).
+        package_dirs: folders where ``package://`` mesh paths are looked up (besides the
+            URDF's own folder).
+
+    Returns:
+        A :class:`Robot`. Arms of the base-yaw + three-parallel-pitch class get ``arm`` (the
+        closed forms); others get ``arm_error`` and are solved by ``newton`` only.
 
     Raises:
-        InvalidURDF: a missing or unreadable file, malformed XML, joints other than
-            four revolute ones in one chain, or no ``endpoint`` frame after the last joint.
-        InvalidInput: both ``urdf`` and ``links`` given.
+        InvalidURDF: a missing, unreadable, oversized or malformed file, or a frame-less one.
+        UnknownFrame: ``frame`` is not in the URDF.
+        InvalidInput: both ``urdf`` and ``links``, or a bad lock.
 
     """
     if urdf is not None and links is not None:
         raise InvalidInput("urdf", str(urdf), "cannot be given together with links; give one of them")
-    if links is not None:
-        if not isinstance(links, LinkLengths):
-            links = LinkLengths.from_sequence(links)
-        return _build(urdf_string(links), "<generated>", None)
-    if urdf is None and not DEFAULT_URDF.is_file():
-        return _build(urdf_string(PAPER_LINKS), "<generated>", None)
-    path = Path(urdf) if urdf is not None else DEFAULT_URDF
-    try:
-        xml = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InvalidURDF(str(path), "does not exist") from None
-    except IsADirectoryError:
-        raise InvalidURDF(str(path), "is a directory") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidURDF(str(path), f"cannot be read ({exc})") from None
-    return _build(xml, str(path), str(path.parent))
+    if urdf is not None and not isinstance(urdf, (str, Path)):
+        raise InvalidInput("urdf", urdf, "must be a path (str or pathlib.Path)")
+    if links is not None or urdf is None:
+        if lock:
+            raise InvalidInput("lock", dict(lock), "applies to a URDF given as urdf=")
+        if frame not in (None, ENDPOINT_FRAME):
+            raise InvalidInput("frame", frame, f"must be {ENDPOINT_FRAME!r} for the paper's arm")
+        if links is not None:
+            if not isinstance(links, LinkLengths):
+                links = LinkLengths.from_sequence(links)
+            return _build(urdf_string(links), "<generated>", None)
+        if not DEFAULT_URDF.is_file():
+            return _build(urdf_string(PAPER_LINKS), "<generated>", None)
+        return _build(read_urdf(DEFAULT_URDF), str(DEFAULT_URDF), str(DEFAULT_URDF.parent))
+    path = Path(urdf)
+    xml = read_urdf(path)
+    dirs = [str(path.parent), *(str(d) for d in package_dirs)]
+    return _general(xml, str(path), dirs, frame, lock)
 
 
 def _joint_vector(model: pin.Model, q) -> np.ndarray:

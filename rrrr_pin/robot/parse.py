@@ -1,0 +1,119 @@
+"""Reading a URDF into Pinocchio safely: bounded input, XML checks, urdfdom's messages kept.
+
+A library must not print, and a bad file must give one clear error: the text is read only
+from a regular file of at most :data:`MAX_URDF_BYTES`, checked to be well-formed XML with a
+``<robot>`` root (entities not resolved, no network) before urdfdom sees it, and what
+urdfdom writes to stderr is captured and its first error put in the exception's message.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import stat
+import tempfile
+import threading
+from pathlib import Path
+
+import pinocchio as pin
+from lxml import etree
+
+from ..errors import InvalidURDF
+
+__all__ = ["MAX_URDF_BYTES", "read_urdf", "check_xml", "captured_stderr", "reason", "build_model"]
+
+MAX_URDF_BYTES = 16 * 1024 * 1024
+"""The largest URDF file read [bytes] (the largest published robot descriptions are under 2 MB)."""
+
+
+def read_urdf(path: Path) -> str:
+    """The text of the URDF file ``path``: a regular, readable UTF-8 file of at most MAX_URDF_BYTES.
+
+    Raises :class:`InvalidURDF` naming the path and the reason (missing, a directory, a
+    device or FIFO such as /dev/zero, too large, unreadable, not UTF-8, or an empty name).
+    """
+    if str(path) in ("", "."):
+        raise InvalidURDF(repr(str(path)), "is not a file name")
+    try:
+        info = path.stat()
+    except FileNotFoundError:
+        raise InvalidURDF(str(path), "does not exist") from None
+    except OSError as exc:
+        raise InvalidURDF(str(path), f"cannot be read ({exc.strerror})") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise InvalidURDF(str(path), "is a directory")
+    if not stat.S_ISREG(info.st_mode):
+        raise InvalidURDF(str(path), "is not a regular file (a device, FIFO or socket)")
+    if info.st_size > MAX_URDF_BYTES:
+        raise InvalidURDF(str(path), f"is {info.st_size} bytes, over the {MAX_URDF_BYTES} byte limit")
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read(MAX_URDF_BYTES + 1)
+    except OSError as exc:
+        raise InvalidURDF(str(path), f"cannot be read ({exc.strerror})") from None
+    if len(data) > MAX_URDF_BYTES:
+        raise InvalidURDF(str(path), f"is over the {MAX_URDF_BYTES} byte limit")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InvalidURDF(str(path), f"cannot be read ({exc})") from None
+
+
+def check_xml(xml: str, source: str) -> None:
+    """Refuse text that is not well-formed XML with a <robot> root, before urdfdom sees it."""
+    try:
+        root = etree.fromstring(xml.encode("utf-8"), etree.XMLParser(resolve_entities=False, no_network=True))
+    except etree.XMLSyntaxError as exc:
+        raise InvalidURDF(source, f"is not well-formed XML ({exc})") from None
+    if root.tag != "robot":
+        raise InvalidURDF(source, f"is XML but not URDF: its root element is <{root.tag}>, not <robot>")
+
+
+_STDERR_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def captured_stderr(log: list[str]):
+    """Collect what C++ code (urdfdom's console_bridge) writes to file descriptor 2 into ``log``.
+
+    A library must not print; urdfdom explains a rejected file only there, so the
+    lines are kept and the first error is put in the exception's message instead.
+    """
+    with _STDERR_LOCK, tempfile.TemporaryFile(mode="w+b") as sink:
+        try:
+            saved = os.dup(2)
+        except OSError:  # no file descriptor 2 at all: nothing to capture
+            yield
+            return
+        try:
+            os.dup2(sink.fileno(), 2)
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            log.extend(sink.read().decode("utf-8", "replace").splitlines())
+
+
+def reason(exc: Exception, log: list[str]) -> str:
+    """The most telling one-line reason: urdfdom's first ``Error:`` line, else the exception's."""
+    for line in log:
+        match = re.match(r"\s*Error:\s*(.+)", line)
+        if match:
+            return match.group(1).strip()
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+
+
+def build_model(xml: str, source: str) -> pin.Model:
+    """The Pinocchio model of URDF text ``xml``; :class:`InvalidURDF` with urdfdom's reason otherwise."""
+    check_xml(xml, source)
+    log: list[str] = []
+    try:
+        with captured_stderr(log):
+            return pin.buildModelFromXML(xml)
+    except (RuntimeError, ValueError) as exc:
+        raise InvalidURDF(source, f"is not a valid URDF ({reason(exc, log)})") from None
