@@ -1,6 +1,7 @@
 """validate(): an answer is checked against the closed-form family, as tightly as its conditioning allows."""
 
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -8,6 +9,7 @@ import pytest
 from rrrr_pin.ik import family
 from rrrr_pin.ik.family import angle_distance, validate
 from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from rrrr_pin.kinematics.planar import ArmGeometry
 from rrrr_pin.kinematics.workspace import sample_reachable
 
 
@@ -90,3 +92,27 @@ def test_bad_q_is_invalid_input(q):
 
     with pytest.raises(InvalidInput):
         validate(q, (1.5, -1.0, 2.5), PAPER_LINKS)
+
+
+@pytest.mark.parametrize("arm", [PAPER_LINKS, LinkLengths(0.3, 0.7, 0.45, 0.2),
+                                 ArmGeometry(0.3, 0.25, 0.1, r0=0.03, h0=0.1, lateral=0.04,
+                                             signs=(-1.0, 1.0, -1.0, 1.0), offsets=(0.2, -1.3, 0.4, 0.1))],
+                         ids=["paper", "small", "general"])
+def test_the_fast_certificate_gives_the_full_checks_verdict(arm, monkeypatch):
+    """The plain-float path of validate() certifies exactly what the numpy path does (it falls back otherwise)."""
+    module = sys.modules["rrrr_pin.ik.family.validate"]
+    geometry = family.arm_of(arm)
+    rng = np.random.default_rng(4)
+    cases = []
+    for _ in range(300):
+        q = rng.uniform(-math.pi, math.pi, 4)
+        target = geometry.fk(q) + rng.normal(0, 3e-11, 3)
+        cases.append((q + rng.normal(0, 1e-11, 4), target))
+    fast = [module.validate(q, t, arm) for q, t in cases]
+    monkeypatch.setattr(module, "_certify", lambda *args: None)
+    full = [module.validate(q, t, arm) for q, t in cases]
+    assert sum(f.ok for f in fast) >= 250
+    for f, g in zip(fast, full, strict=True):
+        assert (f.ok, f.branch, f.singular) == (g.ok, g.branch, g.singular)
+        assert abs(f.pitch - g.pitch) < 1e-12 and abs(f.correction - g.correction) < 1e-12
+        np.testing.assert_allclose(f.q_closed_form, g.q_closed_form, atol=1e-9)

@@ -21,7 +21,8 @@ import tornado.websocket
 import umsgpack
 import zmq
 
-from rrrr_pin.viz.server import LoopbackServer, connect
+from rrrr_pin.viz.client import connect
+from rrrr_pin.viz.server import LoopbackServer
 
 TIMEOUT = 5.0  # s, for every request, connection and message
 LOGGER = "rrrr_pin.viz.server"

@@ -44,7 +44,6 @@ import json
 import logging
 import threading
 
-import meshcat
 import tornado.web
 import tornado.websocket
 import zmq
@@ -52,7 +51,7 @@ from meshcat.servers import zmqserver
 
 from ..errors import ViewerError
 
-__all__ = ["HOST", "LoopbackServer", "connect", "REQUEST_TIMEOUT"]
+__all__ = ["HOST", "LoopbackServer", "REQUEST_TIMEOUT", "START_TIMEOUT", "THREAD_NAME", "VIEWER_PATH"]
 
 HOST = "127.0.0.1"
 REQUEST_TIMEOUT = 20.0
@@ -361,50 +360,3 @@ class LoopbackServer:
     def __repr__(self) -> str:
         state = "running" if self.running else "closed"
         return f"<LoopbackServer {getattr(self, 'web_url', '?')} {state}>"
-
-
-class _Window(meshcat.visualizer.ViewerWindow):
-    """A meshcat client window for a known server: no prints, no hanging requests."""
-
-    def __init__(self, zmq_url: str, web_url: str, *, timeout: float = REQUEST_TIMEOUT) -> None:
-        self.server_proc = None
-        self.zmq_url = zmq_url
-        self.web_url = web_url
-        self.timeout_ms = int(timeout * 1000)
-        self.connect_zmq()
-
-    def connect_zmq(self):  # noqa: D102
-        self.zmq_socket = self.context.socket(zmq.REQ)
-        self.zmq_socket.setsockopt(zmq.LINGER, 0)
-        self.zmq_socket.setsockopt(zmq.RCVTIMEO, self.timeout_ms)
-        self.zmq_socket.setsockopt(zmq.SNDTIMEO, self.timeout_ms)
-        self.zmq_socket.connect(self.zmq_url)
-
-    def _request(self, call):
-        try:
-            return call()
-        except zmq.Again:
-            raise ViewerError(f"the meshcat server at {self.zmq_url} did not answer "
-                              f"within {self.timeout_ms / 1000:g} s") from None
-        except zmq.ZMQError as exc:
-            raise ViewerError(f"the meshcat server at {self.zmq_url} failed: {exc}") from None
-
-    def send(self, command):  # noqa: D102
-        return self._request(lambda: super(_Window, self).send(command))
-
-    def get_scene(self):  # noqa: D102
-        return self._request(lambda: super(_Window, self).get_scene())
-
-    def close(self) -> None:
-        """Close the client socket."""
-        self.zmq_socket.close(linger=0)
-
-
-def connect(server: LoopbackServer, *, timeout: float = REQUEST_TIMEOUT) -> meshcat.Visualizer:
-    """A ``meshcat.Visualizer`` talking to ``server``; requests time out after ``timeout`` [s].
-
-    Close it with ``visualizer.close()`` (the server stays up).
-    """
-    if not server.running:
-        raise ViewerError(f"the meshcat server {server.web_url} is closed")
-    return meshcat.Visualizer(window=_Window(server.zmq_url, server.web_url, timeout=timeout))

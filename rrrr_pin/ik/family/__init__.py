@@ -6,6 +6,7 @@ Radians and metres. See :mod:`rrrr_pin.ik.family.branches` for the branch conven
 from __future__ import annotations
 
 from ...kinematics.planar import BRANCHES, SHOULDERS, Branch
+from ..result import Validation
 from .branches import (
     arm_of,
     identify,
@@ -15,7 +16,7 @@ from .branches import (
     solve_at_pitch_batch,
 )
 from .search import FamilyBatch, FamilySolution, closest, closest_batch, min_norm, min_norm_batch
-from .validate import Validation, angle_distance, validate
+from .validate import angle_distance, validate
 
 __all__ = [
     "arm_of",

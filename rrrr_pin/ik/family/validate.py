@@ -19,13 +19,15 @@ import math
 
 import numpy as np
 
+from ...angles import difference, wrap
 from ...checks import as_point
 from ...errors import NoSolution
+from ...kinematics.planar import Branch, base_solve, solve_pair
 from ..result import Validation
-from .branches import arm_of, identify, solve_at_pitch
+from .branches import arm_of, identify, joints, solve_at_pitch
 from .search import closest
 
-__all__ = ["Validation", "validate", "angle_distance"]
+__all__ = ["validate", "angle_distance"]
 
 
 def angle_distance(a, b) -> np.ndarray:
@@ -63,6 +65,71 @@ def _difference(q, closed, target, arm, error: float) -> float:
     return float(np.max(diff))
 
 
+def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: float) -> Validation | None:
+    """The regular case of :func:`validate` in plain floats: its verdict where it passes, else None.
+
+    The same test (the residual's first-order correction by the minimum-norm step, then the
+    family member at the corrected branch and pitch from the one planar kernel), computed
+    without numpy for the common case; anything it cannot certify (a miss, an
+    ill-conditioned Jacobian, no member at that pitch) goes to the full check.
+    """
+    a2, a3, a4 = arm.a2, arm.a3, arm.a4
+    t1, t2, t3, t4 = arm.planar_angles(q)
+    tx, ty, tz = target
+    t23, phi = t2 + t3, t2 + t3 + t4
+    c2, s2, c23, s23, c4, s4 = math.cos(t2), math.sin(t2), math.cos(t23), math.sin(t23), math.cos(phi), math.sin(phi)
+    r = arm.r0 + a2 * c2 + a3 * c23 + a4 * c4
+    h = arm.h0 + a2 * s2 + a3 * s23 + a4 * s4
+    c1, s1, lat = math.cos(t1), math.sin(t1), arm.lateral
+    ex, ey, ez = tx - (c1 * r - s1 * lat), ty - (s1 * r + c1 * lat), tz - h
+    error = math.sqrt(ex * ex + ey * ey + ez * ez)
+    if error > p_tol * max(1.0, arm.reach):
+        return None
+    # J in the arm's frame (radial, tangential, vertical) x (t1..t4); JJ^T is 3x3 with one zero.
+    er, et = c1 * ex + s1 * ey, -s1 * ex + c1 * ey
+    dr = (-(a2 * s2 + a3 * s23 + a4 * s4), -(a3 * s23 + a4 * s4), -a4 * s4)
+    dh = (a2 * c2 + a3 * c23 + a4 * c4, a3 * c23 + a4 * c4, a4 * c4)
+    m00 = lat * lat + dr[0] ** 2 + dr[1] ** 2 + dr[2] ** 2
+    m01, m11 = -lat * r, r * r
+    m02 = dr[0] * dh[0] + dr[1] * dh[1] + dr[2] * dh[2]
+    m22 = dh[0] ** 2 + dh[1] ** 2 + dh[2] ** 2
+    det = m00 * m11 * m22 - m01 * m01 * m22 - m02 * m02 * m11
+    if not det > 1e-9 * m00 * m11 * m22:  # near-singular: the full check decides
+        return None
+    inv = 1.0 / det
+    y0 = ((m11 * m22) * er - (m01 * m22) * et - (m02 * m11) * ez) * inv
+    y1 = (-(m01 * m22) * er + (m00 * m22 - m02 * m02) * et + (m01 * m02) * ez) * inv
+    y2 = (-(m02 * m11) * er + (m01 * m02) * et + (m00 * m11 - m01 * m01) * ez) * inv
+    step = (-lat * y0 + r * y1, dr[0] * y0 + dh[0] * y2, dr[1] * y0 + dh[1] * y2, dr[2] * y0 + dh[2] * y2)
+    size = math.sqrt(sum(v * v for v in step))
+    if size > MAX_CORRECTION:
+        return None
+    t1, t2, t3, t4 = t1 + step[0], t2 + step[1], t3 + step[2], t4 + step[3]
+    pitch = wrap(t2 + t3 + t4)
+    radial = arm.r0 + a2 * math.cos(t2) + a3 * math.cos(t2 + t3) + a4 * math.cos(pitch)
+    shoulder = "back" if radial < -1e-12 * arm.reach else "front"
+    w3 = wrap(t3)
+    branch = Branch(shoulder, "up" if (w3 <= 0.0 if shoulder == "front" else w3 >= 0.0) else "down")
+    plane = base_solve(arm, tx, ty, tz, shoulder == "back", wrap(t1))
+    if plane is None:
+        return None
+    inside, minus, plus, _ = solve_pair(arm, plane[1], plane[2], pitch)
+    if not inside:
+        return None
+    closed = (plane[0], *(plus if branch.sign > 0 else minus)[:3])
+    distance = math.hypot(tx, ty)
+    slack = error + 1e-15 * arm.reach
+    allowance = math.pi if distance <= 2.0 * slack else 2.0 * math.asin(min(1.0, slack / (distance - slack)))
+    diffs = [abs(difference(wrap(a), wrap(b))) for a, b in zip((t1, t2, t3, t4), closed, strict=True)]
+    diffs[0] = max(0.0, diffs[0] - allowance)
+    worst = max(diffs)
+    if worst > q_tol:
+        return None
+    return Validation(ok=True, branch=branch, pitch=pitch, q_closed_form=np.array(joints(arm, *closed)),
+                      joint_difference=worst, position_error=error, correction=size, singular=False,
+                      joint_tolerance=q_tol)
+
+
 def validate(q, target, arm, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Validation:
     """Check the answer ``q`` [rad] for ``target`` [m] against the closed-form family.
 
@@ -86,6 +153,9 @@ def validate(q, target, arm, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Val
     q = as_point(q, size=4, what="q")
     target = as_point(target, size=3, what="target")
     arm = arm_of(arm)
+    fast = _certify(arm, q.tolist(), target.tolist(), q_tol, p_tol)
+    if fast is not None:
+        return fast
     residual = target - arm.fk(q)
     error = float(np.linalg.norm(residual))
     jac = arm.jacobian(q)
