@@ -146,3 +146,57 @@ def test_constant_policy_holds_the_given_pitch(capsys):
     for point in obj["points"]:
         assert point["pitch_deg"] == pytest.approx(20.0, abs=1e-9)
         assert math.remainder(sum(point["q_deg"][1:]) - 20.0, 360.0) == pytest.approx(0.0, abs=1e-9)
+
+
+def _check_line(out):
+    (line,) = [ln for ln in out.splitlines() if ln.startswith("newton check")]
+    return line
+
+
+def test_newton_check_says_what_it_measured_and_its_bound(capsys):
+    code, out, err = run(capsys, "path", *CIRCLE)
+    assert code == 0, err
+    line = _check_line(out)
+    match = re.fullmatch(r"newton check    agrees at 40 of 40 points \(largest deviation (\S+) deg at point (\d+),"
+                         r" within its bound (\S+) deg = the family's step \+ 5\.73e-06 deg\)", line)
+    assert match, line
+    deviation, index, bound = float(match[1]), int(match[2]), float(match[3])
+    assert deviation <= bound
+    code, out, _ = run(capsys, "path", *CIRCLE, "--json")
+    points = json.loads(out)["points"]
+    later = [p["newton_deviation_deg"] for p in points[1:]]
+    assert index == 1 + int(np.argmax(later))
+    assert deviation == pytest.approx(max(later), rel=5e-3)
+
+
+def test_newton_check_is_not_run_when_no_point_is_solved(capsys):
+    code, out, err = run(capsys, "path", "line", "4", "0", "2.5", "5", "0", "2.5", "--steps", "5")
+    assert code == 1
+    assert _check_line(out) == "newton check    not run: no point was solved"
+    assert "agrees" not in out
+
+
+def test_a_large_newton_deviation_is_not_called_agreement(capsys, monkeypatch):
+    import rrrr_pin.path as paths
+
+    solve = paths.solve_path
+
+    def tampered(*args, **kwargs):  # point 17 moved 0.3 rad (17 deg) off the family's answer
+        sol = solve(*args, **kwargs)
+        q = sol.q.copy()
+        q[17, 1] += 0.3
+        return paths.PathSolution(sol.targets, q, sol.branch, sol.pitch, sol.joint_step, sol.breaks,
+                                  sol.policy, sol.held_pitch, sol.seed)
+
+    monkeypatch.setattr(paths, "solve_path", tampered)
+    argv = ["path", "line", "1.2", "-0.6", "2.4", "1.0", "0.4", "2.2", "--steps", "40"]
+    code, out, err = run(capsys, *argv)
+    line = _check_line(out)
+    assert code == 1 and "the Newton cross-check disagrees" in err
+    assert "agrees" not in line
+    match = re.fullmatch(r"newton check    DISAGREES at (\d+) of 40 points \(largest deviation (\S+) deg at point 17,"
+                         r" bound (\S+) deg = the family's step \+ 5\.73e-06 deg\)", line)
+    assert match, line
+    assert int(match[1]) >= 1 and float(match[2]) > 10 and float(match[2]) > float(match[3])
+    code, out, _ = run(capsys, *argv, "--json")
+    assert code == 1 and json.loads(out)["cross_check_agrees"] is False

@@ -46,3 +46,43 @@ def test_a_wrong_family_answer_is_caught(robot):
                                  sol.policy, sol.held_pitch, sol.seed)
     check = cross_check(tampered, robot.model, robot.data, robot.frame_id)
     assert not check.agrees[17] and any(b.index == 17 and b.kind == "cross-check" for b in check.breaks)
+
+
+def _wrapped_norm(a, b):
+    d = np.asarray(a) - np.asarray(b)
+    return np.linalg.norm(np.arctan2(np.sin(d), np.cos(d)), axis=-1)
+
+
+def test_the_bound_is_the_family_step_plus_the_named_slack(robot):
+    assert path.AGREEMENT_SLACK == 1e-7
+    pts = path.line_path([1.2, -0.6, 2.4], [1.0, 0.4, 2.2], steps=40)
+    sol = path.solve_path(pts, L)
+    check = cross_check(sol, robot.model, robot.data, robot.frame_id)
+    steps = _wrapped_norm(sol.q[1:], sol.q[:-1])
+    np.testing.assert_allclose(check.bound[1:], steps + path.AGREEMENT_SLACK, rtol=0, atol=1e-15)
+    assert check.bound[0] == np.inf and check.checked.all() and check.all_agree
+    assert np.array_equal(check.agrees[1:], check.converged[1:] & (check.deviation[1:] <= check.bound[1:]))
+    worst = check.worst()
+    assert worst == 1 + int(np.argmax(check.deviation[1:]))
+
+
+def test_a_large_deviation_is_a_disagreement_beyond_its_bound(robot):
+    pts = path.line_path([1.2, -0.6, 2.4], [1.0, 0.4, 2.2], steps=40)
+    sol = path.solve_path(pts, L)
+    broken = sol.q.copy()
+    broken[17, 1] += 0.3
+    tampered = path.PathSolution(sol.targets, broken, sol.branch, sol.pitch, sol.joint_step, sol.breaks,
+                                 sol.policy, sol.held_pitch, sol.seed)
+    check = cross_check(tampered, robot.model, robot.data, robot.frame_id)
+    assert not check.all_agree
+    assert check.worst(~check.agrees) == 17
+    assert check.deviation[17] > check.bound[17] > 0.0
+
+
+def test_nothing_is_checked_when_no_point_is_solved(robot):
+    pts = path.line_path([4.0, 0.0, 2.5], [5.0, 0.0, 2.5], steps=5)
+    sol = path.solve_path(pts, L)
+    check = cross_check(sol, robot.model, robot.data, robot.frame_id)
+    assert not sol.reachable.any() and not check.checked.any()
+    assert check.worst() is None and check.breaks == ()
+    assert np.isnan(check.bound).all() and np.isnan(check.deviation).all()

@@ -13,8 +13,20 @@ from rrrr_pin.errors import InvalidInput, ViewerError
 from rrrr_pin.kinematics.dh import fk_position
 from rrrr_pin.robot.model import load
 from rrrr_pin.robot.urdf import LINK_COLOURS
-from rrrr_pin.viz import GHOST_OPACITY, MAX_FRAMES, Arm, Scene, draw, export_html, serve, thin
-from rrrr_pin.viz.server import THREAD_NAME, LoopbackServer, connect
+from rrrr_pin.viz import (
+    GHOST_OPACITY,
+    MAX_FRAMES,
+    PATH_COLOUR,
+    Arm,
+    Scene,
+    draw,
+    export_html,
+    path_scene,
+    serve,
+    thin,
+)
+from rrrr_pin.viz.client import connect
+from rrrr_pin.viz.server import THREAD_NAME, LoopbackServer
 
 Q_A = np.radians([30.0, 20.0, -40.0, 60.0])
 Q_B = np.radians([-100.0, 60.0, 30.0, -50.0])
@@ -82,6 +94,48 @@ def test_scene_rejects_bad_target_iterates_and_too_many_ghosts():
         Scene(Arm(Q_A), iterates=np.zeros((5, 3)))
     with pytest.raises(InvalidInput, match="ghosts"):
         Scene(Arm(Q_A), ghosts=tuple(Arm(Q_B) for _ in range(7)))
+
+
+def test_scene_checks_its_paths_and_unreachable_points():
+    line = np.array([[1.0, 0.0, 2.0], [1.2, 0.3, 2.1], [1.3, 0.5, 2.4]])
+    scene = Scene(Arm(Q_A), paths=((line.tolist(), PATH_COLOUR),), unreachable=[])
+    assert scene.paths[0][0].shape == (3, 3) and scene.paths[0][1] == PATH_COLOUR and scene.unreachable is None
+    with pytest.raises(InvalidInput, match="path"):
+        Scene(Arm(Q_A), paths=((line[:1], PATH_COLOUR),))  # one point is not a line
+    with pytest.raises(InvalidInput, match="path"):
+        Scene(Arm(Q_A), paths=((np.where(line > 2.3, np.nan, line), PATH_COLOUR),))
+    with pytest.raises(InvalidInput, match="colour"):
+        Scene(Arm(Q_A), paths=((line, (2.0, 0.0, 0.0)),))
+    with pytest.raises(InvalidInput, match="unreachable"):
+        Scene(Arm(Q_A), unreachable=np.zeros((2, 2)))
+
+
+def test_path_scene_draws_the_path_and_its_unreachable_points(robot):
+    import base64
+    import re
+
+    import umsgpack
+
+    from rrrr_pin import path
+
+    targets = path.line_path([1.0, 0.0, 2.5], [4.0, 0.0, 2.5], steps=20)
+    solution = path.solve_path(targets, robot.links)
+    scene = path_scene(solution)
+    assert len(scene.iterates) == int(solution.reachable.sum())
+    np.testing.assert_array_equal(scene.unreachable, targets[~solution.reachable])
+    html = export_html(robot, scene)
+    commands = [umsgpack.unpackb(base64.b64decode(blob)) for blob in
+                re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"', html)]
+    by_path = {c["path"]: c for c in commands if "path" in c}
+    drawn = {}
+    for name in ("line", "unreachable"):
+        position = by_path[f"/meshcat/rrrr/path/{name}"]["object"]["geometries"][0]["data"]["attributes"]["position"]
+        drawn[name] = np.frombuffer(position["array"].data, dtype=np.float32).reshape(-1, 3)
+    np.testing.assert_allclose(drawn["line"], targets, atol=1e-6)
+    np.testing.assert_allclose(drawn["unreachable"], targets[~solution.reachable], atol=1e-6)
+    nothing = path.solve_path(path.line_path([4.0, 0.0, 2.5], [5.0, 0.0, 2.5], steps=3), robot.links)
+    with pytest.raises(InvalidInput, match="out of reach"):
+        path_scene(nothing)
 
 
 def test_server_rejects_bad_port_and_busy_port():

@@ -5,30 +5,33 @@ non-zero exit, never a traceback. Exit codes (``docs/ERRORS.md``): 0 ok, 1 not s
 (iteration cap, stall, joint limit, no solution on the asked branch), 2 bad input,
 3 internal error, 130 interrupted. Set ``RRRR_PIN_DEBUG=1`` to see the traceback of an
 internal error.
+
+Importing this package and :func:`build_parser` are cheap: the standard library here and in
+the sub-command modules, whose heavy imports (numpy, Pinocchio, meshcat, matplotlib,
+yourdfpy) happen inside their ``run``. :func:`main` catches Ctrl-C from its first line on.
 """
 
 from __future__ import annotations
 
-import os
 import sys
-import warnings
 
-import numpy as np
-
-from ..errors import NoSolution, NotConverged, RrrrPinError
-from . import _common
-from ._common import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_NOT_SOLVED
-
-__all__ = ["main", "COMMANDS", "exit_code"]
+__all__ = ["main", "build_parser", "COMMANDS", "exit_code"]
 
 COMMANDS = ("urdf", "solve", "view", "reproduce", "bench", "path")
+EXIT_INTERRUPTED = 130
+"""Exit code of Ctrl-C (SIGINT), as :data:`rrrr_pin.cli._common.EXIT_INTERRUPTED` (here without importing it)."""
 
 
-def build_parser() -> _common.Parser:
-    """The argument parser with every available sub-command registered."""
+def build_parser():
+    """The argument parser (an ``argparse.ArgumentParser``) with every available sub-command registered."""
     import importlib
 
+    from .. import __version__
+    from . import _common
+
     parser = _common.Parser(prog="rrrr-pin", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
+                        help="print the version (rrrr-pin X.Y.Z) and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_common.Parser)
     sub.required = True
     for name in COMMANDS:
@@ -42,8 +45,14 @@ def build_parser() -> _common.Parser:
     return parser
 
 
-def exit_code(exc: RrrrPinError) -> int:
-    """The exit code of an rrrr-pin error: 1 when a valid input was not solved, else 2."""
+def exit_code(exc) -> int:
+    """The exit code of an rrrr-pin error: 1 when a valid input was not solved, else 2.
+
+    ``exc`` is a :class:`~rrrr_pin.errors.RrrrPinError`.
+    """
+    from ..errors import NoSolution, NotConverged
+    from ._common import EXIT_BAD_INPUT, EXIT_NOT_SOLVED
+
     return EXIT_NOT_SOLVED if isinstance(exc, (NoSolution, NotConverged)) else EXIT_BAD_INPUT
 
 
@@ -57,26 +66,74 @@ JSON_FLAG_COMMANDS = ("solve", "path")
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI with ``argv`` (default: ``sys.argv[1:]``) and return the exit code."""
-    argv = sys.argv[1:] if argv is None else list(argv)
-    wants_json = bool(argv) and argv[0] in JSON_FLAG_COMMANDS and "--json" in argv
-    # Every answer is checked by FK and validated: numpy's overflow/invalid warnings for
-    # absurd inputs (1e308) would only add lines to the one-line error contract.
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
+    """Run the CLI with ``argv`` (default: ``sys.argv[1:]``) and return the exit code.
+
+    Ctrl-C at any moment (also during the imports) gives exit 130 and the one line
+    ``error: interrupted``.
+    """
+    try:
+        if argv is None:  # the program itself (not a call from Python): see _quiet_exit
+            import atexit
+
+            atexit.register(_quiet_exit)
+        argv = sys.argv[1:] if argv is None else list(argv)
+        wants_json = bool(argv) and argv[0] in JSON_FLAG_COMMANDS and "--json" in argv
         return _main(argv, wants_json)
+    except KeyboardInterrupt:  # one that arrived outside _main's own handlers (e.g. in its imports)
+        print("error: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _quiet_exit() -> None:
+    """Ignore Ctrl-C while the interpreter tears down (after the work is done and printed).
+
+    That takes 0.05-0.2 s (Pinocchio, numpy), and CPython restores the default SIGINT
+    action there, so a Ctrl-C would kill the finished process by signal, without a word.
+    """
+    import signal
+
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except (ValueError, OSError):  # not the main thread, or no signals here
+        pass
 
 
 def _json_error(wants_json: bool, kind: str, message: str) -> None:
+    from . import _common
+
     if wants_json:
         _common.print_json({"error": {"type": kind, "message": " ".join(str(message).split())}})
 
 
-def _main(argv: list[str], wants_json: bool) -> int:
-    try:
+def _run(argv: list[str]) -> int:
+    import warnings
+
+    from ._common import exit_at_once_on_sigint
+
+    # A Ctrl-C inside the heavy imports may be swallowed or turned into another error
+    # (numpy's C extension reports it as an ImportError): exit at once there instead.
+    # Nothing has been written yet, so nothing is left half-done.
+    with exit_at_once_on_sigint():
+        import numpy as np
+
         parser = build_parser()
+    # Every answer is checked by FK and validated: numpy's overflow/invalid warnings for
+    # absurd inputs (1e308) would only add lines to the one-line error contract.
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
         args = parser.parse_args(argv)
         return int(args.func(args) or 0)
+
+
+def _main(argv: list[str], wants_json: bool) -> int:
+    import os
+
+    from ..errors import RrrrPinError
+    from . import _common
+    from ._common import EXIT_BAD_INPUT, EXIT_INTERNAL
+
+    try:
+        return _run(argv)
     except _common.UsageError as exc:
         _json_error(wants_json, "UsageError", str(exc))
         return _common.fail(str(exc), code=EXIT_BAD_INPUT)
@@ -107,6 +164,8 @@ def _main(argv: list[str], wants_json: bool) -> int:
 
 def _silence_stdout() -> None:
     """Point stdout at /dev/null so that the interpreter's final flush does not complain."""
+    import os
+
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())

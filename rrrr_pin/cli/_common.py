@@ -1,19 +1,32 @@
-"""Shared pieces of the CLI: a parser whose errors are one line, value types, output."""
+"""Shared pieces of the CLI: a parser whose errors are one line, value types, output, signals.
+
+Cheap to import (the standard library and :mod:`rrrr_pin.errors` only): numpy, Pinocchio
+and the rest are imported inside the functions that need them.
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import importlib
 import json
 import math
+import os
 import re
+import signal
 import sys
+import threading
+from typing import TYPE_CHECKING
 
 from ..errors import RrrrPinError
-from ..kinematics.dh import LinkLengths
+
+if TYPE_CHECKING:
+    from ..kinematics.dh import LinkLengths
 
 __all__ = ["Parser", "UsageError", "fail", "finite_float", "positive_float", "positive_int",
-           "add_robot_options", "robot_from_args", "print_json", "EXIT_OK", "EXIT_NOT_SOLVED",
-           "EXIT_BAD_INPUT", "EXIT_INTERNAL", "EXIT_INTERRUPTED"]
+           "add_robot_options", "robot_from_args", "print_json", "wait_for_stop", "exit_at_once_on_sigint",
+           "guarded_import", "EXIT_OK", "EXIT_NOT_SOLVED", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
+           "EXIT_INTERRUPTED"]
 
 EXIT_OK = 0
 """Everything asked for was done (every target solved)."""
@@ -115,15 +128,22 @@ def add_robot_options(parser: argparse.ArgumentParser) -> None:
 
 
 def links_from_args(args) -> LinkLengths | None:
-    """The ``--links`` option as :class:`LinkLengths`, or None when not given."""
-    return None if getattr(args, "links", None) is None else LinkLengths.from_sequence(args.links)
+    """The ``--links`` option [m] as :class:`~rrrr_pin.kinematics.dh.LinkLengths`, or None when not given."""
+    if getattr(args, "links", None) is None:
+        return None
+    from ..kinematics.dh import LinkLengths
+
+    return LinkLengths.from_sequence(args.links)
 
 
 def robot_from_args(args):
     """Load the arm that ``--links`` / ``--urdf`` name (default: the committed URDF)."""
     from ..robot.model import load
+    from ..robot.urdf import DEFAULT_URDF
 
     links = links_from_args(args)
+    if links is not None or (getattr(args, "urdf", None) is None and not DEFAULT_URDF.is_file()):
+        guarded_import("yourdfpy")  # the URDF is generated with yourdfpy
     if links is not None:
         return load(links=links)
     return load(getattr(args, "urdf", None))
@@ -137,3 +157,58 @@ def print_json(obj) -> None:
 def error_object(exc: RrrrPinError) -> dict:
     """The ``{"error": {"type": ..., "message": ...}}`` object of the JSON contract."""
     return {"error": {"type": type(exc).__name__, "message": str(exc)}}
+
+
+def wait_for_stop() -> str:
+    """Block until SIGINT or SIGTERM and return the signal's name (the previous handlers are restored)."""
+    stop = threading.Event()
+    got = []
+
+    def handler(signum, _frame):
+        got.append(signal.Signals(signum).name)
+        stop.set()
+
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        while not stop.wait(0.5):
+            pass
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+    return got[0]
+
+
+def _exit_now(_signum, _frame) -> None:
+    try:
+        sys.stderr.write("error: interrupted\n")
+        sys.stderr.flush()
+    finally:
+        os._exit(EXIT_INTERRUPTED)
+
+
+@contextlib.contextmanager
+def exit_at_once_on_sigint():
+    """While inside, Ctrl-C (SIGINT) prints ``error: interrupted`` and ends the process with 130.
+
+    For code that swallows :class:`KeyboardInterrupt` (trimesh wraps its optional imports
+    in ``except BaseException``): the process exits from the signal handler, without
+    unwinding, so nothing may be left half-written inside. The previous handler is restored
+    on the way out. Outside the main thread (where handlers cannot be set) it does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, _exit_now)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler if previous is None else previous)
+
+
+def guarded_import(name: str):
+    """Import module ``name`` under :func:`exit_at_once_on_sigint` (e.g. yourdfpy, which imports trimesh)."""
+    if name in sys.modules:
+        return sys.modules[name]
+    with exit_at_once_on_sigint():
+        return importlib.import_module(name)

@@ -12,13 +12,9 @@ cross-check agrees, 1 otherwise (an unreachable point), 2 for bad input.
 from __future__ import annotations
 
 import csv
-import io
 import math
 import sys
 
-import numpy as np
-
-from .. import path as paths
 from ..errors import InvalidInput
 from ..io import check_output_path, write_atomic
 from ._common import (
@@ -29,31 +25,32 @@ from ._common import (
     positive_float,
     print_json,
     robot_from_args,
+    wait_for_stop,
     whole_number,
 )
 
-__all__ = ["register", "run", "read_points_csv", "path_object", "trajectory_csv", "plot_trajectory",
-           "path_scene"]
+__all__ = ["register", "run", "read_points_csv", "path_object", "check_line"]
 
 DEFAULT_STEPS = 100
-PLOT_FORMATS = (".png", ".svg", ".pdf")
 
 
 _steps = whole_number(2, meaning="points on the path")
 
 
 def _common_options() -> Parser:
+    from ..path.solver import DEFAULT_MAX_JOINT_STEP, PITCH_POLICIES
+
     common = Parser(add_help=False)
     add_robot_options(common)
     common.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
                         help="guess for the first point, degrees (default: the paper's -30 0 -30 60)")
-    common.add_argument("--pitch-policy", choices=paths.PITCH_POLICIES, default="min-motion",
+    common.add_argument("--pitch-policy", choices=PITCH_POLICIES, default="min-motion",
                         help="min-motion: each point nearest the previous one; constant: hold the pitch "
                              "q2+q3+q4 (default min-motion)")
     common.add_argument("--pitch", type=finite_float, metavar="DEG",
                         help="constant policy: the pitch to hold, degrees (default: the first point's)")
     common.add_argument("--max-joint-step", type=positive_float, metavar="DEG",
-                        default=math.degrees(paths.DEFAULT_MAX_JOINT_STEP),
+                        default=math.degrees(DEFAULT_MAX_JOINT_STEP),
                         help="a joint step above this many degrees is reported as a jump (default 10)")
     common.add_argument("--no-check", action="store_true", help="skip the Newton cross-check of every point")
     common.add_argument("--json", action="store_true", help="print the trajectory as one JSON object")
@@ -107,7 +104,7 @@ def register(sub) -> None:
         shape.set_defaults(func=run)
 
 
-def read_points_csv(handle, source: str = "points file") -> np.ndarray:
+def read_points_csv(handle, source: str = "points file"):
     """Targets (N >= 1, 3) [m] from a CSV text handle with the header ``x,y,z``.
 
     Blank lines are skipped. Raises :class:`InvalidInput` naming ``source`` (and the line)
@@ -135,10 +132,14 @@ def read_points_csv(handle, source: str = "points file") -> np.ndarray:
         rows.append(values)
     if not rows:
         raise InvalidInput("points file", source, "has a header but no rows")
+    import numpy as np
+
     return np.array(rows)
 
 
-def _targets(args) -> np.ndarray:
+def _targets(args):
+    from .. import path as paths
+
     if args.shape == "line":
         return paths.line_path(_gathered(args, "ends")[:3], _gathered(args, "ends")[3:], steps=args.steps)
     if args.shape == "circle":
@@ -159,8 +160,10 @@ def _deg(values) -> list[float]:
     return [math.degrees(float(v)) for v in values]
 
 
-def path_object(solution: paths.PathSolution, check: paths.CrossCheck | None = None) -> dict:
-    """The JSON object of a solved path (the CLI contract)."""
+def path_object(solution, check=None) -> dict:
+    """The JSON object of a solved path (a PathSolution and its CrossCheck; the CLI contract, degrees)."""
+    from ..path.check import all_breaks
+
     points = []
     for i, target in enumerate(solution.targets):
         solved = bool(solution.reachable[i])
@@ -174,39 +177,58 @@ def path_object(solution: paths.PathSolution, check: paths.CrossCheck | None = N
             "pitch_deg": math.degrees(solution.pitch[i]) if solved else None,
             "newton_deviation_deg": None if check is None or not solved else math.degrees(check.deviation[i]),
         })
-    breaks = sorted((*solution.breaks, *(check.breaks if check is not None else ())), key=lambda b: b.index)
     return {
         "points": points,
         "breaks": [{"index": b.index, "kind": b.kind, "message": b.message,
-                    **({"last_index": b.last_index} if b.last_index is not None else {})} for b in breaks],
+                    **({"last_index": b.last_index} if b.last_index is not None else {})}
+                   for b in all_breaks(solution, check)],
         "pitch_policy": solution.policy,
         "held_pitch_deg": None if solution.held_pitch is None else math.degrees(solution.held_pitch),
         "max_joint_step_deg": math.degrees(solution.max_joint_step),
         "all_reachable": bool(solution.reachable.all()),
-        "cross_check_agrees": None if check is None else bool(check.agrees[solution.reachable].all()),
+        "cross_check_agrees": None if check is None else check.all_agree,
     }
 
 
-def trajectory_csv(solution: paths.PathSolution) -> str:
-    """The trajectory as CSV text: target [m], q [deg], branch, pitch and joint step [deg]."""
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(["index", "x", "y", "z", "q1_deg", "q2_deg", "q3_deg", "q4_deg", "shoulder", "elbow",
-                     "pitch_deg", "joint_step_deg"])
-    for i, target in enumerate(solution.targets):
-        row = [i, *(repr(float(v)) for v in target)]
-        if solution.reachable[i]:
-            b = solution.branch[i]
-            row += [repr(v) for v in _deg(solution.q[i])] + [b.shoulder, b.elbow,
-                                                              repr(math.degrees(solution.pitch[i])),
-                                                              repr(math.degrees(solution.joint_step[i]))]
-        else:
-            row += [""] * 8
-        writer.writerow(row)
-    return out.getvalue()
+def check_line(check) -> str:
+    """What the Newton cross-check (a CrossCheck) measured, in words and degrees.
+
+    ``agrees at N of N points (largest deviation D deg at point I, within its bound B deg =
+    the family's step + S deg)``, ``DISAGREES at K of N points (...)`` or ``not run: no
+    point was solved``; S is :data:`rrrr_pin.path.AGREEMENT_SLACK`.
+    """
+    from ..path.check import AGREEMENT_SLACK
+
+    checked = int(check.checked.sum())
+    if checked == 0:
+        return "not run: no point was solved"
+    slack = f"the family's step + {math.degrees(AGREEMENT_SLACK):.3g} deg"
+    bad = check.checked & ~check.agrees
+    if not bad.any():
+        head = f"agrees at {checked} of {checked} points"
+        worst = check.worst()
+        if worst is None:  # only the first point: judged by its distance from the guess
+            return f"{head} (the family's answer is no farther from the guess than Newton's)"
+        deviation, bound = _two_numbers(math.degrees(check.deviation[worst]), math.degrees(check.bound[worst]))
+        return f"{head} (largest deviation {deviation} deg at point {worst}, within its bound {bound} deg = {slack})"
+    head = f"DISAGREES at {int(bad.sum())} of {checked} points"
+    worst = check.worst(bad)
+    if worst is None:  # only the first point, or Newton did not converge: the breaks say which
+        return f"{head} (see the cross-check breaks below)"
+    deviation, bound = _two_numbers(math.degrees(check.deviation[worst]), math.degrees(check.bound[worst]))
+    return f"{head} (largest deviation {deviation} deg at point {worst}, bound {bound} deg = {slack})"
 
 
-def _human(solution: paths.PathSolution, check, breaks) -> str:
+def _two_numbers(a: float, b: float) -> tuple[str, str]:
+    """``a`` and ``b`` to 3 significant digits, or more where 3 would print different numbers alike."""
+    for digits in range(3, 13):
+        texts = f"{a:.{digits}g}", f"{b:.{digits}g}"
+        if texts[0] != texts[1] or a == b:
+            break
+    return texts
+
+
+def _human(solution, check, breaks) -> str:
     solved = int(solution.reachable.sum())
     used = sorted({str(b) for b in solution.branch if b is not None})
     lines = [f"points          {len(solution.targets)} ({solved} solved)",
@@ -214,27 +236,31 @@ def _human(solution: paths.PathSolution, check, breaks) -> str:
              f"max joint step  {math.degrees(solution.max_joint_step):.4g} deg",
              f"branches        {', '.join(used) or '-'}"]
     if check is not None:
-        later = check.deviation[np.nonzero(solution.reachable)[0][1:]]
-        lines.append(f"newton check    {'agrees' if check.agrees[solution.reachable].all() else 'DISAGREES'} "
-                     f"(largest deviation after the first point "
-                     f"{math.degrees(later.max(initial=0.0)):.3g} deg)")
+        lines.append(f"newton check    {check_line(check)}")
     lines.append(f"breaks          {len(breaks) or 'none'}")
     lines += [f"  [{b.kind}] {b.message}" for b in breaks]
     return "\n".join(lines)
 
 
 def _check_outputs(args) -> None:
+    from ..path.plot import PLOT_FORMATS
+
     for name in ("csv_out", "plot", "html"):
         if getattr(args, name):
             check_output_path(getattr(args, name))
-    if args.plot and not args.plot.lower().endswith(PLOT_FORMATS):
-        raise InvalidInput("--plot", args.plot, f"must end in one of {', '.join(PLOT_FORMATS)}")
+    suffixes = tuple(f".{fmt}" for fmt in PLOT_FORMATS)
+    if args.plot and not args.plot.lower().endswith(suffixes):
+        raise InvalidInput("--plot", args.plot, f"must end in one of {', '.join(suffixes)}")
     if args.pitch is not None and args.pitch_policy != "constant":
         raise InvalidInput("--pitch", args.pitch, "needs --pitch-policy constant")
 
 
 def run(args) -> int:
     """Build the path, solve it, write/show what was asked; the exit code is the contract above."""
+    import numpy as np
+
+    from .. import path as paths
+
     _check_outputs(args)
     targets = _targets(args)
     robot = robot_from_args(args)
@@ -245,14 +271,13 @@ def run(args) -> int:
     check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
     obj = path_object(solution, check)
     if args.csv_out:
-        write_atomic(args.csv_out, trajectory_csv(solution))
+        write_atomic(args.csv_out, paths.trajectory_csv(solution))
     if args.plot:
-        write_atomic(args.plot, plot_trajectory(solution, fmt=args.plot.rsplit(".", 1)[-1].lower()))
+        write_atomic(args.plot, paths.plot_trajectory(solution, fmt=args.plot.rsplit(".", 1)[-1].lower()))
     if args.json:
         print_json(obj)
     else:
-        breaks = sorted((*solution.breaks, *(check.breaks if check else ())), key=lambda b: b.index)
-        print(_human(solution, check, breaks))
+        print(_human(solution, check, paths.all_breaks(solution, check)))
     ok = obj["all_reachable"] and obj["cross_check_agrees"] is not False
     if args.html or args.view:
         _show(robot, solution, args)
@@ -264,104 +289,18 @@ def run(args) -> int:
     return 0 if ok else 1
 
 
-_KIND_STYLE = {"unreachable": ("tab:red", "-"), "branch": ("tab:purple", "--"), "jump": ("tab:orange", ":"),
-               "pitch": ("tab:gray", "-."), "cross-check": ("black", "-")}
-
-
-def plot_trajectory(solution: paths.PathSolution, *, fmt: str = "png") -> bytes:
-    """Plot the joint angles [deg] (top) and joint steps [deg] (bottom) against the point index.
-
-    Breaks are marked by vertical lines; returns the figure's bytes in ``fmt`` (png, svg or pdf).
-    """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
-
-    index = np.arange(len(solution.targets))
-    fig = Figure(figsize=(8.0, 5.5), layout="constrained")
-    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1))
-    shown = solution.q.copy()  # unwrapped over the solved points, so a pass through +-180 deg is not a jump
-    ok = solution.reachable
-    shown[ok] = np.unwrap(shown[ok], axis=0)
-    for k in range(4):
-        top.plot(index, np.degrees(shown[:, k]), lw=1.4, label=f"q{k + 1}")
-    bottom.plot(index, np.degrees(solution.joint_step), color="tab:blue", lw=1.0)
-    bottom.axhline(math.degrees(solution.max_joint_step), color="tab:blue", lw=0.6, ls=":")
-    seen = set()
-    for b in solution.breaks:
-        colour, style = _KIND_STYLE.get(b.kind, ("black", "-"))
-        for ax in (top, bottom):
-            ax.axvline(b.index, color=colour, ls=style, lw=0.9, label=None if b.kind in seen or ax is bottom
-                       else b.kind)
-        seen.add(b.kind)
-    top.set_ylabel("joint angle [deg], unwrapped")
-    top.set_title(f"joint angles along the path ({solution.policy}, {len(index)} points, "
-                  f"{len(solution.breaks)} breaks)")
-    top.legend(loc="upper right", fontsize=8, ncols=2)
-    top.grid(alpha=0.3)
-    bottom.set_ylabel("joint step [deg]")
-    bottom.set_xlabel("point index")
-    bottom.grid(alpha=0.3)
-    out = io.BytesIO()
-    fig.savefig(out, format=fmt, dpi=110)
-    return out.getvalue()
-
-
-PATH_COLOUR = 0x3070D0
-UNREACHABLE_COLOUR = 0xE02020
-
-
-def path_scene(solution: paths.PathSolution, *, max_frames: int = 200):
-    """Build the :class:`~rrrr_pin.viz.Scene` of a path.
-
-    The arm plays through the solved points (thinned to ``max_frames``) with the
-    endpoint's trail; the last solved point is drawn solid.
-    """
-    from ..viz.scene import Arm, Scene
-
-    solved = solution.q[solution.reachable]
-    if len(solved) == 0:
-        raise InvalidInput("path", "every point", "is out of reach; nothing to show")
-    return Scene(Arm(solved[-1], f"{solution.policy} path"), iterates=solved, max_frames=max_frames, fps=25.0)
-
-
-def _draw_targets(vis, solution: paths.PathSolution) -> None:
-    """The planned path (every target, a blue line) and its unreachable targets (red points)."""
-    import meshcat.geometry as mg
-
-    points = solution.targets.T.astype(np.float32)
-    vis["rrrr/path/line"].set_object(mg.Line(mg.PointsGeometry(points),
-                                             mg.LineBasicMaterial(color=PATH_COLOUR, linewidth=2)))
-    bad = solution.targets[~solution.reachable]
-    if len(bad):
-        vis["rrrr/path/unreachable"].set_object(mg.Points(
-            mg.PointsGeometry(bad.T.astype(np.float32)),
-            mg.PointsMaterial(size=0.05, color=UNREACHABLE_COLOUR)))
-
-
-def _show(robot, solution: paths.PathSolution, args) -> None:
-    from ..viz.scene import draw, serve
-    from ..viz.server import LoopbackServer, connect
-    from .view_cmd import _wait_for_stop
+def _show(robot, solution, args) -> None:
+    from ..viz.scene import export_html, path_scene, serve
 
     scene = path_scene(solution)
     if args.html:
-        with LoopbackServer() as server:
-            vis = connect(server)
-            try:
-                draw(vis, robot, scene)
-                _draw_targets(vis, solution)
-                write_atomic(args.html, vis.static_html())
-            finally:
-                vis.window.close()
+        write_atomic(args.html, export_html(robot, scene))
         print(f"wrote {args.html}")
     if args.view:
         server, vis = serve(robot, scene, port=args.port)
         try:
-            _draw_targets(vis, solution)
             print(f"meshcat viewer at {server.web_url} (Ctrl-C to stop)", flush=True)
-            _wait_for_stop()
+            wait_for_stop()
         finally:
             vis.window.close()
             server.close()

@@ -5,9 +5,7 @@ from __future__ import annotations
 import sys
 
 from ..io import check_output_path, write_atomic
-from ..kinematics.dh import PAPER_LINKS
-from ..robot.urdf import urdf_string
-from ._common import finite_float, links_from_args, output_file
+from ._common import finite_float, guarded_import, links_from_args, output_file
 
 
 def register(sub) -> None:
@@ -20,11 +18,21 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
+def urdf_string(links) -> str:
+    """:func:`rrrr_pin.robot.urdf.urdf_string` of ``links`` [m], imported on first use."""
+    from ..robot.urdf import urdf_string as generate
+
+    return generate(links)
+
+
 def run(args) -> int:
     """Generate and write the URDF; 0 on success."""
+    from ..kinematics.dh import PAPER_LINKS
+
     links = links_from_args(args) or PAPER_LINKS
     if args.output:
         check_output_path(args.output)
+    guarded_import("yourdfpy")  # trimesh swallows a Ctrl-C during its imports: exit at once instead
     xml = urdf_string(links)
     if args.output:
         write_atomic(args.output, xml)

@@ -7,6 +7,16 @@ from __future__ import annotations
 
 from .geometric import coverage, paper_geometric, paper_solvable, unsolvable_example
 from .newton import PAPER_TOL, PaperResult, paper_newton, predicted_iterations
+from .report import (
+    MARKERS,
+    Section,
+    jsonable,
+    render_markdown,
+    render_text,
+    reproduction_object,
+    sections,
+    splice_markdown,
+)
 from .reproduce import (
     EARLY_ITERATION,
     LATE_ITERATION,
@@ -63,4 +73,12 @@ __all__ = [
     "format_cell",
     "EARLY_ITERATION",
     "LATE_ITERATION",
+    "MARKERS",
+    "Section",
+    "sections",
+    "render_text",
+    "render_markdown",
+    "splice_markdown",
+    "jsonable",
+    "reproduction_object",
 ]

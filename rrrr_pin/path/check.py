@@ -13,7 +13,14 @@ import numpy as np
 from ..ik.newton import newton
 from .solver import PathBreak, PathSolution
 
-__all__ = ["CrossCheck", "cross_check"]
+__all__ = ["CrossCheck", "cross_check", "all_breaks", "AGREEMENT_SLACK", "FIRST_POINT_SLACK"]
+
+AGREEMENT_SLACK = 1e-7
+"""[rad] Newton agrees at a point (after the first) when it lands within the family's step
+from the previous point plus this of the family's answer: ``deviation <= step + AGREEMENT_SLACK``."""
+FIRST_POINT_SLACK = 1e-9
+"""[rad] At the first point Newton agrees when the family's answer is no farther from the seed
+than Newton's plus this (the family's answer is the closest member; Newton's may be another)."""
 
 
 @dataclass(frozen=True)
@@ -25,10 +32,13 @@ class CrossCheck:
             path's seed for the first); NaN at unreachable points.
         converged: (N,) bool, Newton met its tolerance.
         deviation: (N,) [rad], ||wrap(q_newton - q_family)||.
-        agrees: (N,) bool: converged, and Newton's answer is within the family step
-            (+1e-7 rad) of the family's; for the first point: converged, and the family
-            answer is no farther from the seed than Newton's (the family's is the closest).
+        agrees: (N,) bool: converged, and ``deviation <= bound``; for the first point:
+            converged, and the family answer is no farther from the seed than Newton's
+            (+ :data:`FIRST_POINT_SLACK`; the family's is the closest member).
         breaks: a ``"cross-check"`` :class:`PathBreak` for each point that disagrees.
+        bound: (N,) [rad], the largest deviation that agrees at each point: the family's
+            step ||wrap(q_family - q_previous)|| + :data:`AGREEMENT_SLACK`; inf at the first
+            solved point (judged as above), NaN at unreachable points.
 
     """
 
@@ -37,6 +47,30 @@ class CrossCheck:
     deviation: np.ndarray
     agrees: np.ndarray
     breaks: tuple[PathBreak, ...]
+    bound: np.ndarray
+
+    @property
+    def checked(self) -> np.ndarray:
+        """(N,) bool: the points Newton re-solved (the solved points of the path)."""
+        return ~np.isnan(self.bound)
+
+    @property
+    def all_agree(self) -> bool:
+        """Newton agrees at every checked point (True, vacuously, when none was checked)."""
+        return bool(self.agrees[self.checked].all())
+
+    def worst(self, among=None) -> int | None:
+        """Index of the point with the largest deviation among checked points with a finite bound.
+
+        ``among``, an (N,) bool mask, restricts the points looked at; None if there is none.
+        """
+        mask = self.checked & np.isfinite(self.bound)
+        if among is not None:
+            mask &= np.asarray(among, dtype=bool)
+        if not mask.any():
+            return None
+        index = np.nonzero(mask)[0]
+        return int(index[np.argmax(self.deviation[index])])
 
 
 def _norm_wrapped(a, b) -> float:
@@ -47,10 +81,11 @@ def _norm_wrapped(a, b) -> float:
 def cross_check(path: PathSolution, model, data, frame: int, *, tol: float = 1e-10) -> CrossCheck:
     """Re-solve every solved point of ``path`` by :func:`rrrr_pin.newton.newton` and compare.
 
-    Newton (no restarts, tolerance ``tol`` [m]) is seeded from the previous family point.
+    Newton (no restarts, tolerance ``tol`` [m]) is seeded from the previous family point
+    (the path's seed for the first); angles in radians. See :class:`CrossCheck` for when it agrees.
     """
     n = len(path.targets)
-    q_n, deviation = np.full((n, 4), np.nan), np.full(n, np.nan)
+    q_n, deviation, bound = np.full((n, 4), np.nan), np.full(n, np.nan), np.full(n, np.nan)
     converged, agrees = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
     breaks, seed, first = [], path.seed, True
     for i in np.nonzero(path.reachable)[0]:
@@ -60,12 +95,20 @@ def cross_check(path: PathSolution, model, data, frame: int, *, tol: float = 1e-
         deviation[i] = _norm_wrapped(result.q, q_f)
         family_step = _norm_wrapped(q_f, seed)
         if first:
-            ok = path.held_pitch is not None or family_step <= _norm_wrapped(result.q, seed) + 1e-9
+            bound[i] = math.inf
+            ok = path.held_pitch is not None or family_step <= _norm_wrapped(result.q, seed) + FIRST_POINT_SLACK
         else:
-            ok = deviation[i] <= family_step + 1e-7
+            bound[i] = family_step + AGREEMENT_SLACK
+            ok = deviation[i] <= bound[i]
         agrees[i] = result.converged and ok
         if not agrees[i]:
             breaks.append(PathBreak(int(i), "cross-check", f"point {i}: Newton ({result.status}) lands "
                                     f"{math.degrees(deviation[i]):.4g} deg from the family answer"))
         seed, first = q_f, False
-    return CrossCheck(q_n, converged, deviation, agrees, tuple(breaks))
+    return CrossCheck(q_n, converged, deviation, agrees, tuple(breaks), bound)
+
+
+def all_breaks(path: PathSolution, check: CrossCheck | None = None) -> tuple[PathBreak, ...]:
+    """The breaks of ``path`` and of its cross-check (if any), in index order."""
+    extra = check.breaks if check is not None else ()
+    return tuple(sorted((*path.breaks, *extra), key=lambda b: b.index))

@@ -1,11 +1,13 @@
 """The arm in meshcat, on Pinocchio's ``MeshcatVisualizer``: a solve as a 3-D scene.
 
 A :class:`Scene` says what to draw: the chosen configuration (solid, in the URDF's link
-colours), a target marker, labelled semi-transparent ghosts of other solutions, and the
-iterates of a solve, played as a meshcat animation with the endpoint's trail.
+colours), a target marker, labelled semi-transparent ghosts of other solutions, the
+iterates of a solve, played as a meshcat animation with the endpoint's trail, and
+optional polylines (a planned path) and red points (its unreachable targets).
 :func:`draw` puts it on any ``meshcat.Visualizer``; :func:`export_html` gives the
 self-contained HTML page of it (through a short-lived loopback server, always closed);
-:func:`serve` starts a live server on 127.0.0.1 (see :mod:`rrrr_pin.viz_server`).
+:func:`serve` starts a live server on 127.0.0.1 (see :mod:`rrrr_pin.viz.server`).
+:func:`path_scene` is the scene of a solved Cartesian path (:func:`rrrr_pin.path.solve_path`).
 
 Radians and metres throughout; nothing here prints.
 """
@@ -27,7 +29,8 @@ from ..checks import as_vector
 from ..errors import InvalidInput
 from ..kinematics.dh import fk_points
 from ..robot.model import Robot, endpoint_position
-from .server import LoopbackServer, connect
+from .client import connect
+from .server import LoopbackServer
 
 __all__ = [
     "Arm",
@@ -37,11 +40,15 @@ __all__ = [
     "export_html",
     "serve",
     "thin",
+    "path_scene",
     "MAX_FRAMES",
     "GHOST_COLOURS",
     "GHOST_OPACITY",
     "TARGET_COLOUR",
     "TRAIL_COLOUR",
+    "PATH_COLOUR",
+    "UNREACHABLE_COLOUR",
+    "UNREACHABLE_SIZE",
 ]
 
 MAX_FRAMES = 100
@@ -58,6 +65,12 @@ GHOST_COLOURS = (
 """RGB tints of the ghosts, in order; chosen apart from :data:`rrrr_pin.urdf.LINK_COLOURS`."""
 TARGET_COLOUR = (0.10, 0.85, 0.10)
 TRAIL_COLOUR = (0.95, 0.30, 0.00)
+PATH_COLOUR = (0x30 / 255, 0x70 / 255, 0xD0 / 255)
+"""RGB of a planned path's polyline (the default colour of :attr:`Scene.paths`)."""
+UNREACHABLE_COLOUR = (0xE0 / 255, 0x20 / 255, 0x20 / 255)
+"""RGB of the unreachable points (:attr:`Scene.unreachable`)."""
+UNREACHABLE_SIZE = 0.05
+"""Size [m] of an unreachable point."""
 ROOT = "rrrr"
 
 
@@ -85,6 +98,10 @@ class Scene:
             chosen arm (thinned to ``max_frames``) with the endpoint's trail; or None.
         max_frames: most animation frames (>= 2).
         fps: animation frames per second.
+        paths: polylines to draw, each ``(points, colour)``: points (n >= 2, 3) [m] and an
+            RGB colour [0..1] (e.g. :data:`PATH_COLOUR`).
+        unreachable: (m, 3) positions [m] drawn as red points (:data:`UNREACHABLE_COLOUR`),
+            or None; an empty array is the same as None.
 
     """
 
@@ -95,6 +112,8 @@ class Scene:
     max_frames: int = MAX_FRAMES
     fps: float = 10.0
     title: str = field(default="")
+    paths: tuple[tuple[np.ndarray, tuple[float, float, float]], ...] = ()
+    unreachable: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.chosen, Arm):
@@ -116,6 +135,40 @@ class Scene:
             raise InvalidInput("max_frames", self.max_frames, "must be a whole number >= 2")
         if not (np.isfinite(self.fps) and self.fps > 0):
             raise InvalidInput("fps", self.fps, "must be a finite number > 0")
+        object.__setattr__(self, "paths", tuple(_polyline(entry) for entry in self.paths))
+        if self.unreachable is not None:
+            points = _points(self.unreachable, "unreachable", minimum=0)
+            object.__setattr__(self, "unreachable", points if len(points) else None)
+
+
+def _points(value, what: str, *, minimum: int) -> np.ndarray:
+    """``value`` as a finite (n, 3) float array [m], n >= ``minimum``; :class:`InvalidInput` otherwise."""
+    try:
+        points = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInput(what, value, "must be an (n, 3) array of positions [m]") from None
+    if points.size == 0 and minimum == 0:
+        return np.zeros((0, 3))
+    if points.ndim != 2 or points.shape[1] != 3 or points.shape[0] < minimum:
+        raise InvalidInput(what, points.shape, f"must be an (n, 3) array of positions [m], n >= {minimum}")
+    if not np.all(np.isfinite(points)):
+        raise InvalidInput(what, "array", "contains NaN or inf")
+    return points
+
+
+def _polyline(entry) -> tuple[np.ndarray, tuple[float, float, float]]:
+    """One :attr:`Scene.paths` entry checked: ((n >= 2, 3) points [m], RGB colour [0..1])."""
+    try:
+        points, colour = entry
+    except (TypeError, ValueError):
+        raise InvalidInput("path", type(entry).__name__, "must be a pair (points (n, 3) [m], RGB colour)") from None
+    try:
+        rgb = tuple(float(c) for c in colour)
+    except (TypeError, ValueError):
+        raise InvalidInput("path colour", colour, "must be three numbers in [0, 1] (RGB)") from None
+    if len(rgb) != 3 or not all(0.0 <= c <= 1.0 for c in rgb):
+        raise InvalidInput("path colour", colour, "must be three numbers in [0, 1] (RGB)")
+    return _points(points, "path", minimum=2), rgb
 
 
 def thin(count: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
@@ -239,6 +292,9 @@ def _camera(vis, robot: Robot, scene: Scene) -> None:
     points = [fk_points(arm.q, robot.links) for arm in (scene.chosen, *scene.ghosts)]
     if scene.target is not None:
         points.append(scene.target[None, :])
+    points += [line for line, _colour in scene.paths]
+    if scene.unreachable is not None:
+        points.append(scene.unreachable)
     points = np.vstack(points)
     low, high = points.min(axis=0), points.max(axis=0)
     centre = 0.5 * (low + high)
@@ -263,7 +319,9 @@ def _label_anchor(robot: Robot, q) -> np.ndarray:
 def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmViewer]:
     """Draw ``scene`` (replacing what was under ``/meshcat/rrrr``); returns the arms by name.
 
-    The chosen arm is ``"arm"``, the ghosts ``"ghost0"``, ``"ghost1"`` ...
+    The chosen arm is ``"arm"``, the ghosts ``"ghost0"``, ``"ghost1"`` ... The polylines of
+    ``scene.paths`` go under ``rrrr/path/line``, ``rrrr/path/line1`` ..., the unreachable
+    points under ``rrrr/path/unreachable``.
     """
     vis[ROOT].delete()
     links = robot.links
@@ -286,6 +344,13 @@ def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmVi
                (0.2, 0.2, 0.2), height=0.3 * scale)
     if scene.target is not None:
         _sphere(vis, f"{ROOT}/target", scene.target, 0.3 * scale, TARGET_COLOUR, opacity=0.45)
+    for i, (points, rgb) in enumerate(scene.paths):
+        vis[f"{ROOT}/path/line{i or ''}"].set_object(mg.Line(
+            mg.PointsGeometry(points.T.astype(np.float32)), mg.LineBasicMaterial(color=_rgb_int(rgb), linewidth=2)))
+    if scene.unreachable is not None:
+        vis[f"{ROOT}/path/unreachable"].set_object(mg.Points(
+            mg.PointsGeometry(scene.unreachable.T.astype(np.float32)),
+            mg.PointsMaterial(size=UNREACHABLE_SIZE, color=_rgb_int(UNREACHABLE_COLOUR))))
     if scene.iterates is not None:
         _animate(vis, robot, chosen, scene)
     _camera(vis, robot, scene)
@@ -347,3 +412,21 @@ def serve(robot: Robot, scene: Scene, *, port: int = 0) -> tuple[LoopbackServer,
         server.close()
         raise
     return server, vis
+
+
+def path_scene(solution, *, max_frames: int = 200) -> Scene:
+    """The :class:`Scene` of a solved path (a :class:`rrrr_pin.path.PathSolution`).
+
+    The arm plays through the solved points (joint angles [rad], thinned to
+    ``max_frames``) with the endpoint's trail, the last solved point drawn solid; the
+    planned path (every target [m]) is a blue polyline and its unreachable targets are
+    red points. Raises :class:`InvalidInput` when no point was solved (nothing to show).
+    """
+    reachable = np.asarray(solution.reachable, dtype=bool)
+    solved = np.asarray(solution.q, dtype=float)[reachable]
+    if len(solved) == 0:
+        raise InvalidInput("path", "every point", "is out of reach; nothing to show")
+    targets = np.asarray(solution.targets, dtype=float)
+    paths = ((targets, PATH_COLOUR),) if len(targets) >= 2 else ()
+    return Scene(Arm(solved[-1], f"{solution.policy} path"), iterates=solved, max_frames=max_frames, fps=25.0,
+                 paths=paths, unreachable=targets[~reachable])
