@@ -241,7 +241,15 @@ def test_missing_meshes_load_for_kinematics_with_a_note(tmp_path):
     path.write_text(_edited(_missing_mesh), encoding="utf-8")
     robot = load(path)
     assert robot.links == PAPER_LINKS and "package://nothere/tip.stl" in robot.geometry_note
-    assert robot.visual_model.ngeoms == 0
+    assert robot.collision_model.ngeoms == 0
+    drawn = [g.name for g in robot.visual_model.geometryObjects]
+    assert "drawn_tool" in drawn and sum(name.startswith("drawn_link") for name in drawn) == 4  # j1->j2 ... j4->tip
+    data, gdata = robot.model.createData(), pin.GeometryData(robot.visual_model)
+    q = np.array([0.3, -0.2, 0.5, 0.1])
+    pin.forwardKinematics(robot.model, data, q)
+    pin.updateGeometryPlacements(robot.model, data, robot.visual_model, gdata)
+    tool = gdata.oMg[robot.visual_model.getGeometryId("drawn_tool")].translation
+    np.testing.assert_allclose(tool, endpoint_position(robot.model, robot.data, q, robot.frame_id), atol=1e-12)
 
 
 def test_loader_rejects_missing_file_and_directory(tmp_path):

@@ -81,10 +81,16 @@ def test_thin_keeps_first_last_and_bounds_count():
     assert gaps.max() - gaps.min() <= 1  # evenly spread
 
 
-@pytest.mark.parametrize("bad", [[0.0, 1.0, 2.0], [0.0, np.nan, 0.0, 0.0], "abcd"])
+@pytest.mark.parametrize("bad", [[0.0, np.nan, 0.0, 0.0], "abcd", [[0.0, 1.0], [2.0, 3.0]]])
 def test_scene_rejects_bad_configuration(bad):
     with pytest.raises(InvalidInput):
         Scene(Arm(bad))
+
+
+def test_a_configuration_of_another_size_is_refused_when_drawn():
+    """Scenes take any robot's q (nq values); drawing checks it against the robot."""
+    with pytest.raises(InvalidInput, match="must have 4 values"):
+        export_html(load(), Scene(Arm([0.0, 1.0, 2.0])))
 
 
 def test_scene_rejects_bad_target_iterates_and_too_many_ghosts():

@@ -1,18 +1,23 @@
-"""``rrrr-pin urdf [--links A1 A2 A3 A4] [-o FILE]``: write the arm's URDF."""
+"""``rrrr-pin urdf [--links A1 A2 A3 A4] [-o FILE]``: write the arm's URDF.
+
+With ``--urdf FILE [--frame NAME] [--lock JOINT=VALUE ...]`` it reads an arm's URDF instead
+and prints the detected geometry as the paper's table: joints, axis signs, zero offsets
+[deg], link lengths [m], the shoulder's position and the lateral offset [m], the limits
+[deg]; or which structural test the chain fails.
+"""
 
 from __future__ import annotations
 
 import sys
 
 from ..io import check_output_path, write_atomic
-from ._common import finite_float, guarded_import, links_from_args, output_file
+from ._common import add_robot_options, guarded_import, links_from_args, output_file, robot_from_args
 
 
 def register(sub) -> None:
     """Add the ``urdf`` sub-command."""
     parser = sub.add_parser("urdf", help="write the URDF of the arm generated from its DH table")
-    parser.add_argument("--links", nargs=4, type=finite_float, metavar=("A1", "A2", "A3", "A4"),
-                        help="link lengths in metres (default: the paper's 2 1 1 0.5)")
+    add_robot_options(parser)
     parser.add_argument("-o", "--output", metavar="FILE", type=output_file,
                         help="write here (atomically) instead of stdout")
     parser.set_defaults(func=run)
@@ -25,9 +30,43 @@ def urdf_string(links) -> str:
     return generate(links)
 
 
+def geometry_table(robot) -> str:
+    """The detected arm as text: the paper-style table of its joints and links (degrees, metres)."""
+    import math
+
+    arm = robot.require_arm()
+    g = arm.geometry
+    lines = [f"arm             {robot.source} -> frame {robot.frame_name!r}",
+             f"base frame      origin {' '.join(f'{v:.6g}' for v in arm.origin)} m, z axis "
+             f"{' '.join(f'{v:.6g}' for v in arm.rotation[:, 2])}",
+             f"shoulder        r0 = {g.r0:.6g} m, h0 = {g.h0:.6g} m; lateral offset {g.lateral:.6g} m",
+             f"axes            parallel within {arm.axis_error:.3g} rad; closed-form FK error {arm.fk_error:.3g} m",
+             "",
+             f"{'joint':16s} {'sign':>5s} {'zero [deg]':>11s} {'link [m]':>10s} {'lower [deg]':>12s} "
+             f"{'upper [deg]':>12s}"]
+    lengths = (None, g.a2, g.a3, g.a4)
+    for k, name in enumerate(arm.names):
+        length = "-" if lengths[k] is None else f"{lengths[k]:.6g}"
+        lines.append(f"{name:16s} {g.signs[k]:+5.0f} {math.degrees(g.offsets[k]):11.4f} {length:>10s} "
+                     f"{math.degrees(arm.lower[k]):12.4f} {math.degrees(arm.upper[k]):12.4f}")
+    for name in robot.held:
+        lines.append(f"{name:16s} held at neutral for the closed forms")
+    for name, value in robot.locked.items():
+        lines.append(f"{name:16s} locked at {value:g}")
+    return "\n".join(lines) + "\n"
+
+
 def run(args) -> int:
-    """Generate and write the URDF; 0 on success."""
+    """Generate and write the URDF (or, with --urdf, print the detected geometry); 0 on success."""
     from ..kinematics.dh import PAPER_LINKS
+
+    if getattr(args, "urdf", None) is not None:
+        text = geometry_table(robot_from_args(args))
+        if args.output:
+            write_atomic(args.output, text)
+        else:
+            sys.stdout.write(text)
+        return 0
 
     links = links_from_args(args) or PAPER_LINKS
     if args.output:

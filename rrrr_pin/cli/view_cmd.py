@@ -9,9 +9,7 @@ Positions in metres, the guess in degrees.
 from __future__ import annotations
 
 import math
-import signal
 import sys
-import threading
 
 import numpy as np
 
@@ -19,7 +17,15 @@ from ..errors import InvalidInput, NoSolution
 from ..ik.result import IKResult
 from ..io import check_output_path, write_atomic
 from ..methods import METHODS, REGISTRY, solve
-from ._common import add_robot_options, finite_float, output_file, robot_from_args
+from ._common import (
+    add_robot_options,
+    finite_float,
+    limits_from_args,
+    output_file,
+    robot_from_args,
+    robot_notes,
+    wait_for_stop,
+)
 
 __all__ = ["register", "run", "scene_for"]
 
@@ -67,16 +73,20 @@ def _label(result: IKResult) -> str:
 def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: bool = False):
     """The :class:`~rrrr_pin.viz.Scene` of a solve: the answer, the target, ghosts, iterates."""
     from ..ik import family
+    from ..ik.family.arms import to_robot_q
     from ..viz.scene import Arm, Scene
 
     ghosts = []
     if all_branches:
+        arm = robot.require_arm()
+        target = result.target if robot.links is not None else arm.to_base(result.target)
+        seed = np.asarray(result.q, dtype=float)[list(robot.arm_q_index)]
         for branch in family.BRANCHES:
             try:
-                member = family.closest(result.target, result.q, robot.links, branch=branch)
+                member = family.closest(target, seed, robot.links or arm.geometry, branch=branch)
             except NoSolution:
                 continue  # no member of this branch reaches the target
-            q = np.asarray(member.q, dtype=float)
+            q = to_robot_q(robot, member.q)
             if result.branch == branch and np.allclose(q, result.q, atol=1e-6):
                 continue  # the chosen arm is drawn solid
             ghosts.append(Arm(q, str(branch)))
@@ -89,25 +99,6 @@ def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: b
     return Scene(Arm(result.q, _label(result)), target=result.target, ghosts=tuple(ghosts), iterates=iterates)
 
 
-def _wait_for_stop() -> str:
-    """Block until SIGINT or SIGTERM; the signal's name."""
-    stop = threading.Event()
-    got = []
-
-    def handler(signum, _frame):
-        got.append(signal.Signals(signum).name)
-        stop.set()
-
-    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        while not stop.wait(0.5):
-            pass
-    finally:
-        for sig, old in previous.items():
-            signal.signal(sig, old)
-    return got[0]
-
-
 def run(args) -> int:
     """Solve, then export or serve the scene; 0 on success."""
     from ..viz.scene import export_html, serve
@@ -115,11 +106,15 @@ def run(args) -> int:
     if args.html:
         check_output_path(args.html)
     robot = robot_from_args(args)
+    for note in robot_notes(robot):
+        print(f"note: {note}", file=sys.stderr)
     guess = None if args.guess is None else [math.radians(v) for v in args.guess]
+    limits = limits_from_args(args)
     if args.method == "paper" and args.guess is not None:
         result = solve(robot, (args.x, args.y, args.z), method="paper", guess_deg=args.guess, record=args.animate)
     else:
-        result = solve(robot, (args.x, args.y, args.z), method=args.method, guess=guess, record=args.animate)
+        result = solve(robot, (args.x, args.y, args.z), method=args.method, guess=guess, record=args.animate,
+                       respect_limits=limits if args.method in ("newton", "closest", "min-norm") else None)
     scene = scene_for(robot, result, all_branches=args.all_branches, animate=args.animate)
     q_deg = " ".join(f"{v:.6g}" for v in np.degrees(result.q))
     summary = f"{_label(result)}: q = [{q_deg}] deg, position error {result.position_error:.3g} m"
@@ -131,7 +126,7 @@ def run(args) -> int:
     try:
         print(summary)
         print(f"meshcat viewer at {server.web_url} (Ctrl-C to stop)", flush=True)
-        _wait_for_stop()
+        wait_for_stop()
     finally:
         vis.window.close()
         server.close()

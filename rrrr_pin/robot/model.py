@@ -20,6 +20,7 @@ from ..errors import InvalidInput, InvalidLinkLengths, InvalidURDF, OutsideArmCl
 from ..kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
 from ..kinematics.planar import geometry_of
 from .detect import DetectedArm, arm_chain, detect_arm, reduce_chain
+from .drawn import drawn_geometry
 from .parse import build_model, captured_stderr, read_urdf, reason
 from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
 
@@ -43,8 +44,9 @@ class Robot:
             and joints off that chain removed; nq = 4 for the paper's arm).
         data: a ``pinocchio.Data`` of ``model`` for the caller's own use. The solvers do not
             use it: each thread gets its own (:meth:`thread_data`), so threads may share a Robot.
-        visual_model, collision_model: ``pinocchio.GeometryModel`` of the URDF's geometry
-            (empty where the meshes do not resolve; see ``geometry_note``).
+        visual_model, collision_model: ``pinocchio.GeometryModel`` of the URDF's geometry;
+            where its meshes do not resolve, links drawn from the joint origins (and no
+            collision geometry; see ``geometry_note``).
         frame_id: index of the tool frame in ``model.frames``.
         links: the paper arm's link lengths [m], or None for another arm.
         source: where the URDF came from (a path, or ``"<generated>"``).
@@ -272,6 +274,8 @@ def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, loc
         q_ref[full.joints[j].idx_q] = value
     _, (visual, collision) = pin.buildReducedModel(full, [visual, collision], locked, q_ref)
     frame = int(reduced.getFrameId(frame_name))
+    if note is not None:
+        visual = drawn_geometry(reduced, frame)
     names = tuple(reduced.names[1:])
     locked_names = {full.names[j]: v for j, v in locks.items()}
     try:

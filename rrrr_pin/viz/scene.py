@@ -14,7 +14,6 @@ Radians and metres throughout; nothing here prints.
 
 from __future__ import annotations
 
-import io
 from dataclasses import dataclass, field
 
 import meshcat
@@ -25,11 +24,11 @@ import pinocchio as pin
 from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
 
-from ..checks import as_vector
+from ..checks import as_point, as_vector
 from ..errors import InvalidInput
-from ..kinematics.dh import fk_points
 from ..robot.model import Robot, endpoint_position
 from .client import connect
+from .marks import label, rgb_int, sphere
 from .server import LoopbackServer
 
 __all__ = [
@@ -76,13 +75,14 @@ ROOT = "rrrr"
 
 @dataclass(frozen=True)
 class Arm:
-    """One configuration to draw: joint angles ``q`` (4,) [rad] and a short label."""
+    """One configuration to draw: the robot's joint angles ``q`` (nq,) [rad] and a short label."""
 
     q: np.ndarray
     label: str = ""
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "q", as_vector(self.q, size=4, what="q"))
+        q = np.asarray(self.q) if not isinstance(self.q, (str, bytes)) else self.q
+        object.__setattr__(self, "q", as_point(q, size=max(np.shape(q)[-1:] or (1,)), what="q"))
         object.__setattr__(self, "label", str(self.label))
 
 
@@ -126,8 +126,9 @@ class Scene:
         object.__setattr__(self, "ghosts", ghosts)
         if self.iterates is not None:
             its = np.asarray(self.iterates, dtype=float)
-            if its.ndim != 2 or its.shape[1] != 4 or its.shape[0] < 1:
-                raise InvalidInput("iterates", its.shape, "must be a (k, 4) array of angles [rad], k >= 1")
+            if its.ndim != 2 or its.shape[1] != len(self.chosen.q) or its.shape[0] < 1:
+                raise InvalidInput("iterates", its.shape, f"must be a (k, {len(self.chosen.q)}) array of angles "
+                                   "[rad], k >= 1")
             if not np.all(np.isfinite(its)):
                 raise InvalidInput("iterates", "array", "contain NaN or inf")
             object.__setattr__(self, "iterates", its)
@@ -178,52 +179,6 @@ def thin(count: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
     return np.unique(np.round(np.linspace(0, count - 1, max_frames)).astype(int))
 
 
-def _rgb_int(rgb) -> int:
-    r, g, b = (int(round(255 * float(c))) for c in rgb[:3])
-    return (r << 16) + (g << 8) + b
-
-
-class _Sprite(mg.Object):
-    """A three.js ``Sprite``: a picture that always faces the camera (no geometry)."""
-
-    _type = "Sprite"
-
-    def __init__(self, material) -> None:
-        super().__init__(mg.Box([1, 1, 1]), material)
-
-    def lower(self):  # noqa: D102
-        data = super().lower()
-        data["geometries"] = []
-        del data["object"]["geometry"]
-        return data
-
-
-class _SpriteMaterial(mg.GenericMaterial):
-    _type = "SpriteMaterial"
-
-
-def _label_png(text: str, rgb) -> tuple[bytes, float]:
-    """The label as a PNG (dark text on a light, tinted card) and its width/height ratio."""
-    from PIL import Image, ImageDraw, ImageFont
-
-    try:
-        font = ImageFont.load_default(size=40)
-    except TypeError:  # Pillow < 10.1
-        font = ImageFont.load_default()
-    left, top, right, bottom = font.getbbox(text)
-    pad = 12
-    size = (right - left + 2 * pad, bottom - top + 2 * pad)
-    image = Image.new("RGBA", size, (255, 255, 255, 0))
-    paint = ImageDraw.Draw(image)
-    tint = tuple(int(200 + 55 * c) for c in rgb[:3])
-    paint.rounded_rectangle([0, 0, size[0] - 1, size[1] - 1], radius=10, fill=(*tint, 230),
-                            outline=tuple(int(255 * c) for c in rgb[:3]), width=4)
-    paint.text((pad - left, pad - top), text, fill=(20, 20, 20, 255), font=font)
-    out = io.BytesIO()
-    image.save(out, format="PNG")
-    return out.getvalue(), size[0] / size[1]
-
-
 class ArmViewer:
     """The arm in a meshcat scene under ``/meshcat/rrrr/<name>``, placed with :meth:`display`.
 
@@ -255,7 +210,7 @@ class ArmViewer:
                       for g in visual.geometryObjects]
 
     def display(self, q) -> None:
-        """Place the arm at joint angles ``q`` (4,) [rad]."""
+        """Place the arm at joint angles ``q`` (nq,) [rad]."""
         self.visualizer.display(as_vector(q, size=self.robot.model.nq, what="q"))
 
     def placements(self, q) -> dict[str, np.ndarray]:
@@ -267,20 +222,23 @@ class ArmViewer:
         return {node: vdata.oMg[i].homogeneous.copy() for i, node in enumerate(self.nodes)}
 
 
-def _sphere(vis, path: str, centre, radius: float, rgb, *, opacity: float = 1.0) -> None:
-    material = mg.MeshPhongMaterial(color=_rgb_int(rgb), opacity=opacity)
-    vis[path].set_object(mg.Sphere(radius), material)
-    vis[path].set_transform(mtf.translation_matrix(np.asarray(centre, dtype=float)))
+def _joint_points(robot: Robot, q) -> np.ndarray:
+    """World positions [m] of the base, every joint origin and the tool at ``q`` [rad] (Pinocchio FK)."""
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, as_vector(q, size=robot.model.nq, what="q"))
+    return np.array([np.zeros(3), *(data.oMi[j].translation for j in range(1, robot.model.njoints)),
+                     data.oMf[robot.frame_id].translation])
 
 
-def _label(vis, path: str, text: str, position, rgb, *, height: float) -> None:
-    png, ratio = _label_png(text, rgb)
-    texture = mg.ImageTexture(mg.PngImage(png))
-    material = _SpriteMaterial(map=texture, transparent=True, depthTest=False)
-    vis[path].set_object(_Sprite(material))
-    matrix = mtf.translation_matrix(np.asarray(position, dtype=float))
-    matrix[:3, :3] = np.diag([height * ratio, height, 1.0])
-    vis[path].set_transform(matrix)
+def _scale(robot: Robot) -> float:
+    """A length [m] to size markers and labels by: the arm's shortest link."""
+    if robot.links is not None:
+        return min(robot.links.as_tuple())
+    if robot.arm is not None:
+        g = robot.arm.geometry
+        return min(g.a2, g.a3, g.a4)
+    steps = np.linalg.norm(np.diff(_joint_points(robot, pin.neutral(robot.model)), axis=0), axis=1)
+    return float(steps[steps > 1e-9].min()) if (steps > 1e-9).any() else 0.1
 
 
 def _camera(vis, robot: Robot, scene: Scene) -> None:
@@ -289,7 +247,7 @@ def _camera(vis, robot: Robot, scene: Scene) -> None:
     The scene (the arm, grid and axes) is shifted by minus the centre of what is drawn,
     so world coordinates in the page are the arm's minus that offset.
     """
-    points = [fk_points(arm.q, robot.links) for arm in (scene.chosen, *scene.ghosts)]
+    points = [_joint_points(robot, arm.q) for arm in (scene.chosen, *scene.ghosts)]
     if scene.target is not None:
         points.append(scene.target[None, :])
     points += [line for line, _colour in scene.paths]
@@ -298,7 +256,7 @@ def _camera(vis, robot: Robot, scene: Scene) -> None:
     points = np.vstack(points)
     low, high = points.min(axis=0), points.max(axis=0)
     centre = 0.5 * (low + high)
-    distance = 0.9 * max(float(np.linalg.norm(high - low)), min(robot.links.as_tuple()))
+    distance = 0.9 * max(float(np.linalg.norm(high - low)), _scale(robot))
     # meshcat 0.3.2's orbit controls always aim at the world origin: move the scene instead.
     shift = mtf.translation_matrix(-centre)
     for path in (ROOT, "/Grid", "/Axes"):
@@ -310,10 +268,13 @@ def _camera(vis, robot: Robot, scene: Scene) -> None:
 
 
 def _label_anchor(robot: Robot, q) -> np.ndarray:
-    """Where a label goes [m]: a little above joint 3, the elbow, where the branches differ."""
+    """Where a label goes [m]: a little above the elbow (the arm's third joint), where the branches differ."""
     data = robot.model.createData()
-    pin.forwardKinematics(robot.model, data, as_vector(q, size=4, what="q"))
-    return data.oMi[3].translation + np.array([0.0, 0.0, 0.35 * min(robot.links.as_tuple())])
+    pin.forwardKinematics(robot.model, data, as_vector(q, size=robot.model.nq, what="q"))
+    elbow = 3
+    if robot.arm is not None and robot.links is None:
+        elbow = robot.model.getJointId(robot.arm.names[2])
+    return data.oMi[min(elbow, robot.model.njoints - 1)].translation + np.array([0.0, 0.0, 0.35 * _scale(robot)])
 
 
 def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmViewer]:
@@ -324,8 +285,7 @@ def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmVi
     points under ``rrrr/path/unreachable``.
     """
     vis[ROOT].delete()
-    links = robot.links
-    scale = min(links.as_tuple())
+    scale = _scale(robot)
     arms = {}
     for i, ghost in enumerate(scene.ghosts):
         rgb = GHOST_COLOURS[i]
@@ -334,23 +294,23 @@ def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmVi
         arms[f"ghost{i}"] = arm
         if ghost.label:
             lift = np.array([0.0, 0.0, 0.5 * scale * i])  # stagger labels of nearby elbows
-            _label(vis, f"{ROOT}/labels/ghost{i}", ghost.label, _label_anchor(robot, ghost.q) + lift, rgb,
+            label(vis, f"{ROOT}/labels/ghost{i}", ghost.label, _label_anchor(robot, ghost.q) + lift, rgb,
                    height=0.3 * scale)
     chosen = ArmViewer(vis, robot, name="arm")
     chosen.display(scene.chosen.q)
     arms["arm"] = chosen
     if scene.chosen.label:
-        _label(vis, f"{ROOT}/labels/arm", scene.chosen.label, _label_anchor(robot, scene.chosen.q),
+        label(vis, f"{ROOT}/labels/arm", scene.chosen.label, _label_anchor(robot, scene.chosen.q),
                (0.2, 0.2, 0.2), height=0.3 * scale)
     if scene.target is not None:
-        _sphere(vis, f"{ROOT}/target", scene.target, 0.3 * scale, TARGET_COLOUR, opacity=0.45)
+        sphere(vis, f"{ROOT}/target", scene.target, 0.3 * scale, TARGET_COLOUR, opacity=0.45)
     for i, (points, rgb) in enumerate(scene.paths):
         vis[f"{ROOT}/path/line{i or ''}"].set_object(mg.Line(
-            mg.PointsGeometry(points.T.astype(np.float32)), mg.LineBasicMaterial(color=_rgb_int(rgb), linewidth=2)))
+            mg.PointsGeometry(points.T.astype(np.float32)), mg.LineBasicMaterial(color=rgb_int(rgb), linewidth=2)))
     if scene.unreachable is not None:
         vis[f"{ROOT}/path/unreachable"].set_object(mg.Points(
             mg.PointsGeometry(scene.unreachable.T.astype(np.float32)),
-            mg.PointsMaterial(size=UNREACHABLE_SIZE, color=_rgb_int(UNREACHABLE_COLOUR))))
+            mg.PointsMaterial(size=UNREACHABLE_SIZE, color=rgb_int(UNREACHABLE_COLOUR))))
     if scene.iterates is not None:
         _animate(vis, robot, chosen, scene)
     _camera(vis, robot, scene)
@@ -364,22 +324,22 @@ def _animate(vis, robot: Robot, arm: ArmViewer, scene: Scene) -> None:
     data = robot.model.createData()
     trail = np.array([endpoint_position(robot.model, data, q, robot.frame_id) for q in frames])
     line = mg.Line(mg.PointsGeometry(trail.T.astype(np.float32)),
-                   mg.LineBasicMaterial(color=_rgb_int(TRAIL_COLOUR), linewidth=2))
+                   mg.LineBasicMaterial(color=rgb_int(TRAIL_COLOUR), linewidth=2))
     vis[f"{ROOT}/trail/line"].set_object(line)
-    radius = 0.04 * min(robot.links.as_tuple())
+    radius = 0.04 * _scale(robot)
     animation = Animation(default_framerate=scene.fps)
     for k, q in enumerate(frames):
         with animation.at_frame(vis, k) as frame:
             for node, matrix in arm.placements(q).items():
                 frame[node].set_transform(matrix)
             frame[f"{ROOT}/trail/tip"].set_transform(mtf.translation_matrix(trail[k]))
-    material = mg.MeshPhongMaterial(color=_rgb_int(TRAIL_COLOUR))
+    material = mg.MeshPhongMaterial(color=rgb_int(TRAIL_COLOUR))
     vis[f"{ROOT}/trail/tip"].set_object(mg.Sphere(1.5 * radius), material)
     vis[f"{ROOT}/trail/tip"].set_transform(mtf.translation_matrix(trail[-1]))
     colours = np.tile(np.array(TRAIL_COLOUR, dtype=np.float32)[:, None], (1, len(trail)))
     vis[f"{ROOT}/trail/points"].set_object(mg.Points(
         mg.PointsGeometry(trail.T.astype(np.float32), colours),
-        mg.PointsMaterial(size=2.0 * radius, color=_rgb_int(TRAIL_COLOUR))))
+        mg.PointsMaterial(size=2.0 * radius, color=rgb_int(TRAIL_COLOUR))))
     vis.set_animation(animation, play=True, repetitions=1)
 
 
