@@ -30,6 +30,11 @@ def urdf_string(links) -> str:
     return generate(links)
 
 
+def _vector(values) -> str:
+    """Numbers to 6 digits, rounding noise (and -0) to 0."""
+    return " ".join(f"{round(float(v), 12) + 0.0:.6g}" for v in values)
+
+
 def geometry_table(robot) -> str:
     """The detected arm as text: the paper-style table of its joints and links (degrees, metres)."""
     import math
@@ -37,8 +42,7 @@ def geometry_table(robot) -> str:
     arm = robot.require_arm()
     g = arm.geometry
     lines = [f"arm             {robot.source} -> frame {robot.frame_name!r}",
-             f"base frame      origin {' '.join(f'{v:.6g}' for v in arm.origin)} m, z axis "
-             f"{' '.join(f'{v:.6g}' for v in arm.rotation[:, 2])}",
+             f"base frame      origin {_vector(arm.origin)} m, z axis {_vector(arm.rotation[:, 2])}",
              f"shoulder        r0 = {g.r0:.6g} m, h0 = {g.h0:.6g} m; lateral offset {g.lateral:.6g} m",
              f"axes            parallel within {arm.axis_error:.3g} rad; closed-form FK error {arm.fk_error:.3g} m",
              "",
