@@ -264,8 +264,8 @@ def run(args) -> int:
     _check_outputs(args)
     targets = _targets(args)
     robot = robot_from_args(args)
-    solution = paths.solve_path(
-        targets, robot.links, seed=None if args.guess is None else np.radians(args.guess),
+    solution = paths.solve_robot_path(
+        robot, targets, seed=None if args.guess is None else np.radians(args.guess),
         pitch_policy=args.pitch_policy, pitch=None if args.pitch is None else math.radians(args.pitch),
         max_joint_step=math.radians(args.max_joint_step))
     check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)

@@ -28,7 +28,7 @@ class CrossCheck:
     """The corrected Newton re-solving each point of a :class:`PathSolution`.
 
     Attributes:
-        q: (N, 4) [rad], Newton's answer seeded from the previous family point (the
+        q: (N, nq) [rad], Newton's answer seeded from the previous family point (the
             path's seed for the first); NaN at unreachable points.
         converged: (N,) bool, Newton met its tolerance.
         deviation: (N,) [rad], ||wrap(q_newton - q_family)||.
@@ -85,7 +85,7 @@ def cross_check(path: PathSolution, model, data, frame: int, *, tol: float = 1e-
     (the path's seed for the first); angles in radians. See :class:`CrossCheck` for when it agrees.
     """
     n = len(path.targets)
-    q_n, deviation, bound = np.full((n, 4), np.nan), np.full(n, np.nan), np.full(n, np.nan)
+    q_n, deviation, bound = np.full(path.q.shape, np.nan), np.full(n, np.nan), np.full(n, np.nan)
     converged, agrees = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
     breaks, seed, first = [], path.seed, True
     for i in np.nonzero(path.reachable)[0]:

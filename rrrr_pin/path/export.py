@@ -28,7 +28,8 @@ def trajectory_csv(solution: PathSolution) -> str:
     """
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(["index", "x", "y", "z", "q1_deg", "q2_deg", "q3_deg", "q4_deg", "shoulder", "elbow",
+    joints = [f"q{k + 1}_deg" for k in range(solution.q.shape[1])]
+    writer.writerow(["index", "x", "y", "z", *joints, "shoulder", "elbow",
                      "pitch_deg", "joint_step_deg"])
     for i, target in enumerate(solution.targets):
         row = [i, *(repr(float(v)) for v in target)]
@@ -38,6 +39,6 @@ def trajectory_csv(solution: PathSolution) -> str:
                                                               repr(math.degrees(solution.pitch[i])),
                                                               repr(math.degrees(solution.joint_step[i]))]
         else:
-            row += [""] * 8
+            row += [""] * (len(joints) + 4)
         writer.writerow(row)
     return out.getvalue()

@@ -40,7 +40,7 @@ def plot_trajectory(solution: PathSolution, *, fmt: str = "png") -> bytes:
     shown = solution.q.copy()  # unwrapped over the solved points, so a pass through +-180 deg is not a jump
     ok = solution.reachable
     shown[ok] = np.unwrap(shown[ok], axis=0)
-    for k in range(4):
+    for k in range(shown.shape[1]):
         top.plot(index, np.degrees(shown[:, k]), lw=1.4, label=f"q{k + 1}")
     bottom.plot(index, np.degrees(solution.joint_step), color="tab:blue", lw=1.0)
     bottom.axhline(math.degrees(solution.max_joint_step), color="tab:blue", lw=0.6, ls=":")
