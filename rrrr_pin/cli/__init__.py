@@ -17,7 +17,7 @@ import sys
 
 __all__ = ["main", "build_parser", "COMMANDS", "exit_code"]
 
-COMMANDS = ("urdf", "solve", "view", "reproduce", "bench", "path")
+COMMANDS = ("urdf", "solve", "fk", "view", "reproduce", "bench", "path")
 EXIT_INTERRUPTED = 130
 """Exit code of Ctrl-C (SIGINT), as :data:`rrrr_pin.cli._common.EXIT_INTERRUPTED` (here without importing it)."""
 
