@@ -1,8 +1,9 @@
 """Angle wrapping, with one convention for the whole package: (-pi, pi] [rad].
 
 ``wrap`` (one float, through atan2) and ``wrap_array`` (any array) give the same value to
-an ulp or two (libm's and numpy's sin/cos may round differently); ``difference(a, b)`` is ``wrap(a - b)`` for angles already in
-(-pi, pi] (one conditional turn, no trigonometry), the hot path of the searches.
+an ulp or two (libm's and numpy's sin/cos may round differently); ``difference(a, b)`` is
+``wrap(a - b)`` for angles already in (-pi, pi] (one conditional turn, no trigonometry), the
+hot path of the searches.
 """
 
 from __future__ import annotations

@@ -7,32 +7,11 @@ The closed-form family of the RRRR arm is the subpackage :mod:`rrrr_pin.ik.famil
 
 from __future__ import annotations
 
-from .batch import BOUND, CHUNK, newton_batch
-from .newton import (
-    DEFAULT_MAX_ITER,
-    DEFAULT_TOL,
-    NewtonOptions,
-    newton,
-    newton_kernel,
-    random_configuration,
-    wrap_angles,
-)
-from .result import IKBatchResult, IKResult, Status, Validation, to_json
+from . import batch as _batch
+from . import newton as _newton
+from . import result as _result
+from .batch import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .newton import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .result import *  # noqa: F403  (a facade re-exports its modules' public names)
 
-__all__ = [
-    "IKResult",
-    "IKBatchResult",
-    "Status",
-    "Validation",
-    "to_json",
-    "NewtonOptions",
-    "newton",
-    "newton_kernel",
-    "random_configuration",
-    "wrap_angles",
-    "DEFAULT_TOL",
-    "DEFAULT_MAX_ITER",
-    "newton_batch",
-    "CHUNK",
-    "BOUND",
-]
+__all__ = [*_result.__all__, *_newton.__all__, *_batch.__all__]

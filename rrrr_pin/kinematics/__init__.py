@@ -5,33 +5,13 @@ Radians and metres; numpy only (no Pinocchio).
 
 from __future__ import annotations
 
-from .dh import PAPER_LINKS, DHRow, LinkLengths, dh_table, dh_transform, fk_points, fk_position, jacobian
-from .fastmath import MAX_ACCURATE, sincos, sincos_into
-from .workspace import (
-    RELATIVE_SLACK,
-    check_reachable,
-    reachable_mask,
-    reachable_xyz,
-    sample_reachable,
-    shoulder_distance,
-)
+from . import dh as _dh
+from . import fastmath as _fastmath
+from . import planar as _planar
+from . import workspace as _workspace
+from .dh import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .fastmath import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .planar import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .workspace import *  # noqa: F403  (a facade re-exports its modules' public names)
 
-__all__ = [
-    "LinkLengths",
-    "DHRow",
-    "PAPER_LINKS",
-    "dh_table",
-    "dh_transform",
-    "fk_position",
-    "fk_points",
-    "jacobian",
-    "RELATIVE_SLACK",
-    "shoulder_distance",
-    "check_reachable",
-    "reachable_xyz",
-    "reachable_mask",
-    "sample_reachable",
-    "MAX_ACCURATE",
-    "sincos",
-    "sincos_into",
-]
+__all__ = [*_dh.__all__, *_fastmath.__all__, *_planar.__all__, *_workspace.__all__]

@@ -2,31 +2,17 @@
 
 from __future__ import annotations
 
-from .check import AGREEMENT_SLACK, FIRST_POINT_SLACK, CrossCheck, all_breaks, cross_check
-from .export import trajectory_csv
-from .on_robot import solve_robot_path
-from .plot import PLOT_FORMATS, plot_trajectory
-from .shapes import circle_path, line_path, polyline_path
-from .solver import BREAK_KINDS, DEFAULT_MAX_JOINT_STEP, PITCH_POLICIES, BreakKind, PathBreak, PathSolution, solve_path
+from . import check as _check
+from . import export as _export
+from . import on_robot as _on_robot
+from . import plot as _plot
+from . import shapes as _shapes
+from . import solver as _solver
+from .check import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .export import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .on_robot import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .plot import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .shapes import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .solver import *  # noqa: F403  (a facade re-exports its modules' public names)
 
-__all__ = [
-    "solve_robot_path",
-    "line_path",
-    "circle_path",
-    "polyline_path",
-    "PITCH_POLICIES",
-    "BreakKind",
-    "BREAK_KINDS",
-    "DEFAULT_MAX_JOINT_STEP",
-    "PathBreak",
-    "PathSolution",
-    "solve_path",
-    "CrossCheck",
-    "cross_check",
-    "all_breaks",
-    "AGREEMENT_SLACK",
-    "FIRST_POINT_SLACK",
-    "trajectory_csv",
-    "plot_trajectory",
-    "PLOT_FORMATS",
-]
+__all__ = [*_shapes.__all__, *_solver.__all__, *_on_robot.__all__, *_check.__all__, *_export.__all__, *_plot.__all__]

@@ -2,26 +2,13 @@
 
 from __future__ import annotations
 
-from .erd import ARMS, Arm, load_arm, robots_dir
-from .model import Robot, check_rrrr, endpoint_jacobian, endpoint_position, frame_id, links_from_model, load
-from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, JOINT_NAMES, LINK_COLOURS, build_robot, urdf_string
+from . import detect as _detect
+from . import erd as _erd
+from . import model as _model
+from . import urdf as _urdf
+from .detect import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .erd import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .model import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .urdf import *  # noqa: F403  (a facade re-exports its modules' public names)
 
-__all__ = [
-    "DEFAULT_URDF",
-    "ENDPOINT_FRAME",
-    "JOINT_NAMES",
-    "LINK_COLOURS",
-    "build_robot",
-    "urdf_string",
-    "Robot",
-    "load",
-    "frame_id",
-    "check_rrrr",
-    "endpoint_position",
-    "endpoint_jacobian",
-    "links_from_model",
-    "ARMS",
-    "robots_dir",
-    "load_arm",
-    "Arm",
-]
+__all__ = [*_detect.__all__, *_erd.__all__, *_model.__all__, *_urdf.__all__]

@@ -5,46 +5,11 @@ Imports meshcat and tornado: import this subpackage only where a scene is drawn.
 
 from __future__ import annotations
 
-from .client import connect
-from .scene import (
-    GHOST_COLOURS,
-    GHOST_OPACITY,
-    MAX_FRAMES,
-    PATH_COLOUR,
-    TARGET_COLOUR,
-    TRAIL_COLOUR,
-    UNREACHABLE_COLOUR,
-    UNREACHABLE_SIZE,
-    Arm,
-    ArmViewer,
-    Scene,
-    draw,
-    export_html,
-    path_scene,
-    serve,
-    thin,
-)
-from .server import HOST, REQUEST_TIMEOUT, LoopbackServer
+from . import client as _client
+from . import scene as _scene
+from . import server as _server
+from .client import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .scene import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .server import *  # noqa: F403  (a facade re-exports its modules' public names)
 
-__all__ = [
-    "Arm",
-    "Scene",
-    "ArmViewer",
-    "draw",
-    "export_html",
-    "serve",
-    "thin",
-    "path_scene",
-    "MAX_FRAMES",
-    "GHOST_COLOURS",
-    "GHOST_OPACITY",
-    "TARGET_COLOUR",
-    "TRAIL_COLOUR",
-    "PATH_COLOUR",
-    "UNREACHABLE_COLOUR",
-    "UNREACHABLE_SIZE",
-    "HOST",
-    "LoopbackServer",
-    "connect",
-    "REQUEST_TIMEOUT",
-]
+__all__ = [*_scene.__all__, *_client.__all__, *_server.__all__]

@@ -7,34 +7,25 @@ from __future__ import annotations
 
 from ...kinematics.planar import BRANCHES, SHOULDERS, Branch
 from ..result import Validation
-from .branches import (
-    arm_of,
-    identify,
-    pitch_windows,
-    solutions_at_pitch,
-    solve_at_pitch,
-    solve_at_pitch_batch,
-)
-from .search import FamilyBatch, FamilySolution, closest, closest_batch, min_norm, min_norm_batch
-from .validate import angle_distance, validate
+from . import arms as _arms
+from . import branches as _branches
+from . import limited as _limited
+from . import search as _search
+from . import validate as _validate
+from .arms import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .branches import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .limited import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .search import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .validate import *  # noqa: F403  (a facade re-exports its modules' public names)
 
 __all__ = [
-    "arm_of",
     "Branch",
     "BRANCHES",
     "SHOULDERS",
-    "solve_at_pitch",
-    "solutions_at_pitch",
-    "pitch_windows",
-    "identify",
-    "solve_at_pitch_batch",
-    "FamilySolution",
-    "FamilyBatch",
-    "closest",
-    "min_norm",
-    "closest_batch",
-    "min_norm_batch",
     "Validation",
-    "validate",
-    "angle_distance",
+    *_branches.__all__,
+    *_search.__all__,
+    *_validate.__all__,
+    *_limited.__all__,
+    *_arms.__all__,
 ]
