@@ -7,6 +7,8 @@ complains about as attributes and names it in its message.
 
 from __future__ import annotations
 
+import re
+
 __all__ = [
     "RrrrPinError",
     "InvalidInput",
@@ -18,7 +20,23 @@ __all__ = [
     "NoSolution",
     "NotConverged",
     "ViewerError",
+    "shorten",
 ]
+
+_NUMBERISH = re.compile(r"[-+0-9.eE_ ]+")
+"""A value given as text that looks like a number (a file name or a path is never shortened)."""
+
+TEXT_LIMIT = 40
+"""Characters of a value given as text (a number on the command line, a CSV cell) echoed in a message."""
+
+
+def shorten(text: str, limit: int = TEXT_LIMIT) -> str:
+    """``text`` cut to about ``limit`` characters with an ellipsis (a 5,000-digit number is not echoed whole)."""
+    text = str(text)
+    if len(text) <= limit:
+        return text
+    head = max(limit - 12, 1)
+    return f"{text[:head]}...{text[-8:]} ({len(text)} characters)"
 
 
 class RrrrPinError(Exception):
@@ -32,7 +50,10 @@ class InvalidInput(RrrrPinError, ValueError):
         self.what = what
         self.value = value
         self.why = why
-        shown = " ".join(repr(value).split())
+        if isinstance(value, str) and len(value) > TEXT_LIMIT and _NUMBERISH.fullmatch(value):  # 5,000 digits
+            shown = repr(shorten(value))
+        else:
+            shown = " ".join(repr(value).split())
         if len(shown) > 120:  # a whole array would drown the one-line message
             shown = shown[:100] + " ... " + shown[-15:]
         super().__init__(f"{what} {shown} {why}")
@@ -94,9 +115,11 @@ class Unreachable(RrrrPinError):
         self.r_min = float(r_min)
         self.r_max = float(r_max)
         where = "beyond the outer radius" if distance > r_max else "inside the inner hole"
+        # A coordinate near 1e308 makes the distance overflow: say so instead of "inf m".
+        shown = f"{self.distance:.6g} m" if self.distance < float("inf") else "beyond any reach (too large to compute)"
         super().__init__(
             f"target {list(self.target)} is unreachable: its distance from the shoulder is "
-            f"{self.distance:.6g} m, {where}; reachable distances are "
+            f"{shown}, {where}; reachable distances are "
             f"[{self.r_min:.6g}, {self.r_max:.6g}] m"
         )
 

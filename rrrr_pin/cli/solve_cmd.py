@@ -14,11 +14,11 @@ import csv
 import math
 import sys
 
-from ..errors import InvalidInput, RrrrPinError
+from ..errors import InvalidInput, RrrrPinError, shorten
 from ..ik.result import IKResult, to_json
 from ..methods import METHODS, solve, solve_all
 from ..paper.tables import PAPER_GUESS_DEG
-from ._common import add_robot_options, fail, finite_float, positive_float, positive_int, print_json, robot_from_args
+from ._common import add_robot_options, finite_float, positive_float, positive_int, print_json, robot_from_args
 
 __all__ = ["register", "run"]
 
@@ -77,7 +77,7 @@ def _report(result: IKResult, args) -> int:
     else:
         print(_human(result))
     ok = result.converged and result.validated is not False
-    if not ok and not args.json:
+    if not ok:  # with --json too (as in a batch): the JSON object above says why, this line says that
         print(f"error: {result.method} did not solve the target ({result.status.value}, "
               f"position error {result.position_error:.3e} m)", file=sys.stderr)
     return 0 if ok else 1
@@ -99,47 +99,128 @@ def run(args) -> int:
     return _report(result, args)
 
 
-def read_batch(handle, source: str):
-    """Yield (line number, target, guess_deg or None, error) for each data row of a batch CSV."""
-    reader = csv.reader(handle)
+MAX_ROW = 131_072
+"""Characters in one CSV row above which the row is refused (the csv module's own field limit)."""
+
+
+def _cell(text: str) -> float:
+    """One CSV cell as a finite number; ValueError with the cell shortened to ~40 characters."""
     try:
-        header = next(reader)
-    except StopIteration:
-        raise InvalidInput("batch file", source, "is empty (it needs a header x,y,z)") from None
-    names = [h.strip().lower() for h in header]
-    if names[:3] != ["x", "y", "z"] or names[3:] not in ([], ["q1", "q2", "q3", "q4"]):
-        raise InvalidInput("batch file", source, f"must start with the header x,y,z[,q1,q2,q3,q4], got {header}")
-    width = len(names)
-    for row in reader:
-        line = reader.line_num
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"{shorten(text)!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{shorten(text)!r} is not a finite number")
+    return value
+
+
+def _records(text: str):
+    """Yield (line where the record starts, record text or None, problem or None) of CSV ``text``.
+
+    A record is one physical line, or several when a quoted field holds a newline (an odd
+    number of quote characters so far). A record that is still open at the end of the text
+    is an unterminated quote: it is reported once, with the line where it starts, instead
+    of silently swallowing every following row. A record longer than MAX_ROW characters is
+    reported without being parsed.
+    """
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()  # the final newline ends the last row; it does not start another
+    i = 0
+    while i < len(lines):
+        start = i + 1
+        parts = [lines[i]]
+        quotes = lines[i].count('"')
+        i += 1
+        while quotes % 2 and i < len(lines):
+            parts.append(lines[i])
+            quotes += lines[i].count('"')
+            i += 1
+        if quotes % 2:
+            yield start, None, f"unterminated quote starting at line {start} (it runs to the end of the file)"
+            return
+        record = "\n".join(part[:-1] if part.endswith("\r") else part for part in parts)
+        if len(record) > MAX_ROW:
+            yield start, None, f"the row is longer than {MAX_ROW} characters ({len(record)})"
+            continue
+        yield start, record, None
+
+
+def read_batch(handle, source: str):
+    """Yield (line number, target, guess_deg or None, error) for each data row of a batch CSV.
+
+    ``handle`` is a text stream (or a str). The line number is where the row starts. A
+    byte-order mark is dropped (files and stdin alike). A last row without a final newline
+    is read like any other: with the wrong number of fields it is refused; a number cut
+    short that is still a number (``2.`` of ``2.5``) cannot be told from a complete one.
+    """
+    text = handle if isinstance(handle, str) else handle.read()
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    header = None
+    for line, record, problem in _records(text):
+        if header is None:
+            if problem is not None:
+                raise InvalidInput("batch file", source, f"has an unreadable header: {problem}")
+            if not record.strip():
+                continue
+            header = next(csv.reader([record]), [])
+            names = [h.strip().lower() for h in header]
+            if names[:3] != ["x", "y", "z"] or names[3:] not in ([], ["q1", "q2", "q3", "q4"]):
+                raise InvalidInput("batch file", source,
+                                   f"must start with the header x,y,z[,q1,q2,q3,q4], got {shorten(header)}")
+            width = len(names)
+            continue
+        if problem is not None:
+            yield line, None, None, f"line {line}: {problem}"
+            continue
+        try:
+            row = next(csv.reader([record]), [])
+        except csv.Error as exc:
+            yield line, None, None, f"line {line}: not a CSV row ({exc})"
+            continue
         if not row or all(not cell.strip() for cell in row):
             continue
         if len(row) != width:
             yield line, None, None, f"line {line}: expected {width} values, got {len(row)}"
             continue
         try:
-            values = [finite_float(cell.strip()) for cell in row]
-        except Exception as exc:  # argparse.ArgumentTypeError
+            values = [_cell(cell.strip()) for cell in row]
+        except ValueError as exc:
             yield line, None, None, f"line {line}: {exc}"
             continue
         yield line, values[:3], (values[3:] or None), None
+    if header is None:
+        raise InvalidInput("batch file", source, "is empty (it needs a header x,y,z)")
+
+
+def _batch_text(name: str) -> str:
+    """The batch CSV's text: the file ``name`` or stdin (``-``), decoded the same way (UTF-8, BOM or not)."""
+    source = "<stdin>" if name == "-" else name
+    try:
+        if name == "-":
+            raw = sys.stdin.buffer.read() if hasattr(sys.stdin, "buffer") else sys.stdin.read()
+        else:
+            with open(name, "rb") as handle:
+                raw = handle.read()
+    except OSError as exc:
+        raise InvalidInput("batch file", source, f"cannot be read ({exc.strerror})") from None
+    if isinstance(raw, str):  # a text stdin without a byte buffer (captured in tests)
+        return raw
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InvalidInput("batch file", source, f"is not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset "
+                           f"{exc.start})") from None
 
 
 def _run_batch(args) -> int:
     robot = robot_from_args(args)
     default_guess = list(PAPER_GUESS_DEG) if args.guess is None else args.guess
-    if args.batch == "-":
-        rows = list(read_batch(sys.stdin, "<stdin>"))
-    else:
-        try:
-            with open(args.batch, newline="", encoding="utf-8-sig") as handle:  # -sig: Excel's BOM
-                rows = list(read_batch(handle, args.batch))
-        except OSError as exc:
-            raise InvalidInput("batch file", args.batch, f"cannot be read ({exc.strerror})") from None
-        except UnicodeDecodeError:
-            raise InvalidInput("batch file", args.batch, "is not UTF-8 text") from None
+    source = "<stdin>" if args.batch == "-" else args.batch
+    rows = list(read_batch(_batch_text(args.batch), source))
     if not rows:
-        return fail(f"batch file {args.batch!r} has a header but no rows", code=2)
+        raise InvalidInput("batch file", source, "has a header but no rows")
     good = [row for row in rows if row[3] is None]
     solved = iter(solve_all(
         robot, [row[1] for row in good], method=args.method,

@@ -29,11 +29,11 @@ import math
 
 import numpy as np
 
-from ..checks import as_vector, check_damping, check_stop
+from ..checks import as_points, as_vector, check_damping, check_stop
 from ..errors import InvalidInput
 from ..kinematics.dh import LinkLengths
 from ..kinematics.fastmath import sincos_into
-from .newton import DEFAULT_MAX_ITER, DEFAULT_TOL
+from .newton import DEFAULT_MAX_ITER, DEFAULT_TOL, check_tol_for, effective_tol
 from .result import IKBatchResult, Status
 
 __all__ = ["newton_batch", "CHUNK", "BOUND"]
@@ -231,7 +231,7 @@ def newton_batch(
     seeds,
     links: LinkLengths,
     *,
-    tol: float = DEFAULT_TOL,
+    tol: float | None = None,
     max_iter: int = DEFAULT_MAX_ITER,
     damping: float = 0.1,
 ) -> IKBatchResult:
@@ -240,8 +240,10 @@ def newton_batch(
     Args:
         targets: (N, 3) target positions [m].
         seeds: (N, 4) seeds [rad], or one (4,) seed for all.
-        links: the arm's link lengths [m].
-        tol: per-target residual tolerance [m].
+        links: the arm's link lengths [m] (a LinkLengths or four numbers).
+        tol: per-target residual tolerance [m]; None (default): scaled with the arm as the
+            single solver's (:func:`rrrr_pin.ik.newton.default_tol` of a1 + a2 + a3 + a4:
+            1e-10 m for the paper's arm), never below a few ulp of that size, refused above it.
         max_iter: iteration cap per target.
         damping: LM damping, lambda = damping * |e|^2 (as :func:`rrrr_pin.ik.newton.newton`).
 
@@ -250,15 +252,28 @@ def newton_batch(
         ``CONVERGED`` (residual below ``tol``) or ``MAX_ITER`` per row, iterations,
         residual [m]; branch -1 and pitch NaN (not identified); no row errors.
     """
-    targets = as_vector(targets, size=3, what="targets").reshape(-1, 3)
+    if not isinstance(links, LinkLengths):
+        links = LinkLengths.from_sequence(links)  # InvalidLinkLengths for None, a robot, ...
+    targets = as_points(targets)  # (N, 3) only: a (2, 2, 3) stack is refused, not flattened
     n = len(targets)
     seeds = as_vector(seeds, size=4, what="seeds")
-    if seeds.ndim != 1 and seeds.shape != (n, 4):
+    if seeds.shape not in ((4,), (n, 4)):
         raise InvalidInput("seeds", seeds.shape, f"must be (4,) or ({n}, 4)")
-    check_stop(tol, max_iter, unit="m")
+    check_stop(DEFAULT_TOL if tol is None else tol, max_iter, unit="m")
     damping = check_damping(damping)
+    size = links.a1 + links.reach  # the single solver's arm_size of the RRRR model
+    check_tol_for(tol, size)
+    tol = effective_tol(None if tol is None else float(tol), size)
     if n == 0:
         return _result(np.empty((0, 4)), np.empty(0), np.empty(0, np.int64), tol)
+    try:
+        return _solve_batch(targets, seeds, links, n, tol, max_iter, damping)
+    except MemoryError:
+        raise InvalidInput("targets", f"<{n} targets>", f"need about {n * (_ROWS + _OUT_ROWS + 8) * 8 / 2**30:.3g} "
+                           "GiB of memory: solve them in smaller parts") from None
+
+
+def _solve_batch(targets, seeds, links, n, tol, max_iter, damping) -> IKBatchResult:
     new = np.empty((_ROWS, n))
     seeds = seeds.reshape(-1, 4)
     new[0:2] = seeds[:, 0:2].T  # absolute angles (q1, q2, q2+q3, q2+q3+q4)

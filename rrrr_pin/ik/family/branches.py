@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from ...angles import wrap, wrap_array
-from ...checks import as_point, as_points, as_scalar, per_target
+from ...checks import as_point, as_points, as_scalar, as_xyz, per_target
 from ...errors import InvalidInput, NoSolution
 from ...kinematics.dh import LinkLengths
 from ...kinematics.planar import (
@@ -137,7 +137,7 @@ def pitch_windows(target, arm, *, shoulder: str) -> list[tuple[float, float]]:
     """
     _check_shoulder(shoulder)
     arm = arm_of(arm)
-    point = reachable_xyz(target, arm)
+    point = reachable_xyz(as_xyz(target), arm)
     found = plane(arm, point, shoulder, 0.0)
     if found is None or not workspace_of(arm).in_range(found[1], found[2]):
         return []
@@ -178,7 +178,7 @@ def solve_at_pitch(target, pitch: float, arm, *, branch: Branch, seed=None) -> n
     if not isinstance(branch, Branch):
         raise InvalidInput("branch", branch, "must be a rrrr_pin.kinematics.planar.Branch")
     arm = arm_of(arm)
-    point = reachable_xyz(target, arm)
+    point = reachable_xyz(as_xyz(target), arm)
     phi = as_scalar(pitch, what="pitch")
     q = _member(arm, point, branch, phi, _q1_axis(seed, arm))
     if q is None:
@@ -197,7 +197,7 @@ def solve_at_pitch(target, pitch: float, arm, *, branch: Branch, seed=None) -> n
 def solutions_at_pitch(target, pitch: float, arm, *, seed=None) -> dict[Branch, np.ndarray]:
     """The branches that exist at pitch ``pitch`` [rad], each with its q (4,) [rad]."""
     arm = arm_of(arm)
-    point = reachable_xyz(target, arm)
+    point = reachable_xyz(as_xyz(target), arm)
     phi = as_scalar(pitch, what="pitch")
     t1_axis = _q1_axis(seed, arm)
     found = {}

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...angles import difference_array, wrap, wrap_array
-from ...checks import as_point, as_points, per_target
+from ...checks import as_point, as_points, as_xyz, per_target
 from ...errors import InvalidInput
 from ...kinematics.planar import (
     BRANCHES,
@@ -256,13 +256,13 @@ def closest(target, seed, arm, *, branch: Branch | None = None) -> FamilySolutio
     :class:`~rrrr_pin.errors.Unreachable` outside the workspace.
     """
     arm = arm_of(arm)
-    return _search(arm, reachable_xyz(target, arm), _seed(seed), _branch_ids(branch))
+    return _search(arm, reachable_xyz(as_xyz(target), arm), _seed(seed), _branch_ids(branch))
 
 
 def min_norm(target, arm) -> FamilySolution:
     """The family member of least ||q|| [rad] (angles wrapped to (-pi, pi]) for ``target`` [m]."""
     arm = arm_of(arm)
-    return _search(arm, reachable_xyz(target, arm), [0.0] * 4, (0, 1, 2, 3))
+    return _search(arm, reachable_xyz(as_xyz(target), arm), [0.0] * 4, (0, 1, 2, 3))
 
 
 def closest_batch(targets, seeds, arm, *, branch: Branch | None = None) -> FamilyBatch:
