@@ -20,7 +20,6 @@ __all__ = [
     "NoSolution",
     "NotConverged",
     "ViewerError",
-    "shorten",
 ]
 
 _NUMBERISH = re.compile(r"[-+0-9.eE_ ]+")

@@ -26,7 +26,7 @@ from types import MappingProxyType
 import numpy as np
 import pinocchio as pin
 
-from .checks import as_point, as_vector
+from .checks import as_point, as_vector, target_rows
 from .errors import InvalidInput, RrrrPinError
 from .ik import family
 from .ik.batch import newton_batch
@@ -304,7 +304,7 @@ def solve_all(
     robot = _robot(robot)
     opts = spec.make_options(options, tol=tol, max_iter=max_iter, respect_limits=respect_limits,
                              limits_default=robot.respect_limits)
-    rows = list(targets)
+    rows = target_rows(targets)
     n = len(rows)
     nq = robot.model.nq
     default = PAPER_GUESS_DEG if robot.links is not None else np.degrees(default_guess(robot))

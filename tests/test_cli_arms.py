@@ -77,7 +77,9 @@ def test_ur5_newton_works_and_the_closed_forms_say_why_not(capsys):
     assert code == 0, err
     assert len(json.loads(out)["joint_names"]) == 6
     code, out, err = run(capsys, "solve", *target, "--urdf", UR5, "--frame", "tool0", "--method", "min-norm")
-    assert code == 2 and err.startswith("error: not a base-yaw + three-parallel-pitch arm (four joints that move")
+    errors = [line for line in err.splitlines() if line.startswith("error:")]
+    assert code == 2 and len(errors) == 1 and errors[0].startswith(
+        "error: not a base-yaw + three-parallel-pitch arm (four joints that move")
     assert "--lock wrist_2_joint=VALUE" in err and "Traceback" not in err
 
 

@@ -179,7 +179,7 @@ def test_newton_check_is_not_run_when_no_point_is_solved(capsys):
 def test_a_large_newton_deviation_is_not_called_agreement(capsys, monkeypatch):
     import rrrr_pin.path as paths
 
-    solve = paths.solve_path
+    solve = paths.solve_robot_path
 
     def tampered(*args, **kwargs):  # point 17 moved 0.3 rad (17 deg) off the family's answer
         sol = solve(*args, **kwargs)
@@ -188,7 +188,7 @@ def test_a_large_newton_deviation_is_not_called_agreement(capsys, monkeypatch):
         return paths.PathSolution(sol.targets, q, sol.branch, sol.pitch, sol.joint_step, sol.breaks,
                                   sol.policy, sol.held_pitch, sol.seed)
 
-    monkeypatch.setattr(paths, "solve_path", tampered)
+    monkeypatch.setattr(paths, "solve_robot_path", tampered)
     argv = ["path", "line", "1.2", "-0.6", "2.4", "1.0", "0.4", "2.2", "--steps", "40"]
     code, out, err = run(capsys, *argv)
     line = _check_line(out)

@@ -30,6 +30,7 @@ from rrrr_pin.ik.newton import (
     random_configuration,
 )
 from rrrr_pin.kinematics.dh import LinkLengths, fk_position
+from rrrr_pin.methods import solve, solve_all
 from rrrr_pin.paper import paper_newton
 
 newton_module = importlib.import_module("rrrr_pin.ik.newton")
@@ -172,14 +173,15 @@ MISUSE = {
                          "too large"),
     "windows-big-int": (lambda r: family.pitch_windows([BIG, 0, 1], r.links, shoulder="front"), "too large"),
     "paper-other-data": (lambda r: paper_newton(r.model, _other_data(), r.frame_id, P, [0, 0, 0, 0]), "data"),
+    "solve-big-int": (lambda r: solve(r, [BIG, 0, 1]), "too large"),
+    "solve-all-not-rows": (lambda r: solve_all(r, 5), "targets"),
+    "solve-all-stack": (lambda r: solve_all(r, np.zeros((2, 2, 3))), "shape (N, 3)"),
+    "paper-no-model": (lambda r: paper_newton(None, r.data, r.frame_id, P, [0, 0, 0, 0]), "model"),
 }
 
 
 @pytest.mark.parametrize("name", sorted(MISUSE))
 def test_misuse_raises_a_typed_error_naming_the_value(robot, name):
-    if name == "paper-other-data" and "check_model_data" not in open(
-            importlib.import_module("rrrr_pin.paper.newton").__file__).read():
-        pytest.skip("paper/newton.py does not call checks.check_model_data yet (another engineer's file)")
     call, needle = MISUSE[name]
     with pytest.raises(RrrrPinError) as info:
         call(robot)

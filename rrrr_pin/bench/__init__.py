@@ -2,17 +2,11 @@
 
 from __future__ import annotations
 
-from .peers import Peer, available_peers, ikpy_solver, rtb_ik_lm
-from .suite import BATCH_SIZES, BenchReport, BenchRow, machine_info, run
+from . import peers as _peers
+from . import report as _report
+from . import suite as _suite
+from .peers import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .report import *  # noqa: F403  (a facade re-exports its modules' public names)
+from .suite import *  # noqa: F403  (a facade re-exports its modules' public names)
 
-__all__ = [
-    "BenchRow",
-    "BenchReport",
-    "machine_info",
-    "run",
-    "BATCH_SIZES",
-    "Peer",
-    "available_peers",
-    "rtb_ik_lm",
-    "ikpy_solver",
-]
+__all__ = [*_suite.__all__, *_peers.__all__, *_report.__all__]

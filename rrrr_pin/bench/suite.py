@@ -1,9 +1,11 @@
 """The benchmark: every solver of rrrr-pin and its peers, timed on the same targets in one run.
 
-Figures are per solve (batch rows: per target) in microseconds; a row's success rate
-counts answers whose FK error (eq. 1, independent of the solver) is within the row's
-accuracy bound. Nothing here prints: :func:`run` returns a :class:`BenchReport` and
-the CLI (``rrrr-pin bench``) formats it.
+Figures are per solve (batch rows: per target) in microseconds: the median, the mean and
+the 95th percentile of the timed calls; a row's success rate counts answers whose FK
+error (eq. 1 for the RRRR arm, Pinocchio's FK for UR5 and Panda: independent of the
+solver) is within the row's accuracy bound. Nothing here prints: :func:`run` returns a
+:class:`BenchReport` and the CLI (``rrrr-pin bench``) formats it
+(:mod:`rrrr_pin.bench.report`).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import math
 import os
 import platform
 import time
+import zlib
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
@@ -21,29 +24,41 @@ from .. import paper
 from ..errors import NoSolution
 from ..ik import family
 from ..ik.batch import newton_batch
-from ..ik.newton import newton
+from ..ik.newton import newton, random_configuration
 from ..kinematics.dh import fk_position
 from ..kinematics.workspace import sample_reachable
+from ..methods import solve
 from ..paper import geometric
 from ..robot.model import load
 from ..robot.urdf import DEFAULT_URDF
 from . import peers
 
-__all__ = ["BenchRow", "BenchReport", "machine_info", "run", "BATCH_SIZES"]
+__all__ = ["BenchRow", "BenchReport", "machine_info", "run", "BATCH_SIZES", "ARMS"]
 
 BATCH_SIZES = (1, 100, 10_000, 1_000_000)
+ARMS = ("ur5", "panda")
+"""The other arms timed (example-robot-data's URDFs): our generic newton against rtb's ik_LM."""
 NEWTON_ACCURACY = 1e-10  # m: the corrected solvers' bound
 PAPER_ACCURACY = 1e-5  # m: what the paper's 1e-6 deg step stop allows
 PEER_ACCURACY = 1e-6  # m: the accuracy the peers are asked for
+ARM_RESTARTS = 9  # 10 attempts of <= 100 iterations: rtb's slimit=10 x ilimit=100
+SLOW_BATCH_S = 10.0  # s: a batch call slower than this is timed once, not repeated
+WARMUP_TARGETS = 1_000  # a batch solver is warmed up on at most this many targets (untimed)
 
 
 @dataclass(frozen=True)
 class BenchRow:
-    """One benchmark row (times in microseconds per solve or per target)."""
+    """One benchmark row (times in microseconds per solve or per target).
+
+    ``median_us``, ``mean_us`` and ``p95_us`` are over the timed calls: one per solve for
+    the single-solve rows; for the batch rows, one per timed call of the whole batch,
+    divided by its size (see the row's note for how many calls).
+    """
 
     solver: str
     n: int
     median_us: float
+    mean_us: float
     p95_us: float
     success_rate: float
     max_error_m: float
@@ -106,12 +121,15 @@ def _time_each(fn: Callable, cases, *, warmup: int = 20):
 
 
 def _row(name, times, errors, accuracy, note="", *, n=None) -> BenchRow:
+    """A row from the timed calls ``times`` [us] and the answers' FK ``errors`` [m] (inf: no answer)."""
+    times = np.asarray(times, dtype=float)
     errors = np.asarray(errors, dtype=float)
     ok = errors <= accuracy
     return BenchRow(
         solver=name,
         n=int(len(errors) if n is None else n),
         median_us=float(np.median(times)),
+        mean_us=float(np.mean(times)),
         p95_us=float(np.percentile(times, 95)),
         success_rate=float(ok.mean()) if len(ok) else 0.0,
         max_error_m=float(errors[ok].max()) if ok.any() else math.inf,
@@ -126,15 +144,123 @@ def _errors(qs, targets, links) -> np.ndarray:
     return np.where(np.isfinite(err), err, np.inf)
 
 
-def _repeat_batch(fn: Callable, n: int, repeats: int):
-    """Time ``fn()`` (a whole batch of n) ``repeats`` times; per-target us of each repeat."""
-    fn()  # warm up
+def _repeat_batch(fn: Callable[[int], object], n: int, repeats: int, *, slow_s: float = SLOW_BATCH_S):
+    """Time ``fn(n)`` (a whole batch of the first n targets) up to ``repeats`` times.
+
+    ``fn(k)`` solves the first k targets. It is warmed up (untimed) on at most
+    :data:`WARMUP_TARGETS` of them; a call slower than ``slow_s`` ends the repeats (a
+    batch of a million targets that takes minutes is timed once). Returns the last
+    answer and the per-target time [us] of each timed call.
+    """
+    fn(min(n, WARMUP_TARGETS))
     out, per_target = None, []
     for _ in range(repeats):
         start = time.perf_counter_ns()
-        out = fn()
-        per_target.append((time.perf_counter_ns() - start) / 1e3 / n)
+        out = fn(n)
+        elapsed = (time.perf_counter_ns() - start) / 1e3
+        per_target.append(elapsed / n)
+        if elapsed > slow_s * 1e6:
+            break
     return out, np.array(per_target)
+
+
+def _calls(per: np.ndarray) -> str:
+    return f"{len(per)} timed call{'s' if len(per) != 1 else ''}"
+
+
+def _batch_rows(batch_sizes, links, seed, say) -> list[BenchRow]:
+    """The batch solvers at every N: at pitch 0, Newton from q = 0, the min-norm and closest searches."""
+    rows: list[BenchRow] = []
+    rng = np.random.default_rng(seed + 1)
+    big = sample_reachable(max(batch_sizes), links, rng=rng)
+    big_seeds = rng.uniform(-math.pi, math.pi, (len(big), 4))
+    for n in sorted(batch_sizes):
+        part = big[:n]
+        repeats = 3 if n >= 1_000_000 else (5 if n >= 10_000 else 50)
+        say(f"batch solvers at N = {n:,}")
+
+        (q, valid), per = _repeat_batch(lambda k: family.solve_at_pitch_batch(big[:k], 0.0, links), n, repeats)
+        err = np.linalg.norm(fk_position(q, links) - part[:, None, :], axis=2)
+        # A target succeeds when some branch exists at pitch 0 and every branch found is within the bound.
+        worst = np.where(valid, err, -np.inf).max(axis=1)
+        rows.append(_row(f"batch-at-pitch@{n}", per, np.where(valid.any(axis=1), worst, np.inf), NEWTON_ACCURACY,
+                         "all four branches at pitch 0; success = some branch exists at pitch 0 (not full "
+                         f"coverage: targets with no pitch-0 member fail); per target, {_calls(per)}", n=n))
+
+        out, per = _repeat_batch(lambda k: newton_batch(big[:k], np.zeros(4), links), n, repeats)
+        err = np.linalg.norm(fk_position(out.q, links) - part, axis=1)
+        rows.append(_row(f"batch-newton@{n}", per, np.where(out.converged, err, np.inf), NEWTON_ACCURACY,
+                         f"from q=0; per target, {_calls(per)}", n=n))
+
+        for name, fn, note in (
+            ("batch-min-norm", lambda k: family.min_norm_batch(big[:k], links), "least-norm family member"),
+            ("batch-closest", lambda k: family.closest_batch(big[:k], big_seeds[:k], links),
+             "family member nearest a random seed"),
+        ):
+            if n >= 100_000:
+                say(f"{name} at N = {n:,} (slow today: timed once if a call takes over {SLOW_BATCH_S:g} s)")
+            out, per = _repeat_batch(fn, n, min(repeats, 3 if n >= 10_000 else 5))
+            err = np.linalg.norm(fk_position(out.q, links) - part, axis=1)
+            rows.append(_row(f"{name}@{n}", per, np.where(out.ok, err, np.inf), NEWTON_ACCURACY,
+                             f"{note}; per target, {_calls(per)}", n=n))
+    return rows
+
+
+def _arm_rows(name: str, count: int, seed: int, with_peers: bool, say) -> tuple[list[BenchRow], dict]:
+    """Our generic newton and rtb's ik_LM (ETS built once) on another arm, judged by Pinocchio's FK."""
+    import pinocchio as pin
+
+    from ..robot.erd import load_arm
+
+    arm = load_arm(name)
+    model, data, frame = arm.model, arm.data, arm.frame_id
+    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
+    rng = np.random.default_rng([seed, 2, zlib.crc32(name.encode())])  # per arm, reproducible
+
+    def position(q):
+        pin.framesForwardKinematics(model, data, q)
+        return data.oMf[frame].translation.copy()
+
+    targets = [position(random_configuration(model, rng)) for _ in range(count)]
+    seeds = [random_configuration(model, rng) for _ in range(count)]
+    cases = list(zip(targets, seeds))
+
+    def judge(answers):
+        errors = np.array([np.linalg.norm(position(q) - t) for q, t in zip(answers, targets)])
+        within = np.mean([bool(np.all((q >= lower - 1e-12) & (q <= upper + 1e-12))) for q in answers])
+        return np.where(np.isfinite(errors), errors, np.inf), float(within)
+
+    rows, noise = [], {}
+    say(f"newton on {name} ({model.nq} coordinates), {count} solves")
+    results, times = _time_each(
+        lambda p, s: newton(model, data, frame, p, s, respect_limits=True, restarts=ARM_RESTARTS), cases)
+    errors, within = judge([r.q for r in results])
+    rows.append(_row(f"newton-{name}", times, errors, NEWTON_ACCURACY,
+                     f"generic newton, respect_limits=True, {ARM_RESTARTS} restarts; targets FK of random "
+                     "configurations within limits, seeds random within limits"))
+    noise[f"newton-{name}_within_limits"] = within
+
+    if with_peers and peers.has_rtb():
+        import warnings
+
+        end = model.frames[frame].name
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            peer = peers.rtb_ik_lm_ets(arm.path, end, name=f"rtb-ik_LM-ets-{name}@1e-10")
+        say(f"{peer.name} {peer.version} on {count} solves")
+
+        def padded(p, s):  # rtb's chain: the first coordinates of Pinocchio's q (Panda's fingers stay at the seed)
+            q = s.copy()
+            answer = peer.solve(p, s)
+            q[: len(answer)] = answer
+            return q
+
+        answers, times = _time_each(padded, cases, warmup=5)
+        errors, within = judge(answers)
+        rows.append(_row(peer.name, times, errors, NEWTON_ACCURACY,
+                         f"{peer.note}; same targets and seeds; v{peer.version}"))
+        noise[f"{peer.name}_within_limits"] = within
+    return rows, noise
 
 
 def run(
@@ -145,17 +271,21 @@ def run(
     targets: int | None = None,
     batch_sizes: tuple[int, ...] = BATCH_SIZES,
     with_peers: bool = True,
+    arms: tuple[str, ...] = ARMS,
+    arm_targets: int | None = None,
 ) -> BenchReport:
     """Run the benchmark and return its report.
 
     Args:
-        quick: fewer targets for the single-solve rows (every row is kept; the batch
-            rows keep their sizes) so that the run takes well under a minute.
+        quick: fewer targets for the single-solve and arm rows (every row is kept; the
+            batch rows keep their sizes, N = 1e6 included).
         seed: seed of the random targets and seeds (fixed: reruns use the same ones).
         progress: called with a short message before each slow part.
         targets: override the number of random targets of the single-solve rows.
         batch_sizes: the N of the batch rows.
         with_peers: time the installed peers (roboticstoolbox, ikpy).
+        arms: the other arms (of :data:`ARMS`) to time newton and rtb on.
+        arm_targets: override the number of targets per arm.
     """
     say = progress or (lambda message: None)
     robot = load()
@@ -190,10 +320,18 @@ def run(
     res, times = _time_each(lambda p, s: newton(model, data, frame, p, s), newton_cases)
     errors = _errors([r.q if r.converged else None for r in res], [c[0] for c in newton_cases], links)
     rows.append(_row("newton", times, errors, NEWTON_ACCURACY,
-                     "paper cases + random targets from q=0 and random seeds"))
+                     "bare newton(): paper cases + random targets from q=0 and random seeds"))
     iterations = np.array([r.iterations for r in res])
     noise["newton_iterations_median"] = float(np.median(iterations))
     noise["newton_iterations_p95"] = float(np.percentile(iterations, 95))
+
+    say(f"solve(method='newton'), validated, on {len(newton_cases)} solves")
+    res, times = _time_each(lambda p, s: solve(robot, p, method="newton", guess=s), newton_cases)
+    errors = _errors([r.q if r.converged else None for r in res], [c[0] for c in newton_cases], links)
+    rows.append(_row("solve-newton", times, errors, NEWTON_ACCURACY,
+                     "rrrr_pin.solve(method='newton'): checks, newton, FK residual, family validation; "
+                     "same cases as newton"))
+    noise["solve-newton_validated"] = float(np.mean([r.validated is True for r in res]))
 
     say("closed-form solvers")
     single = [
@@ -219,31 +357,13 @@ def run(
         within = float(np.mean(errors <= NEWTON_ACCURACY))
         noise[f"{peer.name}_within_1e-10"] = within
 
-    big = sample_reachable(max(batch_sizes), links, rng=np.random.default_rng(seed + 1))
-    for n in batch_sizes:
-        part = big[:n]
-        repeats = 3 if n >= 1_000_000 else (5 if n >= 10_000 else 50)
-        say(f"batch solvers at N = {n:,}")
-        (q, valid), per = _repeat_batch(lambda part=part: family.solve_at_pitch_batch(part, 0.0, links), n, repeats)
-        err = np.linalg.norm(fk_position(q, links) - part[:, None, :], axis=2)
-        solved = valid.any(axis=1)
-        worst = float(np.nanmax(np.where(valid, err, np.nan))) if solved.any() else math.inf
-        rows.append(BenchRow(f"batch-family@{n}", n, float(np.median(per)), float(np.max(per)),
-                             float(solved.mean()), worst, NEWTON_ACCURACY,
-                             "all four branches at pitch 0; success = some branch exists"))
-        out, per = _repeat_batch(lambda part=part: newton_batch(part, np.zeros(4), links), n, repeats)
-        err = np.linalg.norm(fk_position(out.q, links) - part, axis=1)
-        rows.append(_row(f"batch-newton@{n}", per, np.where(out.converged, err, np.inf), NEWTON_ACCURACY,
-                         "from q=0; per target", n=n))
-    for name, fn in (("batch-min-norm", family.min_norm_batch), ("batch-closest", None)):
-        n = min(10_000, max(batch_sizes))
-        part = big[:n]
-        if fn is None:
-            out, per = _repeat_batch(lambda part=part: family.closest_batch(part, np.zeros(4), links), n, 3)
-        else:
-            out, per = _repeat_batch(lambda fn=fn, part=part: fn(part, links), n, 3)
-        err = np.linalg.norm(fk_position(out.q, links) - part, axis=1)
-        rows.append(_row(f"{name}@{n}", per, np.where(out.ok, err, np.inf), NEWTON_ACCURACY, "per target", n=n))
+    rows.extend(_batch_rows(batch_sizes, links, seed, say))
+
+    n_arm = arm_targets or (1_000 if quick else 5_000)
+    for name in arms:
+        arm_rows, arm_noise = _arm_rows(name, n_arm, seed, with_peers, say)
+        rows.extend(arm_rows)
+        noise.update(arm_noise)
 
     say("calibrating again")
     calibrate("end")

@@ -72,12 +72,14 @@ def fail(message: str, *, code: int) -> int:
 
 def finite_float(text: str) -> float:
     """An argparse type: a finite number (NaN and inf are refused, naming the text)."""
+    from ..errors import shorten
+
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        raise argparse.ArgumentTypeError(f"{shorten(repr(text))} is not a number") from None
     if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+        raise argparse.ArgumentTypeError(f"{shorten(repr(text))} is not a finite number")
     return value
 
 

@@ -18,7 +18,16 @@ from ..errors import InvalidInput, RrrrPinError, shorten
 from ..ik.result import IKResult, to_json
 from ..methods import METHODS, solve, solve_all
 from ..paper.tables import PAPER_GUESS_DEG
-from ._common import add_robot_options, finite_float, positive_float, positive_int, print_json, robot_from_args
+from ._common import (
+    add_robot_options,
+    finite_float,
+    limits_from_args,
+    positive_float,
+    positive_int,
+    print_json,
+    robot_from_args,
+    robot_notes,
+)
 
 __all__ = ["register", "run"]
 
@@ -31,7 +40,8 @@ def register(sub) -> None:
                         help="CSV with header x,y,z (and optionally q1,q2,q3,q4 guesses in degrees); '-' = stdin")
     parser.add_argument("--method", choices=METHODS, default="newton", help="IK method (default: newton)")
     parser.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
-                        help="initial guess in degrees (default: the paper's -30 0 -30 60)")
+                        help="initial guess in degrees (default: the paper's -30 0 -30 60; a URDF arm: "
+                             "its neutral configuration inside the limits)")
     add_robot_options(parser)
     parser.add_argument("--tol", type=positive_float,
                         help="newton: position tolerance in metres (default 1e-10); "
@@ -40,14 +50,38 @@ def register(sub) -> None:
                         help="iteration cap (paper: 100000; newton: 100 per attempt, with up to 4 restarts "
                              "from random seeds when an attempt stalls)")
     parser.add_argument("--respect-limits", action="store_true",
-                        help="newton only: stay inside the URDF's joint limits")
+                        help="newton, closest, min-norm: keep to the URDF's joint limits (the default for a URDF "
+                             "arm other than the paper's)")
     parser.add_argument("--json", action="store_true", help="print one JSON object per target")
     parser.set_defaults(func=run)
 
 
+LIMITED = ("newton", "closest", "min-norm")
+"""The methods that keep to joint limits (``--respect-limits`` / ``--ignore-limits``)."""
+
+
+def _limits(args) -> bool | None:
+    limits = limits_from_args(args)
+    if limits is not None and args.method not in LIMITED:
+        flag = "--respect-limits" if limits else "--ignore-limits"
+        raise InvalidInput(flag, args.method, f"applies to --method {', '.join(LIMITED)} only")
+    return limits
+
+
 def _solve_one(robot, args, target, guess_deg) -> IKResult:
     return solve(robot, target, method=args.method, guess_deg=guess_deg, tol=args.tol, max_iter=args.max_iter,
-                 respect_limits=args.respect_limits)
+                 respect_limits=_limits(args))
+
+
+def result_json(result: IKResult, robot) -> dict:
+    """The JSON object of one answer: :func:`~rrrr_pin.ik.result.to_json` and the robot's joints.
+
+    Adds ``joint_names`` (the order of ``q_deg``/``q_rad``) and ``locked`` (joint -> value [rad or m]).
+    """
+    obj = to_json(result)
+    obj["joint_names"] = list(robot.joint_names)
+    obj["locked"] = dict(robot.locked)
+    return obj
 
 
 def _human(result: IKResult) -> str:
@@ -71,9 +105,9 @@ def _human(result: IKResult) -> str:
     return "\n".join(lines)
 
 
-def _report(result: IKResult, args) -> int:
+def _report(result: IKResult, args, robot) -> int:
     if args.json:
-        print_json(to_json(result))
+        print_json(result_json(result, robot))
     else:
         print(_human(result))
     ok = result.converged and result.validated is not False
@@ -85,8 +119,7 @@ def _report(result: IKResult, args) -> int:
 
 def run(args) -> int:
     """Solve one target or a batch; the exit code is the contract above."""
-    if args.respect_limits and args.method != "newton":
-        raise InvalidInput("--respect-limits", args.method, "applies to --method newton only")
+    _limits(args)
     if args.batch is not None:
         if args.xyz:
             raise InvalidInput("targets", args.xyz, "cannot be given together with --batch")
@@ -94,9 +127,10 @@ def run(args) -> int:
     if len(args.xyz) != 3:
         raise InvalidInput("target", args.xyz, f"must be 3 numbers X Y Z in metres, got {len(args.xyz)}")
     robot = robot_from_args(args)
-    guess = list(PAPER_GUESS_DEG) if args.guess is None else args.guess
-    result = _solve_one(robot, args, args.xyz, guess)  # errors: main() prints them (and the JSON object)
-    return _report(result, args)
+    for note in robot_notes(robot):
+        print(f"note: {note}", file=sys.stderr)
+    result = _solve_one(robot, args, args.xyz, args.guess)  # errors: main() prints them (and the JSON object)
+    return _report(result, args, robot)
 
 
 MAX_ROW = 131_072
@@ -216,7 +250,9 @@ def _batch_text(name: str) -> str:
 
 def _run_batch(args) -> int:
     robot = robot_from_args(args)
-    default_guess = list(PAPER_GUESS_DEG) if args.guess is None else args.guess
+    for note in robot_notes(robot):
+        print(f"note: {note}", file=sys.stderr)
+    default_guess = None if args.guess is None else args.guess
     source = "<stdin>" if args.batch == "-" else args.batch
     rows = list(read_batch(_batch_text(args.batch), source))
     if not rows:
@@ -224,15 +260,16 @@ def _run_batch(args) -> int:
     good = [row for row in rows if row[3] is None]
     solved = iter(solve_all(
         robot, [row[1] for row in good], method=args.method,
-        guesses_deg=[row[2] or default_guess for row in good],
-        tol=args.tol, max_iter=args.max_iter, respect_limits=args.respect_limits,
+        guesses_deg=None if default_guess is None and all(row[2] is None for row in good) else [
+            row[2] or default_guess or list(PAPER_GUESS_DEG) for row in good],
+        tol=args.tol, max_iter=args.max_iter, respect_limits=_limits(args),
     ) if good else [])
     failures = 0
     for line, _, _, problem in rows:
         if problem is None:
             result = next(solved)
             if not isinstance(result, RrrrPinError):
-                failures += not _emit(result, args, line)
+                failures += not _emit(result, args, line, robot)
                 continue
             problem, kind = f"line {line}: {result}", type(result).__name__
         else:
@@ -244,10 +281,10 @@ def _run_batch(args) -> int:
     return 0 if failures == 0 else 1
 
 
-def _emit(result: IKResult, args, line: int) -> bool:
+def _emit(result: IKResult, args, line: int, robot) -> bool:
     ok = result.converged and result.validated is not False
     if args.json:
-        obj = to_json(result)
+        obj = result_json(result, robot)
         obj["line"] = line
         print_json(obj)
     else:

@@ -20,7 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..checks import as_point, as_vector, check_count
+from ..checks import as_point, as_vector, as_xyz, check_count
 from ..errors import Unreachable
 from .dh import LinkLengths
 from .planar import ArmGeometry, base_solve, base_solve_array, geometry_of
@@ -156,17 +156,6 @@ def workspace_of(arm: ArmGeometry | LinkLengths) -> Workspace:
     return _cached(geometry_of(arm) if isinstance(arm, LinkLengths) else arm)
 
 
-def _xyz(target) -> tuple[float, float, float]:
-    """(x, y, z) of one target as floats; a fast path for plain lists and (3,) float arrays."""
-    kind = type(target)
-    if kind in (list, tuple) and len(target) == 3 and all(type(v) in (float, int) for v in target):
-        x, y, z = float(target[0]), float(target[1]), float(target[2])
-        if math.isfinite(x) and math.isfinite(y) and math.isfinite(z):
-            return x, y, z
-    x, y, z = as_point(target, size=3, what="target").tolist()
-    return x, y, z
-
-
 def shoulder_distance(target, links: ArmGeometry | LinkLengths) -> float:
     """Distance [m] of the target [m] from the shoulder, in the arm plane (the paper's arm: |P - (0, 0, a1)|)."""
     return workspace_of(links).distance(target)
@@ -177,7 +166,7 @@ def reachable_xyz(target, links: ArmGeometry | LinkLengths) -> tuple[float, floa
 
     Raises :class:`~rrrr_pin.errors.InvalidInput` for a target that is not 3 finite numbers.
     """
-    x, y, z = _xyz(target)
+    x, y, z = as_xyz(target)
     workspace_of(links).check(x, y, z)
     return x, y, z
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..checks import as_point, check_stop
+from ..checks import as_point, check_model_data, check_stop
 from ..errors import InvalidInput
 from ..ik.result import IKResult, Status
 from ..robot.model import check_frame
@@ -185,6 +185,9 @@ def paper_newton(
         raise InvalidInput("options", options, "must be a PaperOptions")
     elif changes:
         options = dataclasses.replace(options, **changes)
+    if not isinstance(model, pin.Model):
+        raise InvalidInput("model", type(model).__name__, "must be a pinocchio.Model")
+    check_model_data(model, data)
     target = as_point(target, size=3, what="target")
     q = as_point(guess_deg, size=model.nq, what="guess")
     frame = check_frame(model, frame)

@@ -140,7 +140,8 @@ def validate(q, target, arm, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Val
     Singular configurations (the outer and inner workspace boundaries, a straight or
     folded elbow, |sin q3| < ELBOW): there a residual e moves the joints by about
     sqrt(|e| / reach), and even the closed form is only that exact in floating point, so
-    q must instead be within ``q_tol + 10 sqrt((|e| + 1e-15 reach) / reach)`` of the
+    q must instead be within ``q_tol + 10 sqrt((|e| + 1e-15 reach) / a_min)`` (a_min the shortest
+    of a2, a3, a4) of the
     nearest family member on its branch; the verdict says ``singular=True``.
 
     With a2 = a3 and the elbow folded the wrist sits on the shoulder and q2 is free (a
@@ -173,7 +174,8 @@ def validate(q, target, arm, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Val
     if difference > q_tol and (np.linalg.svd(jac, compute_uv=False)[-1] < SINGULAR * arm.reach
                                or abs(math.sin(arm.planar_angles(q.tolist())[2])) < ELBOW):
         singular = True
-        tolerance = q_tol + 10.0 * math.sqrt((error + 1e-15 * arm.reach) / arm.reach)
+        shortest = min(arm.a2, arm.a3, arm.a4)  # the joint a residual moves most turns the shortest link
+        tolerance = q_tol + 10.0 * math.sqrt((error + 1e-15 * arm.reach) / shortest)
         branch = identify(q, arm)[0]
         nearest = closest(target, q, arm, branch=branch)
         closed, pitch = nearest.q, nearest.pitch
