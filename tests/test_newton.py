@@ -7,7 +7,9 @@ import pinocchio as pin
 import pytest
 
 from rrrr_pin.errors import InvalidInput
-from rrrr_pin.ik.newton import NewtonOptions, _solve4, _solve_generic, newton, random_configuration, wrap_angles
+from rrrr_pin.ik.loops import lm_four as _solve4
+from rrrr_pin.ik.loops import lm_generic as _solve_generic
+from rrrr_pin.ik.newton import NewtonOptions, newton, random_configuration, wrap_angles
 from rrrr_pin.ik.result import IKResult, Status
 from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
 from rrrr_pin.robot import model as rmodel

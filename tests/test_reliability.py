@@ -4,7 +4,6 @@ API misuse, batch-CSV details and the smaller message fixes. Each test failed be
 
 from __future__ import annotations
 
-import importlib
 import io
 import json
 import math
@@ -20,20 +19,12 @@ from rrrr_pin.cli import main
 from rrrr_pin.errors import InvalidInput, RrrrPinError, Unreachable
 from rrrr_pin.ik import family
 from rrrr_pin.ik.batch import newton_batch
-from rrrr_pin.ik.newton import (
-    DEFAULT_TOL,
-    FLOOR_ULPS,
-    arm_size,
-    default_tol,
-    effective_tol,
-    newton,
-    random_configuration,
-)
+from rrrr_pin.ik.newton import newton, random_configuration
+from rrrr_pin.ik.tolerance import DEFAULT_TOL, FLOOR_ULPS, arm_size, default_tol, effective_tol
 from rrrr_pin.kinematics.dh import LinkLengths, fk_position
 from rrrr_pin.methods import solve, solve_all
 from rrrr_pin.paper import paper_newton
 
-newton_module = importlib.import_module("rrrr_pin.ik.newton")
 P = [1.5, -1.0, 2.5]
 BIG = 10**400
 

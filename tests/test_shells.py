@@ -19,7 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rrrr_pin
-from rrrr_pin.ik.newton import default_tol
+from rrrr_pin.ik.tolerance import default_tol
 
 METHODS = ("newton", "closest", "min-norm")
 

@@ -33,8 +33,9 @@ from ..checks import as_points, as_vector, check_damping, check_stop
 from ..errors import InvalidInput
 from ..kinematics.dh import LinkLengths
 from ..kinematics.fastmath import sincos_into
-from .newton import DEFAULT_MAX_ITER, DEFAULT_TOL, check_tol_for, effective_tol
+from .loops import DEFAULT_MAX_ITER
 from .result import IKBatchResult, Status
+from .tolerance import DEFAULT_TOL, check_tol_for, effective_tol
 
 __all__ = ["newton_batch", "CHUNK", "BOUND"]
 
