@@ -64,12 +64,12 @@ def test_batch_equals_the_single_solver_step_for_step():
 
 
 def test_iteration_cap_is_per_target_and_honest():
-    targets = fk_position(np.random.default_rng(1).uniform(-3, 3, (50, 4)))
+    targets = fk_position(np.random.default_rng(1).uniform(-3, 3, (50, 4)), PAPER_LINKS)
     result = newton_batch(targets, np.zeros(4), PAPER_LINKS, max_iter=2)
     assert not result.success.all()
     assert all(s is Status.MAX_ITER for s in result.status[~result.success])
     assert np.all(result.iterations <= 2)
-    true = np.linalg.norm(fk_position(result.q) - targets, axis=1)
+    true = np.linalg.norm(fk_position(result.q, PAPER_LINKS) - targets, axis=1)
     assert np.allclose(true, result.residual, rtol=1e-9, atol=1e-15)
 
 
@@ -111,7 +111,7 @@ def test_streamed_slots_keep_every_target_its_own_answer():
     targets[far] = shoulder + away  # beyond the reach (4.5 m about the shoulder)
     seeds = rng.uniform(-math.pi, math.pi, (n, 4))
     result = newton_batch(targets, seeds, robot.links, max_iter=60)
-    true = np.linalg.norm(fk_position(result.q) - targets, axis=1)
+    true = np.linalg.norm(fk_position(result.q, PAPER_LINKS) - targets, axis=1)
     assert np.allclose(true, result.residual, rtol=1e-9, atol=1e-12)
     assert not result.success[far].any() and np.all(result.iterations[far] == 60)
     for i in np.concatenate([far[:5], rng.choice(n, 40, replace=False)]):
@@ -130,7 +130,7 @@ def test_undamped_and_huge_seeds_and_empty():
     plain = newton_batch(targets, seeds, PAPER_LINKS, damping=0.0)  # Gauss-Newton, clipped
     assert np.isfinite(plain.q).all() and plain.success.mean() > 0.9
     solved = plain.success
-    assert np.all(np.linalg.norm(fk_position(plain.q[solved]) - targets[solved], axis=1) < 1e-10)
+    assert np.all(np.linalg.norm(fk_position(plain.q[solved], PAPER_LINKS) - targets[solved], axis=1) < 1e-10)
     # Seeds 2 pi k apart are the same seeds: huge ones are wrapped, not fed to sin/cos.
     turns = 2 * math.pi * rng.integers(-10**8, 10**8, (300, 4))
     base = newton_batch(targets, seeds, PAPER_LINKS)

@@ -11,7 +11,7 @@ import pytest
 
 from rrrr_pin.cli import main
 from rrrr_pin.ik.result import to_json
-from rrrr_pin.kinematics.dh import fk_position
+from rrrr_pin.kinematics.dh import PAPER_LINKS, fk_position
 from rrrr_pin.methods import solve
 from rrrr_pin.paper import TABLE2
 from rrrr_pin.paper.tables import PAPER_GUESS_DEG
@@ -39,7 +39,8 @@ def test_json_contract_for_every_method(capsys, method):
     assert obj["status"] == "converged"
     assert obj["method"] == method and obj["target"] == [1.5, -1.0, 2.5]
     assert obj["q_rad"] == pytest.approx(np.radians(obj["q_deg"]).tolist())
-    assert np.linalg.norm(fk_position(obj["q_rad"]) - [1.5, -1, 2.5]) < (5e-6 if method == "paper" else 1e-10)
+    error = np.linalg.norm(fk_position(obj["q_rad"], PAPER_LINKS) - [1.5, -1, 2.5])
+    assert error < (5e-6 if method == "paper" else 1e-10)
     assert obj["converged"] is True and obj["validated"] is True
     assert obj["branch"]["shoulder"] in {"front", "back"} and obj["branch"]["elbow"] in {"up", "down"}
     if method in {"newton", "paper"}:
@@ -104,7 +105,7 @@ def test_not_converged_exits_non_zero(capsys):
 def test_batch_file_with_a_bad_row(tmp_path, capsys):
     rng = np.random.default_rng(2)
     q = rng.uniform(-math.pi, math.pi, (5, 4))
-    targets = fk_position(q)
+    targets = fk_position(q, PAPER_LINKS)
     lines = ["x,y,z"] + [",".join(f"{v:.17g}" for v in t) for t in targets[:2]]
     lines += ["1,oops,2", "9,9,9"] + [",".join(f"{v:.17g}" for v in t) for t in targets[2:]]
     path = tmp_path / "targets.csv"
@@ -119,7 +120,7 @@ def test_batch_file_with_a_bad_row(tmp_path, capsys):
     assert len(good) == 5 and all(set(o) == FIELDS | {"line"} for o in good)
     for obj, target in zip(good, targets):
         assert obj["target"] == pytest.approx(target.tolist(), abs=0)
-        assert np.linalg.norm(fk_position(obj["q_rad"]) - target) < 1e-10
+        assert np.linalg.norm(fk_position(obj["q_rad"], PAPER_LINKS) - target) < 1e-10
     assert "line 4" in err and "Traceback" not in err
 
 

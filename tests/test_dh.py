@@ -251,15 +251,15 @@ def test_as_vector_accepts_batches():
 @pytest.mark.parametrize("q", [[0, 0, 0], [0, 0, 0, 0, 0], np.zeros((5, 3)), 0.0])
 def test_kernels_refuse_a_wrong_number_of_angles(q):
     with pytest.raises(InvalidInput, match="4"):
-        fk_position(q)
+        fk_position(q, PAPER_LINKS)
     with pytest.raises(InvalidInput, match="4"):
-        jacobian(q)
+        jacobian(q, PAPER_LINKS)
     with pytest.raises(InvalidInput):
-        fk_points(q)
+        fk_points(q, PAPER_LINKS)
 
 
 def test_fk_points_refuses_batches_and_nan():
     with pytest.raises(InvalidInput, match="one configuration"):
-        fk_points(np.zeros((2, 4)))
+        fk_points(np.zeros((2, 4)), PAPER_LINKS)
     with pytest.raises(InvalidInput, match="NaN"):
-        fk_points([0, 0, float("nan"), 0])
+        fk_points([0, 0, float("nan"), 0], PAPER_LINKS)

@@ -125,7 +125,7 @@ def test_load_without_the_committed_file_generates_the_papers_arm(monkeypatch, t
     assert r.links == PAPER_LINKS
     q = random_q(20, 13)
     np.testing.assert_allclose(
-        [endpoint_position(r.model, r.data, qi, r.frame_id) for qi in q], fk_position(q), atol=1e-12
+        [endpoint_position(r.model, r.data, qi, r.frame_id) for qi in q], fk_position(q, PAPER_LINKS), atol=1e-12
     )
 
 

@@ -48,7 +48,7 @@ def test_singular_seed_converges_quadratically():
     assert isinstance(result, IKResult) and result.method == "newton" and np.array_equal(result.target, target)
     assert result.converged and result.restarts == 0
     assert result.iterates.shape == (result.iterations + 1, 4)
-    errors = np.linalg.norm(fk_position(result.iterates) - target, axis=1)
+    errors = np.linalg.norm(fk_position(result.iterates, PAPER_LINKS) - target, axis=1)
     tail = errors[errors > 1e-13][-3:]
     # Quadratic convergence: each error is at most ~C * previous^2.
     assert tail[-1] < 10 * tail[-2] ** 2 + 1e-15
@@ -60,7 +60,7 @@ def test_answers_are_wrapped_not_divided():
     result = newton(robot.model, robot.data, robot.frame_id, target, np.array([9.0, -8.0, 7.5, 20.0]))
     assert result.converged
     assert np.all(result.q > -math.pi) and np.all(result.q <= math.pi)
-    assert np.linalg.norm(fk_position(result.q) - target) < 1e-10
+    assert np.linalg.norm(fk_position(result.q, PAPER_LINKS) - target) < 1e-10
 
 
 def test_wrap_angles_uses_atan2():
@@ -77,7 +77,7 @@ def test_iteration_cap_reported_honestly():
     assert not result.converged and result.status is Status.MAX_ITER and result.iterations == 2
     assert result.residual == result.position_error
     assert result.position_error == pytest.approx(
-        np.linalg.norm(fk_position(result.q) - np.array([1.5, -1.0, 2.5])), rel=1e-9
+        np.linalg.norm(fk_position(result.q, PAPER_LINKS) - np.array([1.5, -1.0, 2.5])), rel=1e-9
     )
 
 
@@ -97,11 +97,11 @@ def test_joint_limits_respected_when_asked():
     data = model.createData()
     rng = np.random.default_rng(3)
     for q_true in rng.uniform(-0.9, 0.9, (50, 4)):
-        target = fk_position(q_true)
+        target = fk_position(q_true, PAPER_LINKS)
         result = newton(model, data, robot.frame_id, target, np.zeros(4), respect_limits=True, record=True)
         assert np.all(result.iterates >= -1.0 - 1e-15) and np.all(result.iterates <= 1.0 + 1e-15)
         if result.converged:
-            assert np.linalg.norm(fk_position(result.q) - target) < 1e-10
+            assert np.linalg.norm(fk_position(result.q, PAPER_LINKS) - target) < 1e-10
         else:
             assert result.status in {Status.JOINT_LIMIT, Status.STALLED, Status.MAX_ITER}
 
@@ -167,7 +167,7 @@ def test_unrolled_loop_equals_the_generic_loop():
     model, data, frame = robot.model, robot.data, robot.frame_id
     rng = np.random.default_rng(2024)
     n = 240
-    targets = fk_position(rng.uniform(-math.pi, math.pi, (n, 4)))
+    targets = fk_position(rng.uniform(-math.pi, math.pi, (n, 4)), PAPER_LINKS)
     targets[:20] *= 3.0  # mostly out of reach
     targets[20:30] = [(1e-9 * (k + 1), 0.0, 3.0) for k in range(10)]  # next to the base axis
     seeds = rng.uniform(-math.pi, math.pi, (n, 4))

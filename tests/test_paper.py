@@ -7,7 +7,7 @@ import pytest
 
 from rrrr_pin.errors import InvalidInput
 from rrrr_pin.ik.result import IKResult, Status
-from rrrr_pin.kinematics.dh import fk_position
+from rrrr_pin.kinematics.dh import PAPER_LINKS, fk_position
 from rrrr_pin.paper import TABLE2, paper_newton, predicted_iterations
 from rrrr_pin.paper.newton import PaperOptions
 from rrrr_pin.robot import model as rmodel
@@ -36,8 +36,9 @@ def test_table2_row_reproduced_to_printed_precision(runs, index):
     assert f"{np.linalg.norm(q_deg):.2f}" == f"{row.norm:.2f}"
     assert f"{result.abs_err:.4e}" == f"{row.abs_err:.4e}"
     # The answer is a real IK solution to the accuracy the step-norm stop allows.
-    assert np.linalg.norm(fk_position(np.radians(q_deg)) - np.array(row.target)) < 5e-6
-    assert result.residual == pytest.approx(np.linalg.norm(fk_position(result.q) - np.array(row.target)), abs=1e-12)
+    assert np.linalg.norm(fk_position(np.radians(q_deg), PAPER_LINKS) - np.array(row.target)) < 5e-6
+    error = np.linalg.norm(fk_position(result.q, PAPER_LINKS) - np.array(row.target))
+    assert result.residual == pytest.approx(error, abs=1e-12)
 
 
 def test_table2_mean_iterations_is_833(runs):
@@ -68,7 +69,7 @@ def test_step_is_newton_damped_by_pi_over_180(robot):
     result = paper_newton(robot.model, robot.data, robot.frame_id, row.target, row.guess_deg, record=True)
     iterates_deg = result.details["iterates_deg"]
     assert np.array_equal(result.iterates, np.radians(iterates_deg))
-    errors = np.linalg.norm(fk_position(np.radians(iterates_deg)) - np.array(row.target), axis=1)
+    errors = np.linalg.norm(fk_position(np.radians(iterates_deg), PAPER_LINKS) - np.array(row.target), axis=1)
     ratios = errors[301:500] / errors[300:499]
     assert np.allclose(ratios, 1 - math.pi / 180, atol=2e-4)
 

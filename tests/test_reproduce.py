@@ -59,7 +59,7 @@ def test_table2_cells_match_the_printed_precision(report, row):
     assert f"{ours['abs_err']:.4e}" == f"{row.abs_err:.4e}"
     # The report's own verdicts agree with ours, and the answer is a real IK solution.
     assert all(check["matches"] for check in case["checks"])
-    assert np.linalg.norm(fk_position(np.radians(q_deg)) - np.array(row.target)) < 5e-6
+    assert np.linalg.norm(fk_position(np.radians(q_deg), PAPER_LINKS) - np.array(row.target)) < 5e-6
 
 
 @pytest.mark.parametrize("row", TABLE3, ids=lambda r: f"test{r.test}")
@@ -68,7 +68,7 @@ def test_table3_cells_match_the_printed_precision(report, row):
     assert [f"{v:.4f}" for v in case["q_deg"]] == [f"{v:.4f}" for v in row.q_deg]
     assert f"{np.linalg.norm(case['q_deg']):.2f}" == f"{row.norm:.2f}"
     assert all(check["matches"] for check in case["checks"])
-    assert np.linalg.norm(fk_position(np.radians(case["q_deg"])) - np.array(row.target)) < 1e-12
+    assert np.linalg.norm(fk_position(np.radians(case["q_deg"]), PAPER_LINKS) - np.array(row.target)) < 1e-12
 
 
 def test_report_counts_every_printed_cell(report):
@@ -84,7 +84,7 @@ def test_corrected_newton_needs_a_twentieth_of_the_iterations(report, row):
     corrected = _newton(report, row)["corrected"]
     assert corrected["status"] == "converged"
     assert 20 * corrected["iterations"] <= row.iterations
-    assert np.linalg.norm(fk_position(corrected["q"]) - np.array(row.target)) < 1e-9
+    assert np.linalg.norm(fk_position(corrected["q"], PAPER_LINKS) - np.array(row.target)) < 1e-9
 
 
 def _brute_min_norm(target, n=20000):
@@ -92,7 +92,7 @@ def _brute_min_norm(target, n=20000):
     pitch = np.linspace(-math.pi, math.pi, n)
     q, valid = solve_at_pitch_batch(np.tile(target, (n, 1)), pitch, PAPER_LINKS)
     q = q[valid]
-    assert np.allclose(fk_position(q), target, atol=1e-9)
+    assert np.allclose(fk_position(q, PAPER_LINKS), target, atol=1e-9)
     return float(np.min(np.linalg.norm(q, axis=1)))
 
 
@@ -102,7 +102,7 @@ def test_true_least_norm_is_the_family_minimum_and_beats_the_paper(report, index
     target = np.array(least["target"])
     assert np.allclose(target, PAPER_TARGETS[index])
     q = np.array(least["true"]["q"])
-    assert np.linalg.norm(fk_position(q) - target) < 1e-9
+    assert np.linalg.norm(fk_position(q, PAPER_LINKS) - target) < 1e-9
     brute = math.degrees(_brute_min_norm(target))
     assert brute - 0.05 <= math.degrees(np.linalg.norm(q)) <= brute + 1e-6
     # The paper's "least norm" (its Simulation 2 row) is not the least.
@@ -127,7 +127,7 @@ def test_normalizer_fires_at_iteration_2_on_zero_seeds_and_changes_their_rows(re
             assert [f"{v:.4f}" for v in bare_deg] != printed or bare["iterations"] != row.iterations
             assert bare["details"]["normalizer_iterations"] == []
             # Without it the iteration still lands on a solution, just not the printed one.
-            assert np.linalg.norm(fk_position(np.radians(bare_deg)) - np.array(row.target)) < 5e-6
+            assert np.linalg.norm(fk_position(np.radians(bare_deg), PAPER_LINKS) - np.array(row.target)) < 5e-6
         else:
             assert case["paper"]["details"]["normalizer_iterations"] == []
 
@@ -150,7 +150,7 @@ def test_geometric_coverage_agrees_with_an_independent_monte_carlo(report):
             q = paper_geometric(point, PAPER_LINKS)
         except NoSolution:
             continue
-        assert np.linalg.norm(fk_position(q) - point) < 1e-9
+        assert np.linalg.norm(fk_position(q, PAPER_LINKS) - point) < 1e-9
         solved += 1
     assert abs(coverage["share"] - solved / len(inside)) < 0.03
     assert 0.8 < coverage["share"] < 0.9

@@ -8,7 +8,7 @@ import pytest
 from rrrr_pin.errors import InvalidInput, NoSolution, Unreachable
 from rrrr_pin.ik.newton import NewtonOptions
 from rrrr_pin.ik.result import IKResult, Status, to_json
-from rrrr_pin.kinematics.dh import LinkLengths, fk_position
+from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
 from rrrr_pin.kinematics.workspace import sample_reachable
 from rrrr_pin.methods import METHODS, REGISTRY, FamilyOptions, solve, solve_all
 from rrrr_pin.paper import TABLE2, TABLE3, paper_newton
@@ -31,7 +31,7 @@ def test_every_method_solves_the_paper_targets(robot, method, target):
     assert result.validation.ok and result.branch == result.validation.branch
     assert (result.iterations is None) == (not REGISTRY[method].iterative)
     tol = 5e-6 if method == "paper" else 1e-10
-    assert np.linalg.norm(fk_position(result.q) - np.array(target)) < tol
+    assert np.linalg.norm(fk_position(result.q, PAPER_LINKS) - np.array(target)) < tol
     assert result.position_error < tol
     assert result.q_deg == pytest.approx(np.degrees(result.q))
 
@@ -131,7 +131,7 @@ def test_solve_all_equals_solve_row_by_row(robot):
                 continue
             assert isinstance(result, IKResult) and result.method == method
             assert result.status is Status.CONVERGED and result.validated
-            assert np.linalg.norm(fk_position(result.q) - target) < (5e-6 if method == "paper" else 1e-10)
+            assert np.linalg.norm(fk_position(result.q, PAPER_LINKS) - target) < (5e-6 if method == "paper" else 1e-10)
             assert to_json(result).keys() == to_json(single).keys()
             if method != "newton":  # newton's batch and single paths agree only to rounding
                 assert np.allclose(result.q, single.q, rtol=0, atol=1e-9)

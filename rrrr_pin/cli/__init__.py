@@ -19,7 +19,7 @@ __all__ = ["main", "build_parser", "COMMANDS", "exit_code"]
 
 COMMANDS = ("urdf", "solve", "fk", "view", "reproduce", "bench", "path")
 EXIT_INTERRUPTED = 130
-"""Exit code of Ctrl-C (SIGINT), as :data:`rrrr_pin.cli._common.EXIT_INTERRUPTED` (here without importing it)."""
+"""Exit code of Ctrl-C (SIGINT), as :data:`rrrr_pin.cli.common.EXIT_INTERRUPTED` (here without importing it)."""
 
 
 def build_parser():
@@ -27,12 +27,12 @@ def build_parser():
     import importlib
 
     from .. import __version__
-    from . import _common
+    from . import common
 
-    parser = _common.Parser(prog="rrrr-pin", description=__doc__.splitlines()[0])
+    parser = common.Parser(prog="rrrr-pin", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
                         help="print the version (rrrr-pin X.Y.Z) and exit")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_common.Parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=common.Parser)
     sub.required = True
     for name in COMMANDS:
         try:
@@ -51,7 +51,7 @@ def exit_code(exc) -> int:
     ``exc`` is a :class:`~rrrr_pin.errors.RrrrPinError`.
     """
     from ..errors import NoSolution, NotConverged
-    from ._common import EXIT_BAD_INPUT, EXIT_NOT_SOLVED
+    from .common import EXIT_BAD_INPUT, EXIT_NOT_SOLVED
 
     return EXIT_NOT_SOLVED if isinstance(exc, (NoSolution, NotConverged)) else EXIT_BAD_INPUT
 
@@ -99,16 +99,16 @@ def _quiet_exit() -> None:
 
 
 def _json_error(wants_json: bool, kind: str, message: str) -> None:
-    from . import _common
+    from . import common
 
     if wants_json:
-        _common.print_json({"error": {"type": kind, "message": " ".join(str(message).split())}})
+        common.print_json({"error": {"type": kind, "message": " ".join(str(message).split())}})
 
 
 def _run(argv: list[str]) -> int:
     import warnings
 
-    from ._common import exit_at_once_on_sigint
+    from .common import exit_at_once_on_sigint
 
     # A Ctrl-C inside the heavy imports may be swallowed or turned into another error
     # (numpy's C extension reports it as an ImportError): exit at once there instead.
@@ -129,19 +129,19 @@ def _main(argv: list[str], wants_json: bool) -> int:
     import os
 
     from ..errors import RrrrPinError
-    from . import _common
-    from ._common import EXIT_BAD_INPUT, EXIT_INTERNAL
+    from . import common
+    from .common import EXIT_BAD_INPUT, EXIT_INTERNAL
 
     try:
         return _run(argv)
-    except _common.UsageError as exc:
+    except common.UsageError as exc:
         _json_error(wants_json, "UsageError", str(exc))
-        return _common.fail(str(exc), code=EXIT_BAD_INPUT)
+        return common.fail(str(exc), code=EXIT_BAD_INPUT)
     except RrrrPinError as exc:
         _json_error(wants_json, type(exc).__name__, str(exc))
-        return _common.fail(str(exc), code=exit_code(exc))
+        return common.fail(str(exc), code=exit_code(exc))
     except KeyboardInterrupt:
-        return _common.fail("interrupted", code=EXIT_INTERRUPTED)
+        return common.fail("interrupted", code=EXIT_INTERRUPTED)
     except BrokenPipeError:  # the reader went away (`rrrr-pin urdf | head`): not an error
         _silence_stdout()
         return 0
@@ -151,12 +151,12 @@ def _main(argv: list[str], wants_json: bool) -> int:
         if os.environ.get("RRRR_PIN_DEBUG"):
             raise
         _json_error(wants_json, "OSError", _os_message(exc))
-        return _common.fail(_os_message(exc), code=EXIT_BAD_INPUT)
+        return common.fail(_os_message(exc), code=EXIT_BAD_INPUT)
     except Exception as exc:  # an internal error: still one line unless debugging
         if os.environ.get("RRRR_PIN_DEBUG"):
             raise
         _json_error(wants_json, "InternalError", f"{type(exc).__name__}: {exc}")
-        return _common.fail(
+        return common.fail(
             f"internal error: {type(exc).__name__}: {exc} (set RRRR_PIN_DEBUG=1 for the traceback)",
             code=EXIT_INTERNAL,
         )

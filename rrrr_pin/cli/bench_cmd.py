@@ -13,7 +13,7 @@ import sys
 
 from ..errors import InvalidInput
 from ..io import check_output_path, write_atomic
-from ._common import output_file, seed_int
+from .common import output_file, seed_int
 
 __all__ = ["register", "run"]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from ._common import add_robot_options, finite_float, print_json, robot_from_args
+from .common import add_robot_options, finite_float, print_json, robot_from_args
 
 __all__ = ["register", "run"]
 

@@ -17,7 +17,7 @@ import sys
 
 from ..errors import InvalidInput
 from ..io import check_output_path, write_atomic
-from ._common import (
+from .common import (
     Parser,
     add_robot_options,
     finite_float,

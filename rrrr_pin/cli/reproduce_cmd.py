@@ -20,7 +20,7 @@ from pathlib import Path
 
 from ..errors import InvalidInput
 from ..io import check_output_path, write_atomic
-from ._common import output_file, positive_int, seed_int
+from .common import output_file, positive_int, seed_int
 
 __all__ = ["register", "run", "DEFAULT_OUT"]
 

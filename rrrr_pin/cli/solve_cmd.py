@@ -18,7 +18,7 @@ from ..errors import InvalidInput, RrrrPinError, shorten
 from ..ik.result import IKResult, to_json
 from ..methods import METHODS, solve, solve_all
 from ..paper.tables import PAPER_GUESS_DEG
-from ._common import (
+from .common import (
     add_robot_options,
     finite_float,
     limits_from_args,

@@ -17,7 +17,7 @@ from ..errors import InvalidInput, NoSolution
 from ..ik.result import IKResult
 from ..io import check_output_path, write_atomic
 from ..methods import METHODS, REGISTRY, solve
-from ._common import (
+from .common import (
     add_robot_options,
     finite_float,
     limits_from_args,

@@ -154,14 +154,14 @@ def _planar(q: np.ndarray, links: LinkLengths):
     return r, z, (c2, c23, c234), (s2, s23_, s234_)
 
 
-def fk_position(q, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
+def fk_position(q, links: LinkLengths) -> np.ndarray:
     """Endpoint position (eq. 1) [m] at joint angles ``q`` [rad], shape (..., 4) -> (..., 3)."""
     q = _angles(q)
     r, z, _, _ = _planar(q, links)
     return np.stack([np.cos(q[..., 0]) * r, np.sin(q[..., 0]) * r, links.a1 + z], axis=-1)
 
 
-def fk_points(q, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
+def fk_points(q, links: LinkLengths) -> np.ndarray:
     """Positions [m] of base, shoulder, elbow, wrist and endpoint at ``q`` [rad], shape (5, 3)."""
     q = as_vector(q, size=4, what="q")
     if q.ndim != 1:
@@ -178,7 +178,7 @@ def fk_points(q, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
     return np.array(points)
 
 
-def jacobian(q, links: LinkLengths = PAPER_LINKS) -> np.ndarray:
+def jacobian(q, links: LinkLengths) -> np.ndarray:
     """Translational Jacobian d(eq. 1)/dq (eq. 2) [m/rad] at ``q`` [rad], shape (..., 4) -> (..., 3, 4).
 
     Eq. 2 as printed has a sign slip in row 2, column 1 (it prints -c1*r); the
