@@ -19,8 +19,10 @@ out (``q_deg`` is a convenience); the paper method's guess may be given in degre
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 from types import MappingProxyType
 
 import numpy as np
@@ -69,6 +71,13 @@ class Method:
     summary: str
 
     def make_options(self, options=None, *, tol=None, max_iter=None, respect_limits=None, limits_default=False):
+        """:meth:`build_options`, cached when no options object is given (the common call)."""
+        if options is None:
+            return _default_options(self, tol, max_iter, respect_limits, limits_default)
+        return self.build_options(options, tol=tol, max_iter=max_iter, respect_limits=respect_limits,
+                                  limits_default=limits_default)
+
+    def build_options(self, options=None, *, tol=None, max_iter=None, respect_limits=None, limits_default=False):
         """The options to run with: ``options`` (or the defaults) with the old keywords applied.
 
         ``tol`` is ``tol_m`` [m] for ``newton`` and ``tol_deg`` [deg] for ``paper`` (an
@@ -100,6 +109,13 @@ class Method:
             raise InvalidInput("respect_limits", respect_limits, "applies to newton, closest and min-norm only")
         changes = {k: v for k, v in changes.items() if v is not None}
         return dataclasses.replace(options, **changes) if changes else options
+
+
+@lru_cache(maxsize=256)
+def _default_options(spec: Method, tol, max_iter, respect_limits, limits_default):
+    """:meth:`Method.build_options` without an options object, cached (options are frozen)."""
+    return spec.build_options(None, tol=tol, max_iter=max_iter, respect_limits=respect_limits,
+                              limits_default=limits_default)
 
 
 def _run_newton(robot, target, seed, seed_deg, options, record) -> IKResult:
@@ -186,16 +202,17 @@ def _method(method: str) -> Method:
 def _finish(robot: Robot, spec: Method, result: IKResult, check: bool) -> IKResult:
     """Pinocchio's FK error of the answer [m] and the family's verdict on it (``check``)."""
     q = result.q
-    data = robot.thread_data()
-    pin.forwardKinematics(robot.model, data, q)
-    position = pin.updateFramePlacement(robot.model, data, robot.frame_id).translation
-    residual = float(np.linalg.norm(position - result.target))
-    changes = {"residual": residual}
+    changes = {}
+    if math.isnan(result.residual):  # closed forms; the iterative methods measured theirs with Pinocchio
+        data = robot.thread_data()
+        pin.forwardKinematics(robot.model, data, q)
+        position = pin.updateFramePlacement(robot.model, data, robot.frame_id).translation
+        changes["residual"] = float(np.linalg.norm(position - result.target))
     if check:
         verdict = validate_on(robot, q, result.target, tol=spec.validate_tol)
         if verdict is not None:
             changes.update(validation=verdict, branch=verdict.branch, pitch=verdict.pitch)
-    return dataclasses.replace(result, **changes)
+    return result.evolve(**changes) if changes else result
 
 
 def solve(

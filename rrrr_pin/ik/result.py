@@ -113,6 +113,22 @@ class IKResult:
         if type(self.status) is not Status:  # a bare string: the member of that value (ValueError if none)
             object.__setattr__(self, "status", Status(self.status))
 
+    def evolve(self, **changes) -> IKResult:
+        """A copy with ``changes`` to fields of an already checked result (the solvers' hot path).
+
+        Unlike :func:`dataclasses.replace` it does not run ``__init__`` again; the fields
+        given must be of their documented types (a ``status`` is converted to :class:`Status`).
+        """
+        unknown = set(changes) - set(self.__dataclass_fields__)
+        if unknown:
+            raise TypeError(f"IKResult has no field {sorted(unknown)[0]!r}")
+        new = object.__new__(IKResult)
+        new.__dict__.update(self.__dict__)
+        new.__dict__.update(changes)
+        if "status" in changes and type(new.status) is not Status:
+            new.__dict__["status"] = Status(new.status)
+        return new
+
     @property
     def success(self) -> bool:
         """The status is :attr:`Status.CONVERGED`."""

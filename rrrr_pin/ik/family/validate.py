@@ -22,7 +22,7 @@ import numpy as np
 from ...angles import difference, wrap
 from ...checks import as_point
 from ...errors import NoSolution
-from ...kinematics.planar import Branch, base_solve, solve_pair
+from ...kinematics.planar import BRANCHES, base_solve, solve_pair
 from ..result import Validation
 from .branches import arm_of, identify, joints, solve_at_pitch
 from .search import closest
@@ -74,7 +74,7 @@ def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: floa
     ill-conditioned Jacobian, no member at that pitch) goes to the full check.
     """
     a2, a3, a4 = arm.a2, arm.a3, arm.a4
-    t1, t2, t3, t4 = arm.planar_angles(q)
+    t1, t2, t3, t4 = q if arm.identity_joints else arm.planar_angles(q)
     tx, ty, tz = target
     t23, phi = t2 + t3, t2 + t3 + t4
     c2, s2, c23, s23, c4, s4 = math.cos(t2), math.sin(t2), math.cos(t23), math.sin(t23), math.cos(phi), math.sin(phi)
@@ -109,7 +109,8 @@ def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: floa
     radial = arm.r0 + a2 * math.cos(t2) + a3 * math.cos(t2 + t3) + a4 * math.cos(pitch)
     shoulder = "back" if radial < -1e-12 * arm.reach else "front"
     w3 = wrap(t3)
-    branch = Branch(shoulder, "up" if (w3 <= 0.0 if shoulder == "front" else w3 >= 0.0) else "down")
+    up = w3 <= 0.0 if shoulder == "front" else w3 >= 0.0
+    branch = BRANCHES[(2 if shoulder == "back" else 0) + (0 if up else 1)]
     plane = base_solve(arm, tx, ty, tz, shoulder == "back", wrap(t1))
     if plane is None:
         return None
