@@ -1,6 +1,8 @@
 """Make the README's viewer screenshot: the paper's target solved, all four branches, rendered headless.
 
     .venv/bin/python scripts/view.py [--html docs/view.html] [--png docs/view.png] [X Y Z]
+    .venv/bin/python scripts/view.py --urdf robots/open_manipulator_x_description/urdf/open_manipulator_x.urdf \
+        --frame end_effector_link --method min-norm --png docs/view_arm.png 0.2 0.1 0.25
 
 Builds the scene through the Python API (what ``rrrr-pin view X Y Z --all-branches
 --animate`` shows), exports meshcat's static HTML, and renders it in headless Chromium
@@ -32,14 +34,18 @@ def main() -> int:
     parser.add_argument("xyz", nargs="*", type=float, default=[1.5, -1.0, 2.5], help="target [m]")
     parser.add_argument("--html", type=Path, help="also keep the HTML scene here")
     parser.add_argument("--png", type=Path, default=ROOT / "docs" / "view.png", help="screenshot path")
+    parser.add_argument("--urdf", help="another arm's URDF (default: the paper's arm)")
+    parser.add_argument("--frame", help="its tool frame")
+    parser.add_argument("--method", default="newton", help="IK method (default newton)")
     args = parser.parse_args()
     why = browser.chromium_missing()
     if why:
         print(f"error: {why}", file=sys.stderr)
         return 2
-    robot = load()
-    result = solve(robot, args.xyz, record=True)
-    html = export_html(robot, scene_for(robot, result, all_branches=True, animate=True))
+    robot = load(args.urdf, frame=args.frame) if args.urdf else load()
+    iterative = args.method in ("newton", "paper")
+    result = solve(robot, args.xyz, method=args.method, record=iterative)
+    html = export_html(robot, scene_for(robot, result, all_branches=True, animate=iterative))
     with tempfile.TemporaryDirectory() as tmp:
         page = Path(tmp) / "view.html"
         page.write_text(html, encoding="utf-8")

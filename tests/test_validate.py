@@ -116,3 +116,16 @@ def test_the_fast_certificate_gives_the_full_checks_verdict(arm, monkeypatch):
         assert (f.ok, f.branch, f.singular) == (g.ok, g.branch, g.singular)
         assert abs(f.pitch - g.pitch) < 1e-12 and abs(f.correction - g.correction) < 1e-12
         np.testing.assert_allclose(f.q_closed_form, g.q_closed_form, atol=1e-9)
+
+
+def test_an_answer_turned_by_pi_just_off_the_base_axis_is_validated():
+    """Found by the CI profile: a target 5e-13 m off the axis, reached with q1 = -pi/2 (the back shoulder,
+    though its radial coordinate is too small for identify() to tell); the family member is q itself."""
+    links = LinkLengths(1.0, 2.0, 1.0, 2.0)
+    target = np.array([0.0, 4.999999999999975e-13, 1.000005])
+    q = np.array([-1.57079618, -1.38035578, 1.82348055, 1.82347151])
+    for _ in range(3):  # Gauss-Newton on eq. 1 to full precision from the rounded q
+        q = q + np.linalg.lstsq(family.arm_of(links).jacobian(q), target - fk_position(q, links), rcond=None)[0]
+    assert np.linalg.norm(fk_position(q, links) - target) < 1e-15
+    verdict = validate(q, target, links)
+    assert verdict.ok and verdict.singular and verdict.branch.shoulder == "back", verdict

@@ -231,12 +231,11 @@ def _joint_points(robot: Robot, q) -> np.ndarray:
 
 
 def _scale(robot: Robot) -> float:
-    """A length [m] to size markers and labels by: the arm's shortest link."""
+    """A length [m] to size markers and labels by: the paper arm's shortest link, a ninth of another arm's reach."""
     if robot.links is not None:
         return min(robot.links.as_tuple())
-    if robot.arm is not None:
-        g = robot.arm.geometry
-        return min(g.a2, g.a3, g.a4)
+    if robot.arm is not None:  # a real arm's links differ more in length: a ninth of its reach
+        return robot.arm.geometry.reach / 9.0
     steps = np.linalg.norm(np.diff(_joint_points(robot, pin.neutral(robot.model)), axis=0), axis=1)
     return float(steps[steps > 1e-9].min()) if (steps > 1e-9).any() else 0.1
 

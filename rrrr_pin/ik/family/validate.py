@@ -181,6 +181,14 @@ def validate(q, target, arm, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Val
         nearest = closest(target, q, arm, branch=branch)
         closed, pitch = nearest.q, nearest.pitch
         difference = _difference(q, closed, target, arm, error)
+        if difference > tolerance and math.hypot(target[0], target[1]) <= 1e-9 * arm.reach:
+            # Within 1e-9 reach of the base axis front and back are the same configurations
+            # turned by pi: identify() cannot tell which a q is, so its nearest member is sought on both.
+            other = closest(target, q, arm)
+            other_difference = _difference(q, other.q, target, arm, error)
+            if other_difference < difference:
+                nearest, difference = other, other_difference
+                closed, pitch, branch = other.q, other.pitch, other.branch
         _, t2, t3, _ = arm.planar_angles(q.tolist())
         wrist = math.hypot(arm.a2 * math.cos(t2) + arm.a3 * math.cos(t2 + t3),
                            arm.a2 * math.sin(t2) + arm.a3 * math.sin(t2 + t3))  # from the shoulder, in the plane
