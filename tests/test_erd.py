@@ -1,5 +1,6 @@
 """erd: example-robot-data's URDFs are found and load with their tool frames."""
 
+import numpy as np
 import pinocchio as pin
 import pytest
 
@@ -18,7 +19,12 @@ def test_arms_load_with_their_tool_frame(name, nq):
     assert arm.model.nq == nq and arm.path.is_file()
     assert arm.model.frames[arm.frame_id].name == ARMS[name][1]
     pin.framesForwardKinematics(arm.model, arm.data, pin.neutral(arm.model))
-    assert arm.data.oMf[arm.frame_id].translation.any()
+    # Independent truth: yourdfpy's own parser and scene graph, at the zero configuration.
+    import yourdfpy
+
+    urdf = yourdfpy.URDF.load(str(arm.path), build_scene_graph=True, load_meshes=False)
+    expected = urdf.get_transform(frame_to=ARMS[name][1])[:3, 3]
+    np.testing.assert_allclose(arm.data.oMf[arm.frame_id].translation, expected, atol=1e-9)
 
 
 def test_unknown_arm_is_named():

@@ -34,7 +34,17 @@ def test_invalid_urdf_names_the_source():
 
 @pytest.mark.parametrize("cls", [errors.NoSolution, errors.NotConverged, errors.ViewerError])
 def test_message_only_errors(cls):
-    assert str(cls("something precise")) == "something precise"
+    assert str(cls("something precise")) == "something precise" and isinstance(cls("x"), errors.RrrrPinError)
+
+
+def test_errors_carry_their_data():
+    exc = errors.NoSolution("no member", target=(1, 2, 3), pitch=0.5)
+    assert exc.target == (1.0, 2.0, 3.0) and exc.pitch == 0.5
+    result = object()
+    assert errors.NotConverged("cap", result=result).result is result
+    outside = errors.OutsideArmClass("parallel pitch axes", "joint 3's axis is 0.31 rad from joint 2's")
+    assert outside.test == "parallel pitch axes" and "0.31 rad" in str(outside) and str(outside).startswith(
+        "not a base-yaw + three-parallel-pitch arm (parallel pitch axes)")
 
 
 def test_a_huge_value_is_shortened_in_the_message():

@@ -405,10 +405,21 @@ def test_limits_effort_velocity():
 
 
 def test_robot_is_frozen_and_data_is_fresh():
-    r = load()
+    r, other = load(), load()
     with pytest.raises(AttributeError):
         r.links = PAPER_LINKS
-    assert isinstance(r.data, pin.Data)
+    assert isinstance(r.data, pin.Data) and len(r.data.oMi) == r.model.njoints and len(r.data.oMf) == r.model.nframes
+    q = np.array([0.3, -0.2, 0.5, 0.1])
+    pin.framesForwardKinematics(r.model, r.data, q)
+    pin.framesForwardKinematics(other.model, other.data, np.zeros(4))
+    np.testing.assert_allclose(r.data.oMf[r.frame_id].translation, fk_position(q, PAPER_LINKS), atol=1e-12)
+    # each thread solves on its own Data, never on robot.data
+    import threading
+    seen = []
+    worker = threading.Thread(target=lambda: seen.append(r.thread_data()))
+    worker.start()
+    worker.join()
+    assert seen[0] is not r.thread_data() and seen[0] is not r.data and r.thread_data() is r.thread_data()
 
 
 def test_repr_is_one_short_line():

@@ -1,6 +1,6 @@
 """Property-based tests (hypothesis) over link lengths and reachable targets.
 
-Independent truth throughout: the closed-form FK of eq. 1 (``rrrr_pin.dh.fk_position``,
+Independent truth throughout: the closed-form FK of eq. 1 (``rrrr_pin.kinematics.dh.fk_position``,
 not the Pinocchio model the solvers iterate on), and plain planar geometry for the
 pitch windows (the wrist must lie in the 2R annulus |a2 - a3| <= |w| <= a2 + a3).
 
@@ -31,9 +31,8 @@ from rrrr_pin.robot.model import load
 
 # Solvers that reach the target to 1e-10 m; the closed forms to rounding.
 NEWTON_TOL = 1e-10
-# Margin [fraction of the shell's thickness] kept from the workspace boundary for targets
-# drawn in the shell: exactly on it, validate() rejects correct answers (a bug covered by
-# tests/test_robustness.py::test_boundary_target_is_validated).
+# Margin [fraction of the shell's thickness] kept from the workspace boundary for targets drawn in
+# the shell; targets exactly on both shells are the subject of tests/test_shells.py.
 BOUNDARY_MARGIN = 1e-6
 
 # At a pitch-window end (straight or folded elbow, and the boundary) the closed forms take the
@@ -146,7 +145,7 @@ def test_newton_answers_lie_on_the_family(data, seed):
     assert fk_error(result.q, target, links) < 2 * NEWTON_TOL
     verdict = validate(result.q, target, links)
     # Regular or singular (boundary, straight or folded elbow, base axis), validate() holds the
-    # answer to what its residual allows there (see rrrr_pin.validate).
+    # answer to what its residual allows there (see rrrr_pin.ik.family.validate).
     assert verdict.ok, verdict
 
 
