@@ -214,7 +214,10 @@ def _run(new: np.ndarray, links, tol, max_iter, damping) -> np.ndarray:
 
 
 def _wrap(q: np.ndarray) -> None:
-    """Wrap angles [rad] in place to [-pi, pi]: q - 2 pi rint(q / 2 pi), in cache-sized blocks."""
+    """Wrap angles [rad] in place to (-pi, pi]: q - 2 pi rint(q / 2 pi), in cache-sized blocks.
+
+    The package's one convention (:mod:`rrrr_pin.angles`), computed without trigonometry for speed.
+    """
     flat = q.reshape(-1)
     k = np.empty(min(len(flat), 1 << 15))
     for lo in range(0, len(flat), len(k)):
@@ -225,6 +228,7 @@ def _wrap(q: np.ndarray) -> None:
         part -= kk * _TWO_PI_HI
         part -= kk * _TWO_PI_LO
         np.clip(part, -math.pi, math.pi, out=part)
+        part[part == -math.pi] = math.pi
 
 
 def newton_batch(

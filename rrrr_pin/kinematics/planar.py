@@ -37,6 +37,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..angles import wrap, wrap_array
 from ..errors import InvalidInput
 from .dh import LinkLengths
 
@@ -270,7 +271,7 @@ def solve_pair(arm: ArmGeometry, X: float, Z: float, phi: float, end: int = 0):
         t2 = math.atan2(ea - sg * eb, ec + sg * ed)
         if w2 == 0.0:  # the wrist on the shoulder (a2 = a3): t2 is free, t4 follows from it
             d = phi - t2 - sg * t3
-            t4 = math.atan2(math.sin(d), math.cos(d))
+            t4 = wrap(d)
         else:  # e(t4) ~ e(phi) conj(w) (a3 + a2 conj(e(t3)))
             pr, pim = wx * l1 - sg * wz * l2, -sg * wx * l2 - wz * l1
             t4 = math.atan2(s * pr + c * pim, c * pr - s * pim)
@@ -309,7 +310,7 @@ def solve_array(arm: ArmGeometry, X, Z, phi, sign, *, derivative: bool = False):
     zero = w2 == 0.0
     if np.any(zero):
         d = phi - t2 - t3
-        t4 = np.where(zero, np.arctan2(np.sin(d), np.cos(d)), t4)
+        t4 = np.where(zero, wrap_array(d), t4)
     if not derivative:
         return t2, t3, t4, inside
     with np.errstate(divide="ignore", invalid="ignore"):

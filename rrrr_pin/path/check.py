@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..angles import wrap_array
 from ..ik.newton import newton
 from .solver import PathBreak, PathSolution
 
@@ -75,7 +76,7 @@ class CrossCheck:
 
 def _norm_wrapped(a, b) -> float:
     d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
-    return float(np.linalg.norm(np.arctan2(np.sin(d), np.cos(d))))
+    return float(np.linalg.norm(wrap_array(d)))
 
 
 def cross_check(path: PathSolution, model, data, frame: int, *, tol: float = 1e-10) -> CrossCheck:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...angles import TAU, wrap
+from ...angles import TAU, wrap, wrap_array
 from ...errors import NoSolution
 from ...kinematics.planar import BRANCHES, ELBOW_SIGNS, Branch, base_solve, solve_array, solve_pair
 from ...kinematics.workspace import workspace_of
@@ -55,7 +55,7 @@ def _joints(arm: DetectedArm, t: np.ndarray) -> np.ndarray:
     """Planar angles (..., 4) -> joint angles [rad], wrapped, then moved into the limits by whole turns."""
     g = arm.geometry
     q = (t - np.asarray(g.offsets)) * np.asarray(g.signs)
-    q = np.arctan2(np.sin(q), np.cos(q))
+    q = wrap_array(q)
     return into_limits(q, arm.lower, arm.upper)
 
 

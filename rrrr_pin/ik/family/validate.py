@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from ...angles import difference, wrap
+from ...angles import difference, wrap, wrap_array
 from ...checks import as_point
 from ...errors import NoSolution
 from ...kinematics.planar import BRANCHES, base_solve, solve_pair
@@ -31,9 +31,8 @@ __all__ = ["validate", "angle_distance"]
 
 
 def angle_distance(a, b) -> np.ndarray:
-    """Element-wise wrapped difference a - b in (-pi, pi] [rad]."""
-    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
-    return np.arctan2(np.sin(d), np.cos(d))
+    """Element-wise wrapped difference a - b in (-pi, pi] [rad] (:func:`rrrr_pin.angles.wrap_array`)."""
+    return wrap_array(np.asarray(a, dtype=float) - np.asarray(b, dtype=float))
 
 
 SINGULAR = 1e-3
