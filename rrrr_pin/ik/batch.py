@@ -12,7 +12,7 @@ FK (eq. 1) and Jacobian (eq. 2) of the RRRR arm. Radians and metres. How it is f
   single solver; only the rounding differs (~1e-16).
 * The iterate is kept as the absolute link angles ``p = (q1, q2, q2+q3, q2+q3+q4)``, so
   FK needs exactly four (sin, cos) pairs and no addition theorems; they come from
-  :func:`rrrr_pin.fastmath.sincos_into` (numpy's float64 sin/cos are scalar here).
+  :func:`rrrr_pin.kinematics.fastmath.sincos_into` (numpy's float64 sin/cos are scalar here).
 * Data are stored as rows (struct of arrays), every temporary is preallocated and
   written with ``out=``.
 * A fixed number (:data:`CHUNK`) of slots is in flight: when a target converges (or

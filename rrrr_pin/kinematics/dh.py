@@ -1,7 +1,7 @@
 """The paper's arm as data: link lengths, the DH table (Table 1), FK (eq. 1) and Jacobian (eq. 2).
 
 Everything here is closed form and in radians and metres. It is the independent
-reference that the Pinocchio path (``rrrr_pin.model``) is tested against, and the
+reference that the Pinocchio path (``rrrr_pin.robot.model``) is tested against, and the
 batched kernel used by the vectorised solvers.
 """
 

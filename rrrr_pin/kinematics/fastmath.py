@@ -3,7 +3,7 @@
 Why this exists: numpy 2.4's float64 ``np.sin`` / ``np.cos`` are not SIMD-vectorised on
 our CPUs (x86-64 with AVX-512): they call the scalar libm once per element, about
 12 ns each, while a numpy multiply costs well under 0.3 ns per element. In
-:mod:`rrrr_pin.batch` the four sin/cos pairs per target and iteration were two thirds
+:mod:`rrrr_pin.ik.batch` the four sin/cos pairs per target and iteration were two thirds
 of the run time. :func:`sincos` computes both functions of the same angles with ~50
 whole-array numpy operations (all SIMD), sharing one range reduction:
 
@@ -64,7 +64,7 @@ def sincos_into(
 
     All arguments are C-contiguous float64 arrays: ``x``, ``sin_out`` and ``cos_out`` of
     the same shape (distinct from one another), ``scratch`` of shape (4, x.size). For the
-    hot loop of :mod:`rrrr_pin.batch`; :func:`sincos` is the checked, allocating form.
+    hot loop of :mod:`rrrr_pin.ik.batch`; :func:`sincos` is the checked, allocating form.
     """
     x = x.reshape(-1)
     s = sin_out.reshape(-1)

@@ -1,12 +1,12 @@
 """The paper's geometric solution, ``InvKin_Geometric.m`` (Appendix II), as printed.
 
-It is one branch of the closed-form family (:mod:`rrrr_pin.family`): front
+It is one branch of the closed-form family (:mod:`rrrr_pin.ik.family`): front
 shoulder, elbow up (theta3 = -(pi - beta)), last link horizontal (pitch 0). Its
 angles are returned as the MATLAB code computes them (theta2 = alpha + gamma is not
 wrapped). Unlike the MATLAB code, which returns a string or complex angles:
 
 * a target outside the workspace raises :class:`Unreachable` (the exact shell test
-  of :mod:`rrrr_pin.workspace`; the code tests only the outer sphere);
+  of :mod:`rrrr_pin.kinematics.workspace`; the code tests only the outer sphere);
 * a reachable target that this branch cannot reach (an acos argument outside
   [-1, 1]) raises :class:`NoSolution`; NaN is never returned.
 

@@ -96,7 +96,7 @@ def _corrected(rep) -> Section:
              f" {fixed_mean:.1f}; |e| = |FK(q) - P| [m]; runtimes are this machine's medians"]
     header = ["case", "paper it.", "ours it.", "ratio", "paper [ms]", "ours [ms]", "paper |e| [m]",
               "ours |e| [m]", "ours q [deg]", "ours norm [deg]", "status"]
-    title = "The corrected Newton (rrrr_pin.newton: radians, LM step) from the same guesses"
+    title = "The corrected Newton (rrrr_pin.ik.newton: radians, LM step) from the same guesses"
     return (title, notes, header, rows)
 
 
@@ -107,7 +107,7 @@ def _closest(rep) -> Section:
     notes = ["the family member nearest the guess; distance = ||wrap(q - guess)|| [deg]"]
     header = ["case", "guess [deg]", "paper norm [deg]", "closest q [deg]", "norm [deg]", "branch",
               "pitch [deg]", "distance [deg]"]
-    return ("The solution closest to each guess (rrrr_pin.family.closest)", notes, header, rows)
+    return ("The solution closest to each guess (rrrr_pin.ik.family.closest)", notes, header, rows)
 
 
 def _least_norm(rep) -> Section:
@@ -115,7 +115,7 @@ def _least_norm(rep) -> Section:
              ", ".join(f"{v:.2f}" for v in m.paper_norms_deg), f"{m.geometric_norm_deg:.2f}",
              f"{m.true_norm_deg:.2f}", _vec(np.degrees(m.true.q), 3), str(m.true.branch)]
             for i, m in enumerate(rep.least_norm, 1)]
-    notes = ["true least = min ||q|| over the whole solution family (rrrr_pin.family.min_norm),"
+    notes = ["true least = min ||q|| over the whole solution family (rrrr_pin.ik.family.min_norm),"
              " angles wrapped to (-180, 180] deg"]
     header = ["target [m]", "paper's least [deg]", "Table 2 norms [deg]", "geometric [deg]",
               "true least [deg]", "true least q [deg]", "branch"]

@@ -1,11 +1,11 @@
 """Reproducing the paper: Tables 2 and 3 on Pinocchio, the corrected solvers beside them.
 
 :func:`reproduce` runs the paper's six Newton cases (:func:`rrrr_pin.paper.paper_newton`)
-and its two geometric cases (:func:`rrrr_pin.geometric.paper_geometric`), compares each
+and its two geometric cases (:func:`rrrr_pin.paper.geometric.paper_geometric`), compares each
 printed cell with ours at the printed precision (:class:`Check`), and computes what the
-paper got wrong: the corrected Newton's iteration counts (:func:`rrrr_pin.newton.newton`),
+paper got wrong: the corrected Newton's iteration counts (:func:`rrrr_pin.ik.newton.newton`),
 the true least-norm solution and the solution closest to each guess
-(:mod:`rrrr_pin.family`), what the ``/360`` normalizer does, and the geometric branch's
+(:mod:`rrrr_pin.ik.family`), what the ``/360`` normalizer does, and the geometric branch's
 share of the workspace. Degrees where the paper is quoted (``*_deg``), radians and
 metres otherwise. Runtimes are this machine's medians [ms] (``time.perf_counter``).
 Nothing is printed; ``progress`` (a callable taking one line of text) reports the slow parts.
@@ -162,7 +162,7 @@ class LeastNorm:
         paper_claim_deg: the norm the paper calls least (its Simulation 2 row) [deg].
         paper_norms_deg: the three Table 2 norms for this target [deg].
         geometric_norm_deg: the Table 3 norm for this target [deg].
-        true: :func:`rrrr_pin.family.min_norm` (radians).
+        true: :func:`rrrr_pin.ik.family.min_norm` (radians).
 
     """
 
@@ -316,7 +316,7 @@ def reproduce(
     """Run the paper's eight cases and the corrections on ``robot`` (the paper's arm).
 
     Args:
-        robot: what :func:`rrrr_pin.model.load` gives (the paper's links for Table 2 to match).
+        robot: what :func:`rrrr_pin.robot.model.load` gives (the paper's links for Table 2 to match).
         repeats: timing repeats per case (the median is kept); >= 1.
         samples: uniformly sampled reachable targets for the coverage estimate; >= 1.
         seed: seed of that sample's generator.

@@ -80,7 +80,7 @@ def _norm_wrapped(a, b) -> float:
 
 
 def cross_check(path: PathSolution, model, data, frame: int, *, tol: float = 1e-10) -> CrossCheck:
-    """Re-solve every solved point of ``path`` by :func:`rrrr_pin.newton.newton` and compare.
+    """Re-solve every solved point of ``path`` by :func:`rrrr_pin.ik.newton.newton` and compare.
 
     Newton (no restarts, tolerance ``tol`` [m]) is seeded from the previous family point
     (the path's seed for the first); angles in radians. See :class:`CrossCheck` for when it agrees.

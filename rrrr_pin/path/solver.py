@@ -1,15 +1,15 @@
 """Continuous Cartesian paths: targets along a line, circle, polyline, solved point by point.
 
 :func:`solve_path` walks the targets in order; each point is the member of the
-closed-form family (:mod:`rrrr_pin.family`) on the current branch nearest the previous
+closed-form family (:mod:`rrrr_pin.ik.family`) on the current branch nearest the previous
 solution (``"min-motion"``: a Gauss-Newton/secant search over the pitch warm-started
 from the previous pitch, clamped to the branch's pitch window) or at the held pitch
 (``"constant"``). The branch is kept unless keeping it would make a joint jump larger
-than ``max_joint_step``; then the global :func:`~rrrr_pin.family.closest` decides.
+than ``max_joint_step``; then the global :func:`~rrrr_pin.ik.family.closest` decides.
 Every place where continuity breaks is reported as a :class:`PathBreak`
 (``"unreachable"``, ``"branch"``, ``"jump"``, ``"pitch"``), never hidden.
-:func:`cross_check` (:mod:`rrrr_pin.path_check`) re-solves every point with the
-corrected Newton (:func:`rrrr_pin.newton.newton`) seeded from the previous point.
+:func:`cross_check` (:mod:`rrrr_pin.path.check`) re-solves every point with the
+corrected Newton (:func:`rrrr_pin.ik.newton.newton`) seeded from the previous point.
 
 The joint step of a point is max_k |wrap(q_k - q_prev_k)| [rad] (the largest single
 joint change); positions are metres, angles radians.
@@ -87,7 +87,7 @@ class PathSolution:
     Attributes:
         targets: (N, 3) [m].
         q: (N, 4) [rad], each angle in (-pi, pi]; NaN rows at unreachable points.
-        branch: N entries, the :class:`~rrrr_pin.family.Branch` of each point (None: unreachable).
+        branch: N entries, the :class:`~rrrr_pin.kinematics.planar.Branch` of each point (None: unreachable).
         pitch: (N,) [rad], q2 + q3 + q4 wrapped (NaN: unreachable).
         joint_step: (N,) [rad], max |wrap(q_i - q_prev)| over the joints from the previous
             solved point (0 for the first solved point, NaN at unreachable points).

@@ -61,7 +61,7 @@ GHOST_COLOURS = (
     (0.30, 0.80, 0.50),
     (0.95, 0.55, 0.45),
 )
-"""RGB tints of the ghosts, in order; chosen apart from :data:`rrrr_pin.urdf.LINK_COLOURS`."""
+"""RGB tints of the ghosts, in order; chosen apart from :data:`rrrr_pin.robot.urdf.LINK_COLOURS`."""
 TARGET_COLOUR = (0.10, 0.85, 0.10)
 TRAIL_COLOUR = (0.95, 0.30, 0.00)
 PATH_COLOUR = (0x30 / 255, 0x70 / 255, 0xD0 / 255)
@@ -183,8 +183,8 @@ class ArmViewer:
     """The arm in a meshcat scene under ``/meshcat/rrrr/<name>``, placed with :meth:`display`.
 
     Args:
-        vis: a ``meshcat.Visualizer`` (e.g. :func:`rrrr_pin.viz_server.connect`).
-        robot: the arm from :func:`rrrr_pin.model.load`.
+        vis: a ``meshcat.Visualizer`` (e.g. :func:`rrrr_pin.viz.client.connect`).
+        robot: the arm from :func:`rrrr_pin.robot.model.load`.
         name: node name of this arm in the scene.
         tint: RGB [0..1] to draw every link in, or None for the URDF's link colours.
         opacity: 1 for solid, less for a ghost.

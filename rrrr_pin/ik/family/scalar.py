@@ -1,4 +1,4 @@
-"""The closed-form family searched for one target in plain ``math`` (used by :func:`rrrr_pin.family.closest`).
+"""The closed-form family searched for one target in plain ``math`` (used by :func:`rrrr_pin.ik.family.closest`).
 
 One target in plain ``math`` (numpy's per-call overhead dominates for one target). A window
 interval [c - h, c + h] whose ends are window ends (q ~ sqrt of the distance to an end) is
@@ -9,7 +9,7 @@ neighbours; every sign change (- to +) of df/dtheta whose Lipschitz lower bound 
 distance is 1-Lipschitz in q) could beat the best sample is refined to its root.
 
 Angles in radians, positions in metres. :func:`closest_scalar` returns (q, branch index,
-pitch, distance) like the vectorised search in :mod:`rrrr_pin.family_search`.
+pitch, distance) like the vectorised search in :mod:`rrrr_pin.ik.family.search`.
 """
 
 from __future__ import annotations

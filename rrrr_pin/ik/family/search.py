@@ -7,7 +7,7 @@ dense vectorised grid in t, then a bracketed root of the analytic derivative
 df/dphi (Illinois regula falsi with bisection fallback) to ~1e-13 rad. That is the
 ``*_batch`` path; :func:`closest` and :func:`min_norm` (one target) run a scalar
 ``math`` search (see "scalar path" below) that agrees with it. Re-exported
-by :mod:`rrrr_pin.family`, whose branch conventions apply.
+by :mod:`rrrr_pin.ik.family`, whose branch conventions apply.
 """
 
 from __future__ import annotations
