@@ -15,7 +15,7 @@ from rrrr_pin.io import check_output_path, write_atomic
 
 
 def leftovers(folder: Path, name: str) -> list[str]:
-    return [p.name for p in folder.iterdir() if p.name.startswith(f".{name}.")]
+    return [p.name for p in folder.iterdir() if p.name.startswith((f".{name}.", ".rrrr-"))]
 
 
 def test_writes_text_and_bytes(tmp_path):

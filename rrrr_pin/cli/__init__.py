@@ -2,8 +2,9 @@
 
 Every failure the user can cause ends as one line ``error: ...`` on stderr and a
 non-zero exit, never a traceback. Exit codes (``docs/ERRORS.md``): 0 ok, 1 not solved
-(iteration cap, stall, joint limit, no solution on the asked branch), 2 bad input,
-3 internal error, 130 interrupted. Set ``RRRR_PIN_DEBUG=1`` to see the traceback of an
+(iteration cap, stall, joint limit, no solution on the asked branch), 2 bad input (also a
+standard output that cannot be written), 3 internal error, 130 interrupted, 143 / 129
+stopped by SIGTERM / SIGHUP (what was being written is removed). Set ``RRRR_PIN_DEBUG=1`` to see the traceback of an
 internal error.
 
 Importing this package and :func:`build_parser` are cheap: the standard library here and in
@@ -71,17 +72,23 @@ def main(argv: list[str] | None = None) -> int:
     Ctrl-C at any moment (also during the imports) gives exit 130 and the one line
     ``error: interrupted``.
     """
-    try:
-        if argv is None:  # the program itself (not a call from Python): see _quiet_exit
-            import atexit
+    from .common import Terminated, raise_on_termination
 
-            atexit.register(_quiet_exit)
-        argv = sys.argv[1:] if argv is None else list(argv)
-        wants_json = bool(argv) and argv[0] in JSON_FLAG_COMMANDS and "--json" in argv
-        return _main(argv, wants_json)
+    try:
+        with raise_on_termination():
+            if argv is None:  # the program itself (not a call from Python): see _quiet_exit
+                import atexit
+
+                atexit.register(_quiet_exit)
+            argv = sys.argv[1:] if argv is None else list(argv)
+            wants_json = bool(argv) and argv[0] in JSON_FLAG_COMMANDS and "--json" in argv
+            return _main(argv, wants_json)
     except KeyboardInterrupt:  # one that arrived outside _main's own handlers (e.g. in its imports)
         print("error: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except Terminated as exc:
+        print(f"error: terminated ({exc.name})", file=sys.stderr)
+        return exc.exit_code
 
 
 def _quiet_exit() -> None:
@@ -103,6 +110,7 @@ def _json_error(wants_json: bool, kind: str, message: str) -> None:
 
     if wants_json:
         common.print_json({"error": {"type": kind, "message": " ".join(str(message).split())}})
+        sys.stdout.flush()
 
 
 def _run(argv: list[str]) -> int:
@@ -122,10 +130,40 @@ def _run(argv: list[str]) -> int:
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         args = parser.parse_args(argv)
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+    sys.stdout.flush()  # a stdout that cannot be written fails here, inside the error handling
+    return code
 
 
 def _main(argv: list[str], wants_json: bool) -> int:
+    from . import common
+    from .common import EXIT_BAD_INPUT
+
+    guard = common.GuardedStdout(sys.stdout)
+    sys.stdout = guard
+    try:
+        return _handled(argv, wants_json)
+    except common.StdoutUnwritable as exc:  # also while printing the JSON error object: no second try
+        _silence_stdout()
+        return common.fail(str(exc) + getattr(exc, "after", ""), code=EXIT_BAD_INPUT)
+    finally:
+        if sys.stdout is guard:
+            sys.stdout = guard.inner
+
+
+def _failed(wants_json: bool, kind: str, message: str, code: int) -> int:
+    """The JSON error object (with --json) and the ``error:`` line of a failure; returns ``code``."""
+    from . import common
+
+    try:
+        _json_error(wants_json, kind, message)
+    except common.StdoutUnwritable as exc:
+        exc.after = f"; the error was: {message}"
+        raise
+    return common.fail(message, code=code)
+
+
+def _handled(argv: list[str], wants_json: bool) -> int:
     import os
 
     from ..errors import RrrrPinError
@@ -134,14 +172,16 @@ def _main(argv: list[str], wants_json: bool) -> int:
 
     try:
         return _run(argv)
+    except common.StdoutUnwritable:
+        raise
     except common.UsageError as exc:
-        _json_error(wants_json, "UsageError", str(exc))
-        return common.fail(str(exc), code=EXIT_BAD_INPUT)
+        return _failed(wants_json, "UsageError", str(exc), EXIT_BAD_INPUT)
     except RrrrPinError as exc:
-        _json_error(wants_json, type(exc).__name__, str(exc))
-        return common.fail(str(exc), code=exit_code(exc))
+        return _failed(wants_json, type(exc).__name__, str(exc), exit_code(exc))
     except KeyboardInterrupt:
         return common.fail("interrupted", code=EXIT_INTERRUPTED)
+    except common.Terminated as exc:
+        return common.fail(f"terminated ({exc.name})", code=exc.exit_code)
     except BrokenPipeError:  # the reader went away (`rrrr-pin urdf | head`): not an error
         _silence_stdout()
         return 0
@@ -150,12 +190,16 @@ def _main(argv: list[str], wants_json: bool) -> int:
     except OSError as exc:  # the file system refused something the user asked for
         if os.environ.get("RRRR_PIN_DEBUG"):
             raise
-        _json_error(wants_json, "OSError", _os_message(exc))
-        return common.fail(_os_message(exc), code=EXIT_BAD_INPUT)
+        return _failed(wants_json, "OSError", _os_message(exc), EXIT_BAD_INPUT)
     except Exception as exc:  # an internal error: still one line unless debugging
         if os.environ.get("RRRR_PIN_DEBUG"):
             raise
-        _json_error(wants_json, "InternalError", f"{type(exc).__name__}: {exc}")
+        if wants_json:
+            try:
+                _json_error(wants_json, "InternalError", f"{type(exc).__name__}: {exc}")
+            except common.StdoutUnwritable as unwritable:
+                unwritable.after = f"; the error was: internal error: {type(exc).__name__}: {exc}"
+                raise
         return common.fail(
             f"internal error: {type(exc).__name__}: {exc} (set RRRR_PIN_DEBUG=1 for the traceback)",
             code=EXIT_INTERNAL,

@@ -12,8 +12,8 @@ import json
 import sys
 
 from ..errors import InvalidInput
-from ..io import check_output_path, write_atomic
-from .common import output_file, seed_int
+from ..io import check_output_path, write_all_atomic
+from .common import check_distinct_outputs, output_file, seed_int
 
 __all__ = ["register", "run"]
 
@@ -40,15 +40,18 @@ def run(args) -> int:
     for option in (args.json, args.plot):
         if option:
             check_output_path(option)
+    check_distinct_outputs({"--json": args.json, "--plot": args.plot})
     if args.plot and not args.plot.lower().endswith(".png"):
         raise InvalidInput("--plot", args.plot, "must end in .png")
     report = run_bench(quick=args.quick, seed=args.seed, progress=lambda m: print(f"... {m}", file=sys.stderr))
     print(format_table(report))
+    outputs = []
     if args.json:
         payload = {"machine": report.machine, "noise": report.noise,
                    "results": [r.as_json() for r in report.rows],
                    "comparisons": [c.as_json() for c in comparisons(report)]}
-        write_atomic(args.json, json.dumps(payload, indent=2, allow_nan=False) + "\n")
+        outputs.append((args.json, json.dumps(payload, indent=2, allow_nan=False) + "\n"))
     if args.plot:
-        write_atomic(args.plot, batch_plot(report))
+        outputs.append((args.plot, batch_plot(report)))
+    write_all_atomic(outputs)  # both or neither
     return 0

@@ -21,12 +21,34 @@ from typing import TYPE_CHECKING
 from ..errors import RrrrPinError
 
 if TYPE_CHECKING:
-    from ..kinematics.dh import LinkLengths
+    pass
 
-__all__ = ["Parser", "UsageError", "fail", "finite_float", "positive_float", "positive_int",
-           "add_robot_options", "robot_from_args", "print_json", "wait_for_stop", "exit_at_once_on_sigint",
-           "guarded_import", "EXIT_OK", "EXIT_NOT_SOLVED", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
-           "EXIT_INTERRUPTED"]
+__all__ = [
+    "Parser",
+    "UsageError",
+    "fail",
+    "finite_float",
+    "positive_float",
+    "positive_int",
+    "ascii_float",
+    "tcp_port",
+    "check_distinct_outputs",
+    "Terminated",
+    "StdoutUnwritable",
+    "print_json",
+    "wait_for_stop",
+    "exit_at_once_on_sigint",
+    "raise_on_termination",
+    "guarded_import",
+    "EXIT_OK",
+    "EXIT_NOT_SOLVED",
+    "EXIT_BAD_INPUT",
+    "EXIT_INTERNAL",
+    "EXIT_INTERRUPTED",
+    "MAX_PATH_STEPS",
+    "MAX_SAMPLES",
+    "MAX_BATCH_ROWS",
+]
 
 EXIT_OK = 0
 """Everything asked for was done (every target solved)."""
@@ -38,6 +60,67 @@ EXIT_INTERNAL = 3
 """An internal error (a bug): please report it, with ``RRRR_PIN_DEBUG=1`` for the traceback."""
 EXIT_INTERRUPTED = 130
 """Interrupted by Ctrl-C (SIGINT)."""
+EXIT_TERMINATED = {"SIGTERM": 143, "SIGHUP": 129}
+"""Stopped by SIGTERM or SIGHUP: 128 + the signal's number, as a shell reports a process killed by it."""
+
+MAX_PATH_STEPS = 10_000_000
+"""The most points ``path line|circle --steps`` takes (:data:`rrrr_pin.checks.MAX_PATH_STEPS`)."""
+MAX_SAMPLES = 10_000_000
+"""The most workspace samples ``reproduce --samples`` takes."""
+MAX_BATCH_ROWS = 10_000_000
+"""The most data rows ``solve --batch FILE`` reads; a longer file is refused (exit 2)."""
+
+
+class Terminated(BaseException):  # noqa: N818 - like KeyboardInterrupt, not an error
+    """SIGTERM or SIGHUP arrived: raised in the main thread so that ``finally`` and cleanup run."""
+
+    def __init__(self, signum: int) -> None:
+        self.signum = int(signum)
+        self.name = signal.Signals(signum).name
+        super().__init__(self.name)
+
+    @property
+    def exit_code(self) -> int:
+        """128 + the signal's number (143 for SIGTERM, 129 for SIGHUP)."""
+        return 128 + self.signum
+
+
+class StdoutUnwritable(Exception):  # noqa: N818
+    """Standard output cannot be written (``> /dev/full``, a closed or failing stream)."""
+
+    def __init__(self, error: OSError) -> None:
+        self.error = error
+        self.strerror = error.strerror or type(error).__name__
+        super().__init__(f"cannot write the output ({self.strerror})")
+
+
+class GuardedStdout:
+    """A stand-in for ``sys.stdout`` that turns its write and flush errors into :class:`StdoutUnwritable`.
+
+    A reader that went away (:class:`BrokenPipeError`) is left as it is (not an error).
+    """
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+
+    def write(self, text):  # noqa: D102
+        try:
+            return self.inner.write(text)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise StdoutUnwritable(exc) from None
+
+    def flush(self):  # noqa: D102
+        try:
+            return self.inner.flush()
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise StdoutUnwritable(exc) from None
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
 
 
 class UsageError(Exception):
@@ -53,9 +136,11 @@ class Parser(argparse.ArgumentParser):
 
     Negative numbers in any float spelling (``-1e-9``, ``-inf``) are values, so that
     ``--tol -1e-9`` is refused for its value, and ``solve 1 -1e-3 2`` is a target.
+    Options are not abbreviated (``allow_abbrev=False``, also in every sub-parser made with it).
     """
 
     def __init__(self, *args, **kwargs) -> None:
+        kwargs["allow_abbrev"] = False  # `--js` is not `--json`: main() and the user must agree on the words
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBER
 
@@ -70,14 +155,39 @@ def fail(message: str, *, code: int) -> int:
     return code
 
 
+_ASCII_FLOAT = re.compile(r"\s*[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:e[+-]?\d+)?|inf|infinity|nan)\s*",
+                          re.ASCII | re.IGNORECASE)
+"""A number as the CLI takes it: ASCII digits, sign, point, exponent (``inf``/``nan`` in ASCII)."""
+_ASCII_INT = re.compile(r"\s*[+-]?\d+\s*", re.ASCII)
+ASCII_ONLY = "numbers are written with ASCII digits, sign, point and exponent"
+
+
+def ascii_float(text: str) -> float:
+    """``float(text)`` for a number written in ASCII only; ValueError otherwise.
+
+    ``float`` itself also takes full-width or Arabic-Indic digits and underscores; the CLI
+    and the batch files do not (one rule for every number a user writes).
+    """
+    if not isinstance(text, str) or not _ASCII_FLOAT.fullmatch(text):
+        raise ValueError(f"{text!r} is not a number")
+    return float(text)
+
+
+def _not_a_number(text: str) -> str:
+    from ..errors import shorten
+
+    extra = "" if text.isascii() else f" ({ASCII_ONLY})"
+    return f"{shorten(repr(text))} is not a number{extra}"
+
+
 def finite_float(text: str) -> float:
-    """An argparse type: a finite number (NaN and inf are refused, naming the text)."""
+    """An argparse type: a finite number in ASCII (NaN and inf are refused, naming the text)."""
     from ..errors import shorten
 
     try:
-        value = float(text)
+        value = ascii_float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{shorten(repr(text))} is not a number") from None
+        raise argparse.ArgumentTypeError(_not_a_number(text)) from None
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"{shorten(repr(text))} is not a finite number")
     return value
@@ -98,17 +208,24 @@ def output_file(text: str) -> str:
     return text
 
 
-def whole_number(minimum: int, *, meaning: str = ""):
-    """An argparse type factory: a whole number >= ``minimum`` (``meaning`` explains the bound)."""
+def whole_number(minimum: int, *, meaning: str = "", maximum: int | None = None):
+    """An argparse type factory: an ASCII whole number >= ``minimum`` (and <= ``maximum``, the cap).
+
+    ``meaning`` explains the bounds.
+    """
+    from ..errors import shorten
+
     extra = f" ({meaning})" if meaning else ""
 
     def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if not _ASCII_INT.fullmatch(text):
+            extra_ascii = "" if text.isascii() else f" ({ASCII_ONLY})"
+            raise argparse.ArgumentTypeError(f"{shorten(repr(text))} is not a whole number{extra_ascii}")
+        value = int(text)
         if value < minimum:
             raise argparse.ArgumentTypeError(f"{text!r} must be >= {minimum}{extra}")
+        if maximum is not None and value > maximum:
+            raise argparse.ArgumentTypeError(f"{shorten(repr(text))} is over the cap of {maximum:,}{extra}")
         return value
 
     parse.__name__ = f"whole number >= {minimum}"
@@ -121,99 +238,38 @@ positive_int = whole_number(1)
 """An argparse type: a whole number > 0 (>= 1)."""
 
 
-def add_robot_options(parser: argparse.ArgumentParser) -> None:
-    """Which arm: ``--links A1 A2 A3 A4`` [m] or ``--urdf FILE`` (with ``--frame``, ``--lock``, ...)."""
-    group = parser.add_mutually_exclusive_group()
-    group.add_argument("--links", nargs=4, type=finite_float, metavar=("A1", "A2", "A3", "A4"),
-                       help="the paper's arm with these link lengths in metres (default: 2 1 1 0.5)")
-    group.add_argument("--urdf", metavar="FILE",
-                       help="any arm's URDF; the chain from its root to --frame is solved")
-    parser.add_argument("--frame", metavar="NAME",
-                        help="with --urdf: the tool frame (default: 'endpoint')")
-    parser.add_argument("--lock", action="append", default=[], type=lock_item, metavar="JOINT=VALUE",
-                        help="with --urdf: hold a joint (degrees for revolute, metres for prismatic); repeatable")
-    parser.add_argument("--package-dir", action="append", default=[], metavar="DIR", dest="package_dirs",
-                        help="with --urdf: a folder where package:// mesh paths are looked up; repeatable")
-    parser.add_argument("--ignore-limits", action="store_true",
-                        help="solve without the URDF's joint limits (respected by default)")
+def tcp_port(text: str) -> int:
+    """An argparse type: a TCP port of the live viewer, 1..65535 (``path --port`` and ``view --port``)."""
+    if not _ASCII_INT.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"{text[:60]!r} is not a whole number")
+    value = int(text)
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port (1..65535)")
+    return value
 
 
-def lock_item(text: str) -> tuple[str, float]:
-    """An argparse type: ``JOINT=VALUE`` (a joint name and a finite number)."""
-    name, sep, value = text.partition("=")
-    if not sep or not name.strip():
-        raise argparse.ArgumentTypeError(f"{text[:60]!r} is not JOINT=VALUE")
-    return name.strip(), finite_float(value.strip())
+def _same_file(a: str, b: str) -> bool:
+    try:
+        if os.path.samefile(a, b):  # hard links too
+            return True
+    except OSError:  # one of them does not exist yet
+        pass
+    return os.path.realpath(a) == os.path.realpath(b)
 
 
-def links_from_args(args) -> LinkLengths | None:
-    """The ``--links`` option [m] as :class:`~rrrr_pin.kinematics.dh.LinkLengths`, or None when not given."""
-    if getattr(args, "links", None) is None:
-        return None
-    from ..kinematics.dh import LinkLengths
+def check_distinct_outputs(outputs: dict[str, str | None]) -> None:
+    """Refuse two outputs of one command that name the same file (symlinks resolved), before any work.
 
-    return LinkLengths.from_sequence(args.links)
-
-
-def limits_from_args(args) -> bool | None:
-    """``--respect-limits`` -> True, ``--ignore-limits`` -> False, neither -> None (the robot's default)."""
-    if getattr(args, "ignore_limits", False):
-        if getattr(args, "respect_limits", False):
-            raise UsageError("--respect-limits and --ignore-limits cannot be given together")
-        return False
-    return True if getattr(args, "respect_limits", False) else None
-
-
-def _lock_si(urdf: str, locks) -> dict[str, float]:
-    """``--lock`` values in SI: degrees -> radians for revolute joints, metres as they are for prismatic ones."""
-    from ..robot.parse import build_model, read_urdf
-
-    if not locks:
-        return {}
-    from pathlib import Path
-
-    model = build_model(read_urdf(Path(urdf)), urdf)
-    out = {}
-    for name, value in locks:
-        prismatic = model.existJointName(name) and model.joints[model.getJointId(name)].shortname().startswith(
-            ("JointModelP", "JointModelPrismatic"))
-        out[name] = value if prismatic else math.radians(value)
-    return out
-
-
-def robot_from_args(args):
-    """Load the arm that ``--links`` / ``--urdf`` (``--frame``, ``--lock``, ``--package-dir``) name."""
+    ``outputs`` maps an option (``--csv``) to its file name or None (not given).
+    Raises :class:`~rrrr_pin.errors.InvalidInput` naming both options.
+    """
     from ..errors import InvalidInput
-    from ..robot.model import load
-    from ..robot.urdf import DEFAULT_URDF
 
-    links = links_from_args(args)
-    urdf = getattr(args, "urdf", None)
-    if urdf is None:
-        for option, given in (("--frame", getattr(args, "frame", None)), ("--lock", getattr(args, "lock", None)),
-                              ("--package-dir", getattr(args, "package_dirs", None))):
-            if given and not (option == "--frame" and given == "endpoint"):
-                raise InvalidInput(option, given, "applies to an arm given with --urdf")
-    if links is not None or (urdf is None and not DEFAULT_URDF.is_file()):
-        guarded_import("yourdfpy")  # the URDF is generated with yourdfpy
-    if links is not None:
-        return load(links=links)
-    if urdf is None:
-        return load()
-    return load(urdf, frame=getattr(args, "frame", None), lock=_lock_si(urdf, getattr(args, "lock", [])),
-                package_dirs=getattr(args, "package_dirs", []))
-
-
-def robot_notes(robot) -> list[str]:
-    """The lines the CLI says about a loaded arm: locked and held joints, drawn geometry (stderr)."""
-    notes = []
-    if robot.locked:
-        notes.append("locked: " + ", ".join(f"{name}={value:g}" for name, value in robot.locked.items()))
-    if robot.held:
-        notes.append("held at neutral for the closed forms: " + ", ".join(robot.held))
-    if robot.geometry_note:
-        notes.append(robot.geometry_note)
-    return notes
+    given = [(option, name) for option, name in outputs.items() if name]
+    for i, (option, name) in enumerate(given):
+        for other, earlier in given[:i]:
+            if _same_file(name, earlier):
+                raise InvalidInput(option, name, f"is the same file as {other} ({earlier}); give two different files")
 
 
 def print_json(obj) -> None:
@@ -245,12 +301,45 @@ def wait_for_stop() -> str:
     return got[0]
 
 
-def _exit_now(_signum, _frame) -> None:
+def _exit_now(signum, _frame) -> None:
+    name = signal.Signals(signum).name
     try:
-        sys.stderr.write("error: interrupted\n")
+        sys.stderr.write("error: interrupted\n" if name == "SIGINT" else f"error: terminated ({name})\n")
         sys.stderr.flush()
     finally:
-        os._exit(EXIT_INTERRUPTED)
+        os._exit(EXIT_TERMINATED.get(name, EXIT_INTERRUPTED))
+
+
+def _terminating_signals() -> tuple:
+    return tuple(getattr(signal, name) for name in EXIT_TERMINATED if hasattr(signal, name))
+
+
+def _raise_terminated(signum, _frame) -> None:
+    raise Terminated(signum)
+
+
+@contextlib.contextmanager
+def raise_on_termination():
+    """While inside, SIGTERM and SIGHUP raise :class:`Terminated` in the main thread.
+
+    So that ``finally`` blocks and :func:`rrrr_pin.io.write_atomic` remove what they were
+    writing (the default action kills the process on the spot and leaves a temporary file).
+    The previous handlers are restored on the way out. Outside the main thread it does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {}
+    for sig in _terminating_signals():
+        try:
+            previous[sig] = signal.signal(sig, _raise_terminated)
+        except (ValueError, OSError):
+            pass
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, signal.SIG_DFL if old is None else old)
 
 
 @contextlib.contextmanager
@@ -267,10 +356,16 @@ def exit_at_once_on_sigint():
         return
     previous = signal.getsignal(signal.SIGINT)
     signal.signal(signal.SIGINT, _exit_now)
+    others = {}  # SIGTERM/SIGHUP, when they raise Terminated: that too could be swallowed here
+    for sig in _terminating_signals():
+        if signal.getsignal(sig) is _raise_terminated:
+            others[sig] = signal.signal(sig, _exit_now)
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, signal.default_int_handler if previous is None else previous)
+        for sig, old in others.items():
+            signal.signal(sig, old)
 
 
 def guarded_import(name: str):

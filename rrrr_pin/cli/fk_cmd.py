@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import math
 
-from .common import add_robot_options, finite_float, print_json, robot_from_args
+from .common import finite_float, print_json
+from .robot_args import add_robot_options, robot_from_args
 
 __all__ = ["register", "run"]
 

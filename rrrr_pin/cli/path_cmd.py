@@ -16,25 +16,28 @@ import math
 import sys
 
 from ..errors import InvalidInput
-from ..io import check_output_path, write_atomic
+from ..io import check_output_path, write_all_atomic
 from .common import (
+    MAX_PATH_STEPS,
     Parser,
-    add_robot_options,
+    ascii_float,
+    check_distinct_outputs,
     finite_float,
     output_file,
     positive_float,
     print_json,
-    robot_from_args,
+    tcp_port,
     wait_for_stop,
     whole_number,
 )
+from .robot_args import add_robot_options, robot_from_args
 
 __all__ = ["register", "run", "read_points_csv", "path_object", "check_line"]
 
 DEFAULT_STEPS = 100
 
 
-_steps = whole_number(2, meaning="points on the path")
+_steps = whole_number(2, meaning="points on the path", maximum=MAX_PATH_STEPS)
 
 
 def _common_options() -> Parser:
@@ -62,7 +65,8 @@ def _common_options() -> Parser:
                         help="animate the path in a live meshcat viewer on 127.0.0.1")
     common.add_argument("--html", metavar="FILE", type=output_file,
                         help="write the animated path as a self-contained HTML page")
-    common.add_argument("--port", type=int, default=7000, help="port of the live viewer (default 7000)")
+    common.add_argument("--port", type=tcp_port, default=7000,
+                        help="port of the live viewer on 127.0.0.1, 1..65535 (default 7000)")
     return common
 
 
@@ -90,14 +94,14 @@ def register(sub) -> None:
     line = shapes.add_parser("line", parents=[common], help="a line segment X0 Y0 Z0 -> X1 Y1 Z1 [m]")
     _coordinates(line, "ends", ("X0", "Y0", "Z0", "X1", "Y1", "Z1"), "the ends [m]")
     line.add_argument("--steps", type=_steps, default=DEFAULT_STEPS,
-                      help=f"points on the line (>= 2, default {DEFAULT_STEPS})")
+                      help=f"points on the line (2..{MAX_PATH_STEPS:,}, default {DEFAULT_STEPS})")
     circle = shapes.add_parser("circle", parents=[common],
                                help="a closed circle: centre CX CY CZ [m], radius R [m]")
     _coordinates(circle, "circle", ("CX", "CY", "CZ", "R"), "the centre and the radius [m]")
     circle.add_argument("--normal", nargs=3, type=finite_float, default=[0.0, 0.0, 1.0],
                         metavar=("NX", "NY", "NZ"), help="normal of the circle's plane (default 0 0 1)")
     circle.add_argument("--steps", type=_steps, default=DEFAULT_STEPS,
-                        help=f"points on the circle (>= 2, default {DEFAULT_STEPS})")
+                        help=f"points on the circle (2..{MAX_PATH_STEPS:,}, default {DEFAULT_STEPS})")
     points = shapes.add_parser("csv", parents=[common], help="the points of a CSV file with header x,y,z [m]")
     points.add_argument("file", metavar="FILE", help="CSV with header x,y,z ('-' = stdin)")
     for shape in (line, circle, points):
@@ -124,7 +128,7 @@ def read_points_csv(handle, source: str = "points file"):
         if len(row) != 3:
             raise InvalidInput(where, row, f"must have 3 values x,y,z, got {len(row)}")
         try:
-            values = [float(cell) for cell in row]
+            values = [ascii_float(cell) for cell in row]
         except ValueError:
             raise InvalidInput(where, row, "is not 3 numbers") from None
         if not all(math.isfinite(v) for v in values):
@@ -248,6 +252,7 @@ def _check_outputs(args) -> None:
     for name in ("csv_out", "plot", "html"):
         if getattr(args, name):
             check_output_path(getattr(args, name))
+    check_distinct_outputs({"--csv": args.csv_out, "--plot": args.plot, "--html": args.html})
     suffixes = tuple(f".{fmt}" for fmt in PLOT_FORMATS)
     if args.plot and not args.plot.lower().endswith(suffixes):
         raise InvalidInput("--plot", args.plot, f"must end in one of {', '.join(suffixes)}")
@@ -270,17 +275,27 @@ def run(args) -> int:
         max_joint_step=math.radians(args.max_joint_step))
     check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
     obj = path_object(solution, check)
+    # Everything that can fail is made before anything is written: all outputs or none.
+    scene = _scene(solution) if args.html or args.view else None
+    outputs = []
     if args.csv_out:
-        write_atomic(args.csv_out, paths.trajectory_csv(solution))
+        outputs.append((args.csv_out, paths.trajectory_csv(solution)))
     if args.plot:
-        write_atomic(args.plot, paths.plot_trajectory(solution, fmt=args.plot.rsplit(".", 1)[-1].lower()))
+        outputs.append((args.plot, paths.plot_trajectory(solution, fmt=args.plot.rsplit(".", 1)[-1].lower())))
+    if args.html:
+        from ..viz.scene import export_html
+
+        outputs.append((args.html, export_html(robot, scene)))
+    write_all_atomic(outputs)
     if args.json:
         print_json(obj)
     else:
         print(_human(solution, check, paths.all_breaks(solution, check)))
     ok = obj["all_reachable"] and obj["cross_check_agrees"] is not False
-    if args.html or args.view:
-        _show(robot, solution, args)
+    if args.html:
+        print(f"wrote {args.html}")
+    if args.view:
+        _serve(robot, scene, args)
     if not ok and not args.json:
         missing = np.nonzero(~solution.reachable)[0]
         why = (f"{len(missing)} point(s) out of reach, the first at index {missing[0]}" if len(missing)
@@ -289,18 +304,20 @@ def run(args) -> int:
     return 0 if ok else 1
 
 
-def _show(robot, solution, args) -> None:
-    from ..viz.scene import export_html, path_scene, serve
+def _scene(solution):
+    """The viewer's scene of the path; InvalidInput when no point was solved (nothing to show)."""
+    from ..viz.scene import path_scene
 
-    scene = path_scene(solution)
-    if args.html:
-        write_atomic(args.html, export_html(robot, scene))
-        print(f"wrote {args.html}")
-    if args.view:
-        server, vis = serve(robot, scene, port=args.port)
-        try:
-            print(f"meshcat viewer at {server.web_url} (Ctrl-C to stop)", flush=True)
-            wait_for_stop()
-        finally:
-            vis.window.close()
-            server.close()
+    return path_scene(solution)
+
+
+def _serve(robot, scene, args) -> None:
+    from ..viz.scene import serve
+
+    server, vis = serve(robot, scene, port=args.port)
+    try:
+        print(f"meshcat viewer at {server.web_url} (Ctrl-C to stop)", flush=True)
+        wait_for_stop()
+    finally:
+        vis.window.close()
+        server.close()

@@ -6,7 +6,8 @@ the normalizer's effect and the geometric branch's coverage; writes the figures 
 ``--out`` (default ``reproduction/``), optionally the results as JSON (``--json FILE``) and
 the tables as Markdown (``--markdown FILE``; into an existing file only between its
 :data:`rrrr_pin.paper.report.MARKERS` lines, so a hand-written report keeps its prose; an
-existing file without exactly one of each is refused, untouched), each atomically.
+existing file without exactly one of each is refused, untouched), all atomically and together:
+a failure writing one of them (a full disk) leaves none of the new ones.
 Angles in degrees, positions in metres, runtimes in ms on this machine. Progress goes to stderr.
 """
 
@@ -19,8 +20,8 @@ import time
 from pathlib import Path
 
 from ..errors import InvalidInput
-from ..io import check_output_path, write_atomic
-from .common import output_file, positive_int, seed_int
+from ..io import check_output_path, resolve_output, write_all_atomic
+from .common import MAX_SAMPLES, output_file, positive_int, seed_int, whole_number
 
 __all__ = ["register", "run", "DEFAULT_OUT"]
 
@@ -53,9 +54,9 @@ def register(sub) -> None:
     )
     parser.add_argument(
         "--samples",
-        type=positive_int,
+        type=whole_number(1, meaning="workspace samples", maximum=MAX_SAMPLES),
         default=200_000,
-        help="uniform workspace samples for the geometric coverage (default 200000)",
+        help=f"uniform workspace samples for the geometric coverage (1..{MAX_SAMPLES:,}, default 200000)",
     )
     parser.add_argument("--seed", type=seed_int, default=0, help="seed of the coverage sample (default 0)")
     parser.set_defaults(func=run)
@@ -106,7 +107,7 @@ def _out_dir(text: str) -> Path:
 
 def run(args) -> int:
     """Compute, print, and write the figures (and the JSON / Markdown when asked)."""
-    from ..paper.figures import write_figures
+    from ..paper.figures import FIGURES, configurations_png, convergence_png, workspace_png
     from ..paper.report import render_markdown, render_text, reproduction_object, sections, splice_markdown
     from ..paper.reproduce import reproduce
     from ..robot.model import load
@@ -132,12 +133,13 @@ def run(args) -> int:
 
     rep = reproduce(load(), repeats=args.repeats, samples=args.samples, seed=args.seed, progress=progress)
     progress("drawing the figures")
-    written = write_figures(rep, out)
+    makers = (convergence_png, configurations_png, workspace_png)
+    figures = {name: (resolve_output(out / name), make(rep)) for name, make in zip(FIGURES, makers, strict=True)}
+    written = {name: path for name, (path, _) in figures.items()}
     secs = sections(rep)
-    print(render_text(secs), end="")
-    print("\nFigures:\n" + "\n".join(f"  {path}" for path in written.values()))
+    outputs = [(path, data) for path, data in figures.values()]
     if args.json:
-        write_atomic(args.json, json.dumps(reproduction_object(rep), indent=1, allow_nan=False) + "\n")
+        outputs.append((args.json, json.dumps(reproduction_object(rep), indent=1, allow_nan=False) + "\n"))
     if args.markdown:
         base = Path(args.markdown).resolve().parent
         links = {
@@ -145,7 +147,10 @@ def run(args) -> int:
         }
         generated = render_markdown(secs, links)
         old = _existing_markdown(args.markdown)  # read again: it may have been edited meanwhile
-        write_atomic(args.markdown, generated if old is None else splice_markdown(old, generated,
-                                                                                  source=args.markdown))
+        outputs.append((args.markdown, generated if old is None else splice_markdown(old, generated,
+                                                                                     source=args.markdown)))
+    write_all_atomic(outputs)  # the figures, the JSON and the Markdown: all of them or none
+    print(render_text(secs), end="")
+    print("\nFigures:\n" + "\n".join(f"  {path}" for path in written.values()))
     progress("done")
     return 0

@@ -18,16 +18,8 @@ from ..errors import InvalidInput, RrrrPinError, shorten
 from ..ik.result import IKResult, to_json
 from ..methods import METHODS, solve, solve_all
 from ..paper.tables import PAPER_GUESS_DEG
-from .common import (
-    add_robot_options,
-    finite_float,
-    limits_from_args,
-    positive_float,
-    positive_int,
-    print_json,
-    robot_from_args,
-    robot_notes,
-)
+from .common import MAX_BATCH_ROWS, ascii_float, finite_float, positive_float, positive_int, print_json
+from .robot_args import add_robot_options, limits_from_args, robot_from_args, robot_notes
 
 __all__ = ["register", "run"]
 
@@ -138,9 +130,9 @@ MAX_ROW = 131_072
 
 
 def _cell(text: str) -> float:
-    """One CSV cell as a finite number; ValueError with the cell shortened to ~40 characters."""
+    """One CSV cell as a finite ASCII number; ValueError with the cell shortened to ~40 characters."""
     try:
-        value = float(text)
+        value = ascii_float(text)
     except ValueError:
         raise ValueError(f"{shorten(text)!r} is not a number") from None
     if not math.isfinite(value):
@@ -254,7 +246,12 @@ def _run_batch(args) -> int:
         print(f"note: {note}", file=sys.stderr)
     default_guess = None if args.guess is None else args.guess
     source = "<stdin>" if args.batch == "-" else args.batch
-    rows = list(read_batch(_batch_text(args.batch), source))
+    rows = []
+    for row in read_batch(_batch_text(args.batch), source):  # counted while read: refused past the cap
+        if len(rows) == MAX_BATCH_ROWS:
+            raise InvalidInput("batch file", source, f"has more than {MAX_BATCH_ROWS:,} data rows (the cap); "
+                               "split it into several files")
+        rows.append(row)
     if not rows:
         raise InvalidInput("batch file", source, "has a header but no rows")
     good = [row for row in rows if row[3] is None]

@@ -11,7 +11,8 @@ from __future__ import annotations
 import sys
 
 from ..io import check_output_path, write_atomic
-from .common import add_robot_options, guarded_import, links_from_args, output_file, robot_from_args
+from .common import guarded_import, output_file
+from .robot_args import add_robot_options, links_from_args, robot_from_args
 
 
 def register(sub) -> None:

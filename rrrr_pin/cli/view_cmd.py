@@ -17,32 +17,13 @@ from ..errors import InvalidInput, NoSolution
 from ..ik.result import IKResult
 from ..io import check_output_path, write_atomic
 from ..methods import METHODS, REGISTRY, solve
-from .common import (
-    add_robot_options,
-    finite_float,
-    limits_from_args,
-    output_file,
-    robot_from_args,
-    robot_notes,
-    wait_for_stop,
-)
+from .common import finite_float, output_file, tcp_port, wait_for_stop
+from .robot_args import add_robot_options, limits_from_args, robot_from_args, robot_notes
 
 __all__ = ["register", "run", "scene_for"]
 
 DEFAULT_PORT = 7000
 ITERATIVE = tuple(name for name, method in REGISTRY.items() if method.iterative)
-
-
-def _port(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if not 1 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port (1..65535)")
-    return value
 
 
 def register(sub) -> None:
@@ -60,9 +41,14 @@ def register(sub) -> None:
                         help="play the solver's iterates (newton or paper; paper thinned to 100 frames)")
     parser.add_argument("--html", metavar="FILE", type=output_file,
                         help="write a self-contained HTML scene here and exit")
-    parser.add_argument("--port", type=_port, default=DEFAULT_PORT,
+    parser.add_argument("--port", type=tcp_port, default=DEFAULT_PORT,
                         help=f"port of the live viewer on 127.0.0.1 (default {DEFAULT_PORT})")
     parser.set_defaults(func=run)
+
+
+def _why(result: IKResult) -> str:
+    status = result.status.value
+    return f"{status}, not validated" if result.converged and result.validated is False else status
 
 
 def _label(result: IKResult) -> str:
@@ -121,7 +107,11 @@ def run(args) -> int:
     if args.html:
         write_atomic(args.html, export_html(robot, scene))
         print(f"wrote {args.html} ({summary})")
-        return 0 if result.converged else 1
+        ok = result.converged and result.validated is not False  # the rule of `solve`
+        if not ok:
+            print(f"error: {result.method} did not solve the target ({_why(result)}, "
+                  f"position error {result.position_error:.3e} m)", file=sys.stderr)
+        return 0 if ok else 1
     server, vis = serve(robot, scene, port=args.port)
     try:
         print(summary)

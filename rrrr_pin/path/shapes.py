@@ -13,10 +13,15 @@ __all__ = ["line_path", "circle_path", "polyline_path"]
 
 _TWO_PI = 2.0 * math.pi
 
+MAX_PATH_STEPS = 10_000_000
+"""The most points a path may have (``steps``): more would not fit in memory once solved."""
+
 
 def _steps(steps) -> int:
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 2:
         raise InvalidInput("steps", steps, "must be a whole number >= 2 (points on the path)")
+    if steps > MAX_PATH_STEPS:
+        raise InvalidInput("steps", int(steps), f"is over the cap of {MAX_PATH_STEPS:,} points on the path")
     return int(steps)
 
 
@@ -74,8 +79,11 @@ def polyline_path(vertices, *, spacing: float) -> np.ndarray:
     h = float(as_vector([spacing], size=1, what="polyline spacing")[0])
     if h <= 0.0:
         raise InvalidInput("polyline spacing", spacing, "must be > 0 m")
+    pieces_f = [float(np.linalg.norm(b - a)) / h for a, b in zip(points[:-1], points[1:], strict=False)]
+    if not all(math.isfinite(p) for p in pieces_f) or 1 + sum(max(1.0, p) for p in pieces_f) > MAX_PATH_STEPS:
+        raise InvalidInput("polyline spacing", spacing, f"gives over the cap of {MAX_PATH_STEPS:,} points on the path")
+    counts = [max(1, math.ceil(p)) for p in pieces_f]
     out = [points[:1]]
-    for a, b in zip(points[:-1], points[1:], strict=False):
-        pieces = max(1, math.ceil(float(np.linalg.norm(b - a)) / h))
+    for a, b, pieces in zip(points[:-1], points[1:], counts, strict=True):
         out.append(a + np.linspace(0.0, 1.0, pieces + 1)[1:, None] * (b - a))
     return np.vstack(out)

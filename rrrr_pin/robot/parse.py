@@ -60,14 +60,36 @@ def read_urdf(path: Path) -> str:
         raise InvalidURDF(str(path), f"cannot be read ({exc})") from None
 
 
+XACRO_HINT = "expand it with xacro first (xacro FILE > FILE.urdf)"
+"""What the message of a refused xacro file adds."""
+
+
+def _looks_like_xacro(xml: str, source: str) -> bool:
+    return str(source).lower().endswith(".xacro") or "xmlns:xacro" in xml or "<xacro:" in xml
+
+
+def _hint(xml: str, source: str) -> str:
+    return f"; it looks like xacro: {XACRO_HINT}" if _looks_like_xacro(xml, source) else ""
+
+
 def check_xml(xml: str, source: str) -> None:
-    """Refuse text that is not well-formed XML with a <robot> root, before urdfdom sees it."""
+    """Refuse text that is not well-formed XML with a <robot> root, before urdfdom sees it.
+
+    A xacro file (``<xacro:...>`` elements, or a ``.xacro`` name that fails) is refused with
+    the hint to expand it first.
+    """
     try:
         root = etree.fromstring(xml.encode("utf-8"), etree.XMLParser(resolve_entities=False, no_network=True))
     except etree.XMLSyntaxError as exc:
-        raise InvalidURDF(source, f"is not well-formed XML ({exc})") from None
+        raise InvalidURDF(source, f"is not well-formed XML ({exc}){_hint(xml, source)}") from None
     if root.tag != "robot":
-        raise InvalidURDF(source, f"is XML but not URDF: its root element is <{root.tag}>, not <robot>")
+        raise InvalidURDF(source, f"is XML but not URDF: its root element is <{root.tag}>, not <robot>"
+                                  f"{_hint(xml, source)}")
+    xacro = sorted({etree.QName(el).localname for el in root.iter()
+                    if isinstance(el.tag, str) and "xacro" in (etree.QName(el).namespace or "")})
+    if xacro:
+        shown = ", ".join(f"<xacro:{name}>" for name in xacro[:3])
+        raise InvalidURDF(source, f"is a xacro file, not URDF (it has {shown} elements): {XACRO_HINT}")
 
 
 _STDERR_LOCK = threading.Lock()
@@ -116,4 +138,4 @@ def build_model(xml: str, source: str) -> pin.Model:
         with captured_stderr(log):
             return pin.buildModelFromXML(xml)
     except (RuntimeError, ValueError) as exc:
-        raise InvalidURDF(source, f"is not a valid URDF ({reason(exc, log)})") from None
+        raise InvalidURDF(source, f"is not a valid URDF ({reason(exc, log)}){_hint(xml, source)}") from None
