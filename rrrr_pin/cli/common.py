@@ -33,6 +33,7 @@ __all__ = [
     "ascii_float",
     "tcp_port",
     "check_distinct_outputs",
+    "same_file",
     "Terminated",
     "StdoutUnwritable",
     "print_json",
@@ -248,7 +249,8 @@ def tcp_port(text: str) -> int:
     return value
 
 
-def _same_file(a: str, b: str) -> bool:
+def same_file(a: str, b: str) -> bool:
+    """Whether two paths name one file (symlinks resolved, hard links too)."""
     try:
         if os.path.samefile(a, b):  # hard links too
             return True
@@ -268,7 +270,7 @@ def check_distinct_outputs(outputs: dict[str, str | None]) -> None:
     given = [(option, name) for option, name in outputs.items() if name]
     for i, (option, name) in enumerate(given):
         for other, earlier in given[:i]:
-            if _same_file(name, earlier):
+            if same_file(name, earlier):
                 raise InvalidInput(option, name, f"is the same file as {other} ({earlier}); give two different files")
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from ..errors import InvalidInput
 from ..io import check_output_path, resolve_output, write_all_atomic
-from .common import MAX_SAMPLES, output_file, positive_int, seed_int, whole_number
+from .common import MAX_SAMPLES, output_file, positive_int, same_file, seed_int, whole_number
 
 __all__ = ["register", "run", "DEFAULT_OUT"]
 
@@ -85,15 +85,6 @@ def _existing_markdown(name: str) -> str | None:
     return text
 
 
-def _same_file(a: str, b: str) -> bool:
-    try:
-        if os.path.samefile(a, b):  # hard links too
-            return True
-    except OSError:  # one of them does not exist yet
-        pass
-    return Path(a).resolve() == Path(b).resolve()
-
-
 def _out_dir(text: str) -> Path:
     path = Path(text)
     if path.exists() and not path.is_dir():
@@ -112,7 +103,7 @@ def run(args) -> int:
     from ..paper.reproduce import reproduce
     from ..robot.model import load
 
-    if args.json and args.markdown and _same_file(args.json, args.markdown):
+    if args.json and args.markdown and same_file(args.json, args.markdown):
         raise InvalidInput("--markdown", args.markdown, f"is the same file as --json ({args.json}); "
                            "give two different files")
     folder = Path(args.out).resolve()
