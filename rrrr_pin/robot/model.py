@@ -222,7 +222,7 @@ def _check_limits(model: pin.Model, source: str) -> None:
                                   f"limit {hi:g}")
 
 
-def _locks(model: pin.Model, lock, frame: int, source: str) -> dict[int, float]:
+def _locks(model: pin.Model, lock, source: str) -> dict[int, float]:
     """Joint index -> value [rad or m] of ``lock`` (joint name -> value), checked."""
     out = {}
     for name, value in dict(lock or {}).items():
@@ -265,8 +265,7 @@ def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, loc
         frame_name = ENDPOINT_FRAME
     if not full.existFrame(frame_name):
         raise UnknownFrame(frame_name, [f.name for f in full.frames])
-    frame_full = int(full.getFrameId(frame_name))
-    locks = _locks(full, lock, frame_full, source)
+    locks = _locks(full, lock, source)
     visual, collision, note = _geometry(full, xml, source, dirs, strict=False)
     reduced, locked = reduce_chain(full, frame_name, locks)
     q_ref = pin.neutral(full)

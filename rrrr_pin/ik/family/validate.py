@@ -46,6 +46,17 @@ ELBOW = 1e-4
 """|sin q3| below which the elbow counts as straight or folded (a pitch-window end)."""
 
 
+def _q1_allowance(x: float, y: float, error: float, reach: float) -> float:
+    """How far [rad] q1 is left free by a residual ``error`` [m] for a target at (x, y) [m] about the base axis.
+
+    The endpoint is within |e| of the target, so at a distance r +- |e| from the axis: the
+    angle between the two about the axis is at most 2 asin(|e| / (r - |e|)) (pi within 2|e|).
+    """
+    r = math.hypot(x, y)
+    slack = error + 1e-15 * reach
+    return math.pi if r <= 2.0 * slack else 2.0 * math.asin(min(1.0, slack / (r - slack)))
+
+
 def _difference(q, closed, target, arm, error: float) -> float:
     """max |wrap(q - closed)| over the joints, q1 measured against its own allowance.
 
@@ -55,12 +66,7 @@ def _difference(q, closed, target, arm, error: float) -> float:
     if closed is None:
         return math.inf
     diff = np.abs(angle_distance(q, closed))
-    r = math.hypot(target[0], target[1])
-    slack = error + 1e-15 * arm.reach
-    # The endpoint is within |e| of the target, so at a distance r +- |e| from the axis: the
-    # angle between the two about the axis is at most 2 asin(|e| / (r - |e|)).
-    q1_allowance = math.pi if r <= 2.0 * slack else 2.0 * math.asin(min(1.0, slack / (r - slack)))
-    diff[0] = max(0.0, diff[0] - q1_allowance)
+    diff[0] = max(0.0, diff[0] - _q1_allowance(target[0], target[1], error, arm.reach))
     return float(np.max(diff))
 
 
@@ -117,11 +123,8 @@ def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: floa
     if not inside:
         return None
     closed = (plane[0], *(plus if branch.sign > 0 else minus)[:3])
-    distance = math.hypot(tx, ty)
-    slack = error + 1e-15 * arm.reach
-    allowance = math.pi if distance <= 2.0 * slack else 2.0 * math.asin(min(1.0, slack / (distance - slack)))
     diffs = [abs(difference(wrap(a), wrap(b))) for a, b in zip((t1, t2, t3, t4), closed, strict=True)]
-    diffs[0] = max(0.0, diffs[0] - allowance)
+    diffs[0] = max(0.0, diffs[0] - _q1_allowance(tx, ty, error, arm.reach))
     worst = max(diffs)
     if worst > q_tol:
         return None
