@@ -17,6 +17,10 @@ __all__ = ["as_vector", "as_point", "as_points", "as_scalar", "as_xyz", "per_tar
            "check_count", "check_flag", "check_rng", "check_model_data", "target_rows"]
 
 
+_FLOAT64 = np.dtype(np.float64)
+"""The native float64 dtype: a float array's dtype is this object (compared by identity on the hot path)."""
+
+
 def as_vector(value, *, size: int, what: str) -> np.ndarray:
     """``value`` as a float array whose last axis has ``size`` finite entries.
 
@@ -78,6 +82,9 @@ def check_count(value, what: str, *, minimum: int = 0) -> int:
 
 def as_point(value, *, size: int, what: str) -> np.ndarray:
     """One vector of ``size`` finite numbers, shape (size,) (InvalidInput otherwise)."""
+    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (size,) and all(
+            map(math.isfinite, value.tolist())):
+        return value  # the hot path of as_vector's, without its second look at the shape
     array = as_vector(value, size=size, what=what)
     if array.shape != (size,):
         raise InvalidInput(what, value, f"must be one vector of {size} values, got shape {array.shape}")

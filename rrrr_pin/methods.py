@@ -32,7 +32,7 @@ from .checks import as_point, as_vector, target_rows
 from .errors import InvalidInput, RrrrPinError
 from .ik import family
 from .ik.batch import newton_batch
-from .ik.family.arms import closest_on, min_norm_on, reachable_target, validate_on
+from .ik.family.arms import closest_on, min_norm_on, reachable_target, task_space_on, validate_on
 from .ik.newton import NewtonOptions, newton_kernel
 from .ik.result import IKResult, Status
 from .paper import geometric
@@ -199,6 +199,11 @@ def _method(method: str) -> Method:
     return spec
 
 
+def _float4(q) -> bool:
+    """``q`` is a finite float array (4,) (what :func:`rrrr_pin.ik.family.validate` would check)."""
+    return type(q) is np.ndarray and q.shape == (4,) and q.dtype == np.float64 and all(map(math.isfinite, q.tolist()))
+
+
 def _finish(robot: Robot, spec: Method, result: IKResult, check: bool) -> IKResult:
     """Pinocchio's FK error of the answer [m] and the family's verdict on it (``check``)."""
     q = result.q
@@ -209,7 +214,11 @@ def _finish(robot: Robot, spec: Method, result: IKResult, check: bool) -> IKResu
         position = pin.updateFramePlacement(robot.model, data, robot.frame_id).translation
         changes["residual"] = float(np.linalg.norm(position - result.target))
     if check:
-        verdict = validate_on(robot, q, result.target, tol=spec.validate_tol)
+        tol = spec.validate_tol
+        if robot.links is not None and _float4(q):  # the solver's own answer: validated without re-checking
+            verdict = family.validate_checked(q, result.target, family.arm_of(robot.links), q_tol=tol, p_tol=tol)
+        else:
+            verdict = validate_on(robot, q, result.target, tol=tol)
         if verdict is not None:
             changes.update(validation=verdict, branch=verdict.branch, pitch=verdict.pitch)
     return result.evolve(**changes) if changes else result
@@ -228,6 +237,8 @@ def solve(
     tol: float | None = None,
     max_iter: int | None = None,
     respect_limits: bool | None = None,
+    pitch: float | None = None,
+    branch=None,
 ) -> IKResult:
     """Solve the position IK of ``robot``'s endpoint for ``target`` [m] with ``method``.
 
@@ -248,6 +259,10 @@ def solve(
         max_iter: older shorthand for the options' iteration cap (default 100 for
             ``newton``, 100000 for ``paper``).
         respect_limits: older shorthand: ``newton`` keeps iterates inside the URDF's joint limits.
+        pitch: fix the redundancy: the last link's pitch t2 + t3 + t4 [rad] (``identify``'s), the
+            answer being the exact closed-form member there; ``branch``: ``"front,up"``/``"front/up"``
+            or a Branch. ``newton``, ``closest``, ``min-norm`` only: see
+            :func:`rrrr_pin.ik.family.arms.task_space_on` (an infeasible pitch: InvalidInput with the windows).
 
     Returns:
         An :class:`~rrrr_pin.ik.result.IKResult`; its ``residual`` is Pinocchio's
@@ -275,6 +290,11 @@ def solve(
     else:
         seed = default_guess(robot)
         seed_deg = np.array(PAPER_GUESS_DEG) if robot.links is not None else np.degrees(seed)
+    if pitch is not None or branch is not None:
+        limits = bool(getattr(opts, "respect_limits", False))
+        return _finish(robot, spec, task_space_on(robot, method, target, seed, limits=limits, pitch=pitch,
+                       branch=branch, tol=spec.validate_tol,
+                       newton=lambda s: spec.run(robot, target, s, np.degrees(s), opts, record)), check)
     return _finish(robot, spec, spec.run(robot, target, seed, seed_deg, opts, record), check)
 
 

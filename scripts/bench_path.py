@@ -42,6 +42,10 @@ def main() -> int:
                        len(targets), args.runs)
         print(f"solve_path {policy:10s} {len(targets)}-point circle: {us:6.2f} us/point "
               f"(median of {args.runs}; max FK error {err:.1e} m; {len(sol.breaks)} breaks)")
+    line = path.line_path([1.5, -1.0, 2.5], [-1.8, 0.5, 1.5], steps=2400)  # the paper's P1 -> P2
+    for policy in path.PITCH_POLICIES:
+        ms = per_point(lambda p=policy: path.solve_path(line, PAPER_LINKS, pitch_policy=p), 1, args.runs) / 1e3
+        print(f"solve_path {policy:10s} P1 -> P2 line, 2400 points: {ms:8.1f} ms (median of {args.runs})")
     few = targets[:200]
     sol = path.solve_path(few, PAPER_LINKS)
 

@@ -1,4 +1,4 @@
-"""Make the README's viewer screenshot: the paper's target solved, all four branches, rendered headless.
+"""Make one viewer screenshot: a target solved, all four branches, rendered headless (any arm, any target).
 
     .venv/bin/python scripts/view.py [--html docs/view.html] [--png docs/view.png] [X Y Z]
     .venv/bin/python scripts/view.py --urdf robots/open_manipulator_x_description/urdf/open_manipulator_x.urdf \
@@ -7,7 +7,7 @@
 Builds the scene through the Python API (what ``rrrr-pin view X Y Z --all-branches
 --animate`` shows), exports meshcat's static HTML, and renders it in headless Chromium
 (tests/browser.py; Debian's ``chromium`` package) at the animation's last frame.
-Exits on its own.
+Exits on its own. The README's three screenshots are made by scripts/screenshots.py.
 """
 
 from __future__ import annotations

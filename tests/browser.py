@@ -109,6 +109,23 @@ def wait_for_meshes(page, prefix: str, count: int, *, timeout: float = 20.0) -> 
         time.sleep(0.1)
 
 
+def wait_for_scene(page, *, timeout: float = 20.0) -> None:
+    """Wait until the page's scene is complete (the exported page loads its commands in no fixed order).
+
+    That is: the overlay has read the scene's description, its animation (if any) is loaded,
+    and the number of drawn objects has stopped changing.
+    """
+    page.wait_for_function("() => window.rrrrOverlay && window.rrrrOverlay.fitted > 0", timeout=timeout * 1000)
+    page.wait_for_function("() => !window.rrrrOverlay.info.steps.length || window.viewer.animator.actions.length",
+                           timeout=timeout * 1000)
+    deadline, last, same = time.monotonic() + timeout, -1, 0
+    while same < 3 and time.monotonic() < deadline:
+        count = len(scene_objects(page, "rrrr"))
+        same = same + 1 if count == last else 0
+        last = count
+        time.sleep(0.05)
+
+
 def settle(page, frames: int = 5) -> None:
     """Let the viewer render a few animation frames."""
     page.evaluate("""(n) => new Promise((done) => {
@@ -144,6 +161,7 @@ def render_html(html_path: Path, png_path: Path | None = None, *, wait_frames: i
         page.goto(Path(html_path).resolve().as_uri(), wait_until="load", timeout=30_000)
         page.wait_for_function("() => window.viewer && window.viewer.scene", timeout=20_000)
         wait_for_meshes(page, "rrrr/arm", 10)
+        wait_for_scene(page)
         seek_end(page)
         settle(page, wait_frames)
         return screenshot(page, png_path)

@@ -13,8 +13,10 @@ from rrrr_pin.bench import (
     comparisons,
     format_comparisons,
     format_table,
+    from_json,
     run,
     suite,
+    timing,
 )
 from rrrr_pin.cli import main
 
@@ -74,11 +76,37 @@ def test_repeat_batch_warms_up_small_and_stops_after_a_slow_call():
         calls.append(k)
         return k
 
-    out, per = suite._repeat_batch(fn, 5_000, 3)
-    assert calls == [suite.WARMUP_TARGETS, 5_000, 5_000, 5_000] and out == 5_000 and len(per) == 3
+    out, per = timing.repeat_batch(fn, 5_000, 3)
+    assert calls == [timing.WARMUP_TARGETS, 5_000, 5_000, 5_000] and out == 5_000 and len(per) == 3
     calls.clear()
-    out, per = suite._repeat_batch(fn, 5_000, 3, slow_s=0.0)  # every call is "slow": timed once
-    assert calls == [suite.WARMUP_TARGETS, 5_000] and len(per) == 1 and per[0] > 0
+    out, per = timing.repeat_batch(fn, 5_000, 3, slow_s=0.0)  # every call is "slow": timed once
+    assert calls == [timing.WARMUP_TARGETS, 5_000] and len(per) == 1 and per[0] > 0
+
+
+def test_alternating_timing_takes_every_case_in_turns_of_a_chunk():
+    log = []
+
+    def solver(name):
+        def fn(x):
+            log.append((name, x))
+            return (name, x)
+        return fn
+
+    cases = [(i,) for i in range(7)]
+    out = timing.time_alternating({"a": solver("a"), "b": solver("b")}, cases, chunk=3, warmup=2)
+    # Warm-up (untimed) first, then a's chunk, b's chunk, and so on; the last chunk is short.
+    assert log == ([("a", 0), ("a", 1), ("b", 0), ("b", 1)] + [("a", i) for i in (0, 1, 2)]
+                   + [("b", i) for i in (0, 1, 2)] + [("a", i) for i in (3, 4, 5)] + [("b", i) for i in (3, 4, 5)]
+                   + [("a", 6), ("b", 6)])
+    for name in "ab":
+        answers, times = out[name]
+        assert answers == [(name, i) for i in range(7)]  # in case order, one per case
+        assert times.shape == (7,) and np.all(times >= 0)
+
+
+def test_the_goal_rows_are_timed_alternately(report):
+    """newton and solve-newton (and rtb's ETS row, when installed) are measured in the same turns."""
+    assert "alternately" in report.row("newton").note
 
 
 def _synthetic(**medians) -> BenchReport:
@@ -138,3 +166,13 @@ def test_cli_refuses_a_bad_json_path_before_running(capsys, tmp_path):
     code = main(["bench", "--quick", "--json", str(tmp_path / "missing" / "b.json")])
     err = capsys.readouterr().err
     assert code == 2 and err.startswith("error: ") and "missing" in err
+
+
+def test_a_saved_run_reads_back_to_the_same_tables(report):
+    """What scripts/bench_goals.py prints for docs/PERFORMANCE.md is the run's own table."""
+    payload = json.loads(json.dumps({"machine": report.machine, "noise": report.noise,
+                                     "results": [r.as_json() for r in report.rows]}, allow_nan=False))
+    again = from_json(payload)
+    assert [r.solver for r in again.rows] == [r.solver for r in report.rows]
+    assert format_comparisons(again) == format_comparisons(report)
+    assert format_table(again) == format_table(report)

@@ -107,6 +107,13 @@ def test_missing_csv_is_one_line_error(tmp_path, capsys):
     ["line", "1", "0", "2", "1", "1", "2", "--max-joint-step", "-3"],
     ["line", "1", "0", "2", "1", "1", "2", "--pitch", "10"],
     ["line", "1", "0", "2", "1", "1", "2", "--plot", "plot.bmp"],
+    ["line", "1", "0", "2", "1", "1", "2", "--vmax", "90"],
+    ["line", "1", "0", "2", "1", "1", "2", "--amax", "90"],
+    ["line", "1", "0", "2", "1", "1", "2", "--time", "--vmax", "0"],
+    ["line", "1", "0", "2", "1", "1", "2", "--time", "--vmax", "1", "2"],
+    ["line", "1", "0", "2", "1", "1", "2", "--branch", "front"],
+    ["line", "1", "0", "2", "1", "1", "2", "--branch", "front,left"],
+    ["line", "1", "0", "2", "1", "1", "2", "--pitch-policy", "fastest"],
 ])
 def test_bad_arguments_are_one_line_errors(capsys, argv):
     code, out, err = run(capsys, "path", *argv)
@@ -200,3 +207,82 @@ def test_a_large_newton_deviation_is_not_called_agreement(capsys, monkeypatch):
     assert int(match[1]) >= 1 and float(match[2]) > 10 and float(match[2]) > float(match[3])
     code, out, _ = run(capsys, *argv, "--json")
     assert code == 1 and json.loads(out)["cross_check_agrees"] is False
+
+
+P1_P2 = ["line", "1.5", "-1", "2.5", "-1.8", "0.5", "1.5"]
+
+
+def test_smooth_is_the_default_policy_and_min_motion_stays(capsys):
+    code, out, err = run(capsys, "path", *P1_P2, "--steps", "1200", "--json")
+    assert code == 0, err
+    smooth = json.loads(out)
+    assert smooth["pitch_policy"] == "smooth" and smooth["breaks"] == [] and smooth["cross_check_agrees"]
+    code, out, _ = run(capsys, "path", *P1_P2, "--steps", "1200", "--json", "--pitch-policy", "min-motion")
+    greedy = json.loads(out)
+    assert greedy["pitch_policy"] == "min-motion"
+    assert smooth["max_joint_step_deg"] < greedy["max_joint_step_deg"] / 5  # 0.6 deg against 6.6 deg
+
+
+@pytest.mark.parametrize("text", ["back,down", "back/down"])
+def test_branch_keeps_the_path_on_it(capsys, text):
+    for policy in ("smooth", "min-motion", "constant"):
+        code, out, err = run(capsys, "path", *CIRCLE, "--branch", text, "--pitch-policy", policy, "--json")
+        assert code == 0, err
+        assert {(p["branch"]["shoulder"], p["branch"]["elbow"]) for p in json.loads(out)["points"]} == {("back",
+                                                                                                          "down")}
+
+
+def test_time_adds_t_qd_and_the_duration(tmp_path, capsys):
+    out_csv, out_png = tmp_path / "traj.csv", tmp_path / "timed.png"
+    code, out, err = run(capsys, "path", *P1_P2, "--steps", "200", "--time", "--vmax", "90", "--amax", "180",
+                         "--json", "--csv", str(out_csv), "--plot", str(out_png))
+    assert code == 0, err
+    obj = json.loads(out)
+    t = np.array([p["t"] for p in obj["points"]])
+    qd = np.array([p["qd_deg"] for p in obj["points"]])
+    q = np.unwrap(np.radians([p["q_deg"] for p in obj["points"]]), axis=0)
+    assert t[0] == 0 and np.all(np.diff(t) > 0) and obj["duration_s"] == pytest.approx(t[-1])
+    assert obj["vmax_deg_s"] == [90.0] * 4 and obj["amax_deg_s2"] == [180.0] * 4
+    assert np.abs(np.degrees(np.diff(q, axis=0)) / np.diff(t)[:, None]).max() <= 90 * 1.02
+    assert np.abs(qd).max() <= 90 * 1.02
+    rows = list(csv.DictReader(out_csv.open(encoding="utf-8")))
+    np.testing.assert_allclose([float(r["t"]) for r in rows], t, rtol=0, atol=0)
+    np.testing.assert_allclose([[float(r[f"qd{k}_deg"]) for k in range(1, 5)] for r in rows], qd, rtol=0, atol=0)
+    assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    code, out, _ = run(capsys, "path", *P1_P2, "--steps", "200", "--time")
+    assert code == 0 and re.search(r"^duration        \S+ s \(toppra, within vmax 360 360 360 360 deg/s", out, re.M)
+    code, out, _ = run(capsys, "path", *P1_P2, "--steps", "200", "--json")
+    assert "duration_s" not in json.loads(out) and "t" not in json.loads(out)["points"][0]
+
+
+def test_time_defaults_to_the_urdf_velocity_limits(tmp_path, capsys):
+    urdf = tmp_path / "arm.urdf"
+    code, _, err = run(capsys, "urdf", "--velocity", "45", "30", "60", "90", "-o", str(urdf))
+    assert code == 0, err
+    code, out, err = run(capsys, "path", *CIRCLE, "--urdf", str(urdf), "--time", "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    np.testing.assert_allclose(obj["vmax_deg_s"], [45, 30, 60, 90])
+    np.testing.assert_allclose(obj["amax_deg_s2"], [90, 60, 120, 180])  # vmax / 0.5 s
+    qd = np.array([p["qd_deg"] for p in obj["points"]])
+    assert np.all(np.abs(qd) <= 1.02 * np.array([45, 30, 60, 90]))
+
+
+def _animation_end_ms(html: str) -> float:
+    commands = [umsgpack.unpackb(base64.b64decode(blob)) for blob in
+                re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"', html)]
+    animation = next(c for c in commands if c.get("type") == "set_animation")
+    return max(k["time"] for a in animation["animations"] for track in a["clip"]["tracks"] for k in track["keys"])
+
+
+def test_a_timed_path_animates_in_real_time(tmp_path, capsys):
+    ends, durations = [], []
+    for vmax in ("90", "45"):
+        out = tmp_path / f"path{vmax}.html"
+        code, text, err = run(capsys, "path", *P1_P2, "--steps", "100", "--time", "--vmax", vmax, "--json",
+                              "--html", str(out))
+        assert code == 0, err
+        durations.append(json.loads(text.split("\nwrote ")[0])["duration_s"])
+        ends.append(_animation_end_ms(out.read_text(encoding="utf-8")))
+    assert durations[1] > 1.5 * durations[0]
+    assert ends[1] - ends[0] == pytest.approx(1000 * (durations[1] - durations[0]), abs=50)

@@ -88,3 +88,74 @@ def test_real_command_line(tmp_path):
     assert bad.stdout == ""
     assert bad.stderr.count("\n") == 1 and bad.stderr.startswith("error: ") and "-0.5" in bad.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+LIMITS_DEG = ["-90", "90", "-10", "120", "-150", "0", "-100", "100"]
+
+
+def _limited(tmp_path, capsys):
+    target = tmp_path / "limited.urdf"
+    assert main(["urdf", "--limits", *LIMITS_DEG, "--velocity", "45", "-o", str(target)]) == 0
+    capsys.readouterr()
+    return target
+
+
+def test_limits_and_velocity_options(tmp_path, capsys):
+    import numpy as np
+
+    robot = load(_limited(tmp_path, capsys))
+    lo, hi = np.radians([float(v) for v in LIMITS_DEG[0::2]]), np.radians([float(v) for v in LIMITS_DEG[1::2]])
+    np.testing.assert_allclose(robot.model.lowerPositionLimit, lo, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(robot.model.upperPositionLimit, hi, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(robot.model.velocityLimit, np.radians([45] * 4), rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--limits", "10", "-10", "0", "1", "0", "1", "0", "1"], "j1"),
+    (["--limits", "0", "1", "0", "1", "0", "1", "0"], "--limits"),
+    (["--velocity", "1", "2"], "--velocity"),
+    (["--velocity", "0"], "j1"),
+    (["--limits", "nan", "1", "0", "1", "0", "1", "0", "1"], "nan"),
+])
+def test_bad_limits_are_one_line_errors(tmp_path, capsys, argv, needle):
+    target = tmp_path / "x.urdf"
+    code = main(["urdf", *argv, "-o", str(target)])
+    _, err = capsys.readouterr()
+    assert code == 2 and err.startswith("error: ") and err.count("\n") == 1 and needle in err, err
+    assert not target.exists()
+
+
+def test_limits_do_not_apply_to_a_read_urdf(tmp_path, capsys):
+    urdf = _limited(tmp_path, capsys)
+    code = main(["urdf", "--urdf", str(urdf), "--velocity", "10"])
+    _, err = capsys.readouterr()
+    assert code == 2 and "--urdf" in err and err.count("\n") == 1
+
+
+TARGET = [1.5, 0.5, 2.5]  # min-norm and closest's unlimited answers break these limits
+
+
+def _inside(robot, q) -> bool:
+    import numpy as np
+
+    model = robot.model
+    return bool(np.all(q >= model.lowerPositionLimit - 1e-9) and np.all(q <= model.upperPositionLimit + 1e-9))
+
+
+def test_newton_keeps_the_generated_limits(tmp_path, capsys):
+    from rrrr_pin.methods import solve
+
+    robot = load(_limited(tmp_path, capsys))
+    result = solve(robot, TARGET, method="newton", guess_deg=[0, 30, -60, 0], respect_limits=True)
+    assert result.converged and _inside(robot, result.q)
+
+
+@pytest.mark.parametrize("method", ["closest", "min-norm"])
+def test_every_method_keeps_the_generated_limits(tmp_path, capsys, method):
+    from rrrr_pin.methods import solve
+
+    robot = load(_limited(tmp_path, capsys))
+    unlimited = solve(load(), TARGET, method=method, guess_deg=[0, 0, 30, 0])
+    assert not _inside(robot, unlimited.q)  # without limits the answer is outside them
+    result = solve(robot, TARGET, method=method, guess_deg=[0, 0, 30, 0])
+    assert _inside(robot, result.q)

@@ -51,6 +51,7 @@ def test_html_export_shows_the_solved_arm_at_the_target(tmp_path):
         page.goto(out.resolve().as_uri(), wait_until="load", timeout=30_000)
         page.wait_for_function("() => window.viewer && window.viewer.scene", timeout=20_000)
         browser.wait_for_meshes(page, "rrrr/arm", 10)
+        browser.wait_for_scene(page)
         browser.seek_end(page)
         # FK(IK(x)) = x, measured in the page: the solid arm's endpoint is on the target.
         np.testing.assert_allclose(browser.arm_point(page, ENDPOINT), [1.5, -1.0, 2.5], atol=1e-5)
@@ -144,3 +145,49 @@ def test_all_branches_scene_has_one_ghost_per_other_branch():
     assert len(labels) == len(set(labels)) >= 3 and str(result.branch) not in labels
     for ghost in scene.ghosts:  # every ghost reaches the target too (closed-form FK)
         np.testing.assert_allclose(fk_position(ghost.q, robot.links), [1.5, -1.0, 2.5], atol=1e-8)
+
+
+def _animation_options(html: str) -> dict:
+    """The options of the page's set_animation command (decoded from the exported commands)."""
+    import base64
+
+    import umsgpack
+
+    commands = [umsgpack.unpackb(base64.b64decode(blob)) for blob in
+                re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"', html)]
+    (animation,) = [c for c in commands if c.get("type") == "set_animation"]
+    return animation["options"]
+
+
+@pytest.mark.parametrize("once", [False, True])
+def test_the_animation_loops_unless_once(tmp_path, once):
+    out = tmp_path / "scene.html"
+    code = main(["view", *TARGET, "--animate", *(["--once"] if once else []), "--html", str(out)])
+    assert code == 0
+    options = _animation_options(out.read_text(encoding="utf-8"))
+    assert options["play"] is True
+    assert options["repetitions"] == (1 if once else float("inf"))
+
+
+def test_the_panel_rows_carry_the_solve():
+    from rrrr_pin.cli.view_cmd import scene_for
+    from rrrr_pin.methods import solve
+    from rrrr_pin.robot.model import load
+
+    robot = load()
+    result = solve(robot, [1.5, -1.0, 2.5])
+    rows = dict(scene_for(robot, result).panel)
+    assert rows["method"] == result.method and rows["branch"] == str(result.branch)
+    assert [float(v) for v in rows["q"].removesuffix(" deg").split()] == pytest.approx(np.degrees(result.q),
+                                                                                      abs=5e-4)
+    assert float(rows["position error"].removesuffix(" m")) == pytest.approx(result.position_error, rel=5e-3)
+    assert float(rows["pitch"].removesuffix(" deg")) == pytest.approx(np.degrees(result.pitch), abs=5e-4)
+
+
+@pytest.mark.parametrize("once", [False, True])
+def test_a_path_animation_loops_unless_once(tmp_path, capsys, once):
+    out = tmp_path / "path.html"
+    code = main(["path", "line", "1", "0", "2.5", "2", "1", "2", "--steps", "7", *(["--once"] if once else []),
+                 "--html", str(out)])
+    assert code == 0, capsys.readouterr().err
+    assert _animation_options(out.read_text(encoding="utf-8"))["repetitions"] == (1 if once else float("inf"))

@@ -258,3 +258,28 @@ def test_generic_arms_from_example_robot_data(name):
         pin.framesForwardKinematics(model, check, result.q)
         assert np.linalg.norm(check.oMf[fid].translation - target) < 1e-10
         assert np.all(result.q >= model.lowerPositionLimit) and np.all(result.q <= model.upperPositionLimit)
+
+
+def test_wrap_angles_keeps_in_range_angles_exactly_and_wraps_the_others():
+    robot = rmodel.load()
+    q = np.array([math.pi, -math.pi + 1e-12, 0.1 + 2 * math.pi, -4.0])
+    wrapped = wrap_angles(q, robot.model)
+    assert wrapped[0] == math.pi and wrapped[1] == q[1]  # already in (-pi, pi]: untouched
+    assert wrapped[2] == pytest.approx(0.1, abs=1e-15) and wrapped[3] == pytest.approx(2 * math.pi - 4.0, abs=1e-15)
+
+
+def test_trusted_result_equals_the_checked_constructor():
+    q, target = np.array([0.1, 0.2, 0.3, 0.4]), np.array([1.0, 0.0, 2.0])
+    fast = IKResult.trusted(q=q, status=Status.CONVERGED, iterations=3, residual=1e-11, method="newton",
+                            target=target, restarts=1)
+    slow = IKResult(q=q, status=Status.CONVERGED, iterations=3, residual=1e-11, method="newton", target=target,
+                    restarts=1)
+    assert fast.__dict__.keys() == slow.__dict__.keys()
+    assert all(fast.__dict__[k] is slow.__dict__[k] for k in slow.__dict__)
+    assert fast.converged and fast.evolve(pitch=0.5).pitch == 0.5
+    with pytest.raises(TypeError):
+        IKResult.trusted(q=q, status=Status.CONVERGED, iterations=3)  # residual missing
+    with pytest.raises(TypeError):
+        IKResult.trusted(q=q, status=Status.CONVERGED, iterations=3, residual=0.0, colour="red")
+    with pytest.raises(TypeError):
+        fast.evolve(colour="red")

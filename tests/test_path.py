@@ -67,7 +67,7 @@ def test_joint_step_is_bounded_by_the_jacobian_and_halves_with_the_step(seed):
     largest = []
     for steps in (201, 401, 801):
         pts = path.circle_path(centre, radius, normal=normal, steps=steps)
-        sol = path.solve_path(pts, L)
+        sol = path.solve_path(pts, L, pitch_policy="min-motion")
         h = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         bound = h / _sigma_min(sol.q[1:])
         assert np.all(sol.joint_step[1:] <= 1.3 * bound + 1e-12)
@@ -88,7 +88,7 @@ def test_no_branch_flip_on_paths_that_do_not_need_one(seed):
 
 def test_min_motion_is_the_nearest_member_by_brute_force():
     pts = path.circle_path([1.2, 0.3, 2.4], 0.5, steps=20)
-    sol = path.solve_path(pts, L)
+    sol = path.solve_path(pts, L, pitch_policy="min-motion")
     grid = np.linspace(-math.pi, math.pi, 60_001)
     for i in range(1, len(pts)):
         q, valid = solve_at_pitch_batch(np.repeat(pts[i][None], len(grid), 0), grid, L)
@@ -103,7 +103,7 @@ def test_min_motion_is_the_nearest_member_by_brute_force():
 def test_crossing_the_base_axis_switches_shoulder_without_a_jump():
     """Through x = y = 0 the front shoulder's q1 must turn by pi; the back shoulder continues."""
     pts = path.line_path([-1.0, 0.0, 2.5], [1.0, 0.0, 2.5], steps=41)  # point 20 is on the axis
-    sol = path.solve_path(pts, L)
+    sol = path.solve_path(pts, L, pitch_policy="min-motion")
     assert np.abs(fk_position(sol.q, L) - pts).max() < 1e-10
     kinds = [(b.index, b.kind) for b in sol.breaks]
     assert kinds == [(21, "branch")]

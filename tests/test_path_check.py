@@ -30,7 +30,7 @@ def test_newton_lands_within_second_order_of_min_motion(robot):
     worst = []
     for steps in (101, 201):
         pts = path.circle_path([0.9, -0.8, 2.6], 0.4, normal=[0.3, 1.0, 0.5], steps=steps)
-        sol = path.solve_path(pts, L)
+        sol = path.solve_path(pts, L, pitch_policy="min-motion")
         check = cross_check(sol, robot.model, robot.data, robot.frame_id)
         worst.append(check.deviation[1:].max())
         assert np.all(check.deviation[1:] < 0.2 * sol.joint_step[1:] + 1e-9)

@@ -20,7 +20,9 @@ from rrrr_pin.kinematics.planar import (
     ArmGeometry,
     base_solve,
     base_solve_array,
+    fk_point,
     solve_array,
+    solve_both_array,
     solve_pair,
     windows,
     windows_array,
@@ -126,6 +128,28 @@ def test_the_array_form_equals_the_scalar_twin(arm, X, Z, phi):
         assert bool(ok[0]) == (one is not None)
         if one is not None:
             np.testing.assert_allclose([t1[0], XX[0], ZZ[0]], one, atol=1e-15)
+
+
+@settings(max_examples=200, deadline=None)
+@given(arm=arms, X=st.floats(-3, 3), Z=st.floats(-3, 3), phi=st.floats(-4, 4))
+def test_the_cheap_both_elbow_form_equals_the_array_form_modulo_a_turn(arm, X, Z, phi):
+    both = solve_both_array(arm, np.full(3, X), np.full(3, Z), np.full(3, phi))
+    for k, sign in enumerate((-1.0, 1.0)):
+        t2, t3, t4, inside, d2, d3 = solve_array(arm, np.full(3, X), np.full(3, Z), np.full(3, phi), sign,
+                                                 derivative=True)
+        one = solve_both_array(arm, np.full(3, X), np.full(3, Z), np.full(3, phi), np.full(3, sign))
+        for got in (np.array(both)[:, k], np.array(one)):
+            for a, b in ((got[0], t2), (got[1], t3), (got[2], t4)):
+                np.testing.assert_allclose(np.remainder(a - b + math.pi, 2 * math.pi) - math.pi, 0.0, atol=1e-12)
+            finite = np.isfinite(d2) & (np.abs(d2) < 1e6) & (np.abs(d3) < 1e6)
+            np.testing.assert_allclose(got[3][finite], d2[finite], rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(got[4][finite], d3[finite], rtol=1e-9, atol=1e-9)
+
+
+@settings(max_examples=200, deadline=None)
+@given(arm=arms, q=joint_vectors)
+def test_the_plain_math_fk_is_the_transform_chain(arm, q):
+    np.testing.assert_allclose(fk_point(arm, q), independent_fk(arm, q), atol=1e-12)
 
 
 @settings(max_examples=200, deadline=None)

@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 
 import rrrr_pin
 from rrrr_pin.ik.tolerance import default_tol
+from rrrr_pin.kinematics.dh import LinkLengths, fk_position
 
 METHODS = ("newton", "closest", "min-norm")
 
@@ -95,3 +96,18 @@ def test_the_reviewed_arms_on_their_shells():
             target = _target(links, tuple(rng.standard_normal(3)), where, 0.0)
             result = rrrr_pin.solve(arm, target)
             _check_solved(result, links)
+
+
+def test_a_restart_that_reaches_the_fold_is_polished_too():
+    """Found by the property above: the inner shell of a folded wrist (a2 - a3 - a4), from q = 0.
+
+    The first attempt stalls on the stretched arm (its polish cannot help there); two restarts end
+    next to the fold (3.6e-8 and 4.5e-10 m, the Jacobian near-singular), where the polish reaches
+    the floor: the answer must converge, judged by eq. 1.
+    """
+    links = (1.0, 1.0, 0.1, 0.001)
+    arm = _arm(links)
+    target = _target(links, (0.0, 1.0, 0.0), "inner", 0.0)
+    result = rrrr_pin.solve(arm, target, guess=np.zeros(4))
+    _check_solved(result, links)
+    assert np.linalg.norm(fk_position(result.q, LinkLengths(*links)) - target) < 1e-10

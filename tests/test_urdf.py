@@ -287,3 +287,46 @@ def test_build_robot_returns_yourdfpy_robot():
     robot = build_robot(LinkLengths(1.2, 0.4, 0.9, 0.3), name="x")
     assert isinstance(robot, Robot) and robot.name == "x"
     assert [j.name for j in robot.joints] == [*JOINT_NAMES, "endpoint_joint"]
+
+
+LIMITS = [(-1.5, 1.5), (-0.2, 2.1), (-2.6, 0.0), (-1.7, 1.7)]  # rad
+
+
+def test_joint_limits_and_velocities_are_written_and_read_back(tmp_path):
+    from rrrr_pin.robot.model import load
+
+    path = tmp_path / "limited.urdf"
+    path.write_text(urdf_string(PAPER_LINKS, limits=LIMITS, velocity=[0.5, 0.6, 0.7, 0.8]), encoding="utf-8")
+    robot = load(path)
+    np.testing.assert_array_equal(robot.model.lowerPositionLimit, [lo for lo, _ in LIMITS])
+    np.testing.assert_array_equal(robot.model.upperPositionLimit, [hi for _, hi in LIMITS])
+    np.testing.assert_array_equal(robot.model.velocityLimit, [0.5, 0.6, 0.7, 0.8])
+    assert robot.links.as_tuple() == pytest.approx(PAPER_LINKS.as_tuple(), abs=1e-12)
+    one = load_xml(urdf_string(PAPER_LINKS, velocity=1.25), tmp_path)
+    np.testing.assert_array_equal(one.model.velocityLimit, [1.25] * 4)
+    np.testing.assert_array_equal(one.model.upperPositionLimit, [math.pi] * 4)  # the default limits stay
+    assert urdf_string(PAPER_LINKS, limits=None, velocity=None) == urdf_string(PAPER_LINKS)
+
+
+def load_xml(xml, tmp_path):
+    from rrrr_pin.robot.model import load
+
+    path = tmp_path / "other.urdf"
+    path.write_text(xml, encoding="utf-8")
+    return load(path)
+
+
+@pytest.mark.parametrize("limits, velocity", [
+    ([(1.0, -1.0)] + LIMITS[1:], None),
+    ([(0.0, 0.0)] + LIMITS[1:], None),
+    ([(math.nan, 1.0)] + LIMITS[1:], None),
+    (LIMITS[:3], None),
+    (None, [1.0, 2.0]),
+    (None, 0.0),
+    (None, [1.0, 1.0, math.inf, 1.0]),
+])
+def test_bad_joint_limits_are_typed_errors(limits, velocity):
+    from rrrr_pin.errors import InvalidInput
+
+    with pytest.raises(InvalidInput):
+        urdf_string(PAPER_LINKS, limits=limits, velocity=velocity)

@@ -129,3 +129,18 @@ def test_an_answer_turned_by_pi_just_off_the_base_axis_is_validated():
     assert np.linalg.norm(fk_position(q, links) - target) < 1e-15
     verdict = validate(q, target, links)
     assert verdict.ok and verdict.singular and verdict.branch.shoulder == "back", verdict
+
+
+def test_validate_checked_gives_validates_verdict_on_checked_inputs():
+    """The trusted entry point (what solve() calls after its own checks) is validate() without the checks."""
+    geometry = family.arm_of(PAPER_LINKS)
+    rng = np.random.default_rng(11)
+    for _ in range(100):
+        q = rng.uniform(-math.pi, math.pi, 4)
+        target = fk_position(q, PAPER_LINKS) + rng.normal(0, 2e-11, 3)
+        a = validate(q, target, PAPER_LINKS)
+        b = family.validate_checked(q, target, geometry)
+        assert (a.ok, a.branch, a.pitch, a.joint_difference) == (b.ok, b.branch, b.pitch, b.joint_difference)
+        np.testing.assert_array_equal(a.q_closed_form, b.q_closed_form)
+        # Independent truth: the family member it names reaches the target (eq. 1).
+        assert np.linalg.norm(fk_position(b.q_closed_form, PAPER_LINKS) - target) < 1e-9

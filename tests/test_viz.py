@@ -61,6 +61,7 @@ def _open_html(chromium, tmp_path, html: str):
     page.goto(path.resolve().as_uri(), wait_until="load", timeout=30_000)
     page.wait_for_function("() => window.viewer && window.viewer.scene", timeout=20_000)
     browser.wait_for_meshes(page, "rrrr/arm", 10)
+    browser.wait_for_scene(page)
     return page
 
 
@@ -169,6 +170,79 @@ def test_connect_to_closed_server_is_a_viewer_error():
         connect(server)
 
 
+def _linear(q0, q1, share):
+    return q0 + share * (q1 - q0)
+
+
+def test_a_solve_animation_lasts_two_to_four_seconds_and_holds_each_iterate():
+    from rrrr_pin.viz import END_HOLD, SOLVE_TIME, START_HOLD, timeline
+
+    for count in (2, 6, 40, 1000):
+        iterates = np.linspace(np.zeros(4), Q_A, count)
+        line = timeline(Scene(Arm(Q_A), iterates=iterates), _linear)
+        moving = line.arrivals[-1] - line.arrivals[0]
+        assert SOLVE_TIME[0] - 1e-9 <= moving <= SOLVE_TIME[1] + 1e-9
+        assert np.isclose(line.arrivals[0], START_HOLD) and np.isclose(line.duration, line.arrivals[-1] + END_HOLD)
+        assert np.all(np.diff(line.keys) > 0) and np.allclose(line.keys * 1000, np.round(line.keys * 1000))
+        for arrival, step in zip(line.arrivals, line.steps):  # each step is a keyframe, then held a while
+            at = int(np.argmin(np.abs(line.keys - arrival)))
+            np.testing.assert_allclose(line.poses[at], step, atol=1e-12)
+            if at + 1 < len(line.keys) and len(line.steps) < 20:
+                np.testing.assert_allclose(line.poses[at + 1], step, atol=1e-12)
+                assert line.keys[at + 1] - line.keys[at] > 0.1
+
+
+def test_a_timed_animation_plays_in_real_time_and_moves_in_joint_space():
+    from rrrr_pin.viz import START_HOLD, SUB_RATE, timeline
+
+    times = np.array([0.0, 0.5, 0.75, 2.0])
+    iterates = np.array([Q_A, Q_B, Q_A, Q_B])
+    line = timeline(Scene(Arm(Q_B), iterates=iterates, times=times, holds=False), _linear)
+    np.testing.assert_allclose(line.arrivals, START_HOLD + times, atol=1e-12)
+    # between 0.75 s and 2.0 s the arm passes through joint-space interpolated poses
+    inside = (line.keys > START_HOLD + 0.75 + 1e-9) & (line.keys < START_HOLD + 2.0 - 1e-9)
+    assert inside.sum() >= int(1.25 * SUB_RATE) - 2
+    for key, pose in zip(line.keys[inside], line.poses[inside]):
+        share = (key - START_HOLD - 0.75) / 1.25
+        np.testing.assert_allclose(pose, Q_A + share * (Q_B - Q_A), atol=1e-2)
+    with pytest.raises(InvalidInput, match="times"):
+        Scene(Arm(Q_B), iterates=iterates, times=[0.0, 1.0, 1.0, 2.0])
+    with pytest.raises(InvalidInput, match="times"):
+        Scene(Arm(Q_B), iterates=iterates, times=[0.0, 1.0])
+
+
+def test_ghost_parts_on_the_solid_arm_are_found_and_others_are_not(robot):
+    from rrrr_pin.viz.stage import coinciding, placed_shapes
+
+    chosen = placed_shapes(robot, robot.visual_model, Q_A)
+    same_shoulder = Q_A + np.radians([0.0, 0.0, 25.0, -10.0])  # only link 3 on moves
+    flipped = Q_A + np.radians([180.0, 0.0, 0.0, 0.0])  # the column turns about its own axis
+    found = coinciding(placed_shapes(robot, robot.visual_model, same_shoulder), [chosen], tolerance=1e-9)
+    assert {"link1_0", "link1_1", "link2_0", "link2_1", "link3_1"} <= found
+    assert not found & {"link3_0", "link4_0", "link4_1", "endpoint_0"}
+    found = coinciding(placed_shapes(robot, robot.visual_model, flipped), [chosen], tolerance=1e-9)
+    assert {"link1_0", "link1_1", "link2_1"} <= found and "link2_0" not in found
+
+
+def test_the_camera_looks_across_the_arm_plane(robot):
+    from rrrr_pin.viz.stage import VIEW_ELEVATION, view_direction
+
+    for q in (Q_A, Q_B):
+        tool = fk_position(q, robot.links)
+        across = np.cross([0.0, 0.0, 1.0], tool / np.linalg.norm(tool))
+        across /= np.linalg.norm(across)
+        view = view_direction(robot, q)
+        assert np.isclose(np.linalg.norm(view), 1.0) and np.isclose(view[2], np.sin(VIEW_ELEVATION))
+        assert abs(view @ across) > 0.7  # nearly square-on to the plane, not edge-on
+    # a horizontal circle is not seen edge-on: the camera rises, still across the arm's plane
+    turn = np.linspace(0.0, 2 * np.pi, 30)
+    circle = np.c_[1.5 + 0.5 * np.cos(turn), 0.5 * np.sin(turn), np.full_like(turn, 2.0)]
+    raised = view_direction(robot, Q_A, path=circle)
+    assert raised[2] > np.sin(VIEW_ELEVATION) + 0.1
+    line = np.linspace([1.0, 0.0, 2.0], [2.0, 0.5, 2.0], 10)  # a line has no plane: the default view
+    np.testing.assert_allclose(view_direction(robot, Q_A, path=line), view_direction(robot, Q_A))
+
+
 # ----------------------------------------------------------------------------- in the browser
 
 
@@ -205,8 +279,10 @@ def test_ghosts_are_transparent_labelled_and_placed(chromium, robot, tmp_path):
             assert all(o["transparent"] and abs(o["opacity"] - GHOST_OPACITY) < 1e-6 for o in meshes)
             np.testing.assert_allclose(_arm_point(page, f"rrrr/ghost{i}/visuals/endpoint_0"),
                                        fk_position(ghost.q, robot.links), atol=1e-5)
-        labels = [o for o in browser.scene_objects(page, "rrrr/labels/") if o["type"] == "Sprite"]
-        assert len(labels) == len(ghosts)
+        page.wait_for_function("() => document.querySelectorAll('#rrrr-overlay .rrrr-label').length > 0")
+        labels = page.evaluate("() => [...document.querySelectorAll('#rrrr-overlay .rrrr-label')]"
+                               ".map((e) => e.textContent)")
+        assert sorted(labels) == sorted(g.label for g in ghosts)
     finally:
         page.close()
 
@@ -216,9 +292,8 @@ def test_animation_plays_the_iterates_thinned(chromium, robot, tmp_path):
     iterates = np.linspace(start, end, 1000)  # like a long paper-mode solve
     page = _open_html(chromium, tmp_path, export_html(robot, Scene(Arm(end), iterates=iterates)))
     try:
-        times = page.evaluate("() => window.viewer.animator.actions.map("
-                              "(a) => a._clip.tracks[0].times.length)")
-        assert times and max(times) <= MAX_FRAMES
+        steps = page.evaluate("() => window.rrrrOverlay.info.steps.length")
+        assert steps <= MAX_FRAMES
         browser.seek(page, 0.0)
         np.testing.assert_allclose(_arm_point(page, ENDPOINT), fk_position(start, robot.links), atol=1e-4)
         np.testing.assert_allclose(_arm_point(page, "rrrr/trail/tip"), fk_position(start, robot.links),

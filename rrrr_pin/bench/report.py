@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from .suite import ARMS, BenchReport, BenchRow
 
-__all__ = ["Comparison", "comparisons", "format_table", "format_comparisons", "batch_plot"]
+__all__ = ["Comparison", "comparisons", "format_table", "format_comparisons", "batch_plot", "from_json"]
 
 BIG_BATCH = 1_000_000
 
@@ -134,6 +134,23 @@ def comparisons(report: BenchReport) -> list[Comparison]:
     ]
     lines += [_ratio(report, f"rtb-ik_LM-ets-{arm}@1e-10", f"newton-{arm}") for arm in ARMS]
     return lines
+
+
+def from_json(payload: dict) -> BenchReport:
+    """The report of a ``rrrr-pin bench --json`` file's object (nulls read back as inf / NaN).
+
+    So that the tables (:func:`format_table`, :func:`format_comparisons`) can be printed
+    again from one saved run, e.g. for docs/PERFORMANCE.md (``scripts/bench_goals.py``).
+    """
+    def row(obj: dict) -> BenchRow:
+        values = {k: obj.get(k) for k in BenchRow.__dataclass_fields__}
+        for key in ("median_us", "mean_us", "p95_us", "max_error_m"):
+            values[key] = math.inf if values[key] is None else float(values[key])
+        values["note"] = values["note"] or ""
+        return BenchRow(**values)
+
+    return BenchReport(machine=payload.get("machine", {}), rows=tuple(row(r) for r in payload["results"]),
+                       noise=payload.get("noise", {}))
 
 
 def format_comparisons(report: BenchReport) -> str:

@@ -32,6 +32,7 @@ from ..paper import geometric
 from ..robot.model import load
 from ..robot.urdf import DEFAULT_URDF
 from . import peers
+from .timing import ALTERNATE_CHUNK, SLOW_BATCH_S, repeat_batch, time_alternating, time_each
 
 __all__ = ["BenchRow", "BenchReport", "machine_info", "run", "BATCH_SIZES", "ARMS"]
 
@@ -42,8 +43,6 @@ NEWTON_ACCURACY = 1e-10  # m: the corrected solvers' bound
 PAPER_ACCURACY = 1e-5  # m: what the paper's 1e-6 deg step stop allows
 PEER_ACCURACY = 1e-6  # m: the accuracy the peers are asked for
 ARM_RESTARTS = 9  # 10 attempts of <= 100 iterations: rtb's slimit=10 x ilimit=100
-SLOW_BATCH_S = 10.0  # s: a batch call slower than this is timed once, not repeated
-WARMUP_TARGETS = 1_000  # a batch solver is warmed up on at most this many targets (untimed)
 
 
 @dataclass(frozen=True)
@@ -107,19 +106,6 @@ def machine_info() -> dict:
     }
 
 
-def _time_each(fn: Callable, cases, *, warmup: int = 20):
-    """Call ``fn(*case)`` for each case; return (answers, times in us). Warm-up calls are untimed."""
-    for case in cases[:warmup]:
-        fn(*case)
-    clock = time.perf_counter_ns
-    answers, times = [], np.empty(len(cases))
-    for i, case in enumerate(cases):
-        start = clock()
-        answers.append(fn(*case))
-        times[i] = (clock() - start) / 1e3
-    return answers, times
-
-
 def _row(name, times, errors, accuracy, note="", *, n=None) -> BenchRow:
     """A row from the timed calls ``times`` [us] and the answers' FK ``errors`` [m] (inf: no answer)."""
     times = np.asarray(times, dtype=float)
@@ -144,26 +130,6 @@ def _errors(qs, targets, links) -> np.ndarray:
     return np.where(np.isfinite(err), err, np.inf)
 
 
-def _repeat_batch(fn: Callable[[int], object], n: int, repeats: int, *, slow_s: float = SLOW_BATCH_S):
-    """Time ``fn(n)`` (a whole batch of the first n targets) up to ``repeats`` times.
-
-    ``fn(k)`` solves the first k targets. It is warmed up (untimed) on at most
-    :data:`WARMUP_TARGETS` of them; a call slower than ``slow_s`` ends the repeats (a
-    batch of a million targets that takes minutes is timed once). Returns the last
-    answer and the per-target time [us] of each timed call.
-    """
-    fn(min(n, WARMUP_TARGETS))
-    out, per_target = None, []
-    for _ in range(repeats):
-        start = time.perf_counter_ns()
-        out = fn(n)
-        elapsed = (time.perf_counter_ns() - start) / 1e3
-        per_target.append(elapsed / n)
-        if elapsed > slow_s * 1e6:
-            break
-    return out, np.array(per_target)
-
-
 def _calls(per: np.ndarray) -> str:
     return f"{len(per)} timed call{'s' if len(per) != 1 else ''}"
 
@@ -179,7 +145,7 @@ def _batch_rows(batch_sizes, links, seed, say) -> list[BenchRow]:
         repeats = 3 if n >= 1_000_000 else (5 if n >= 10_000 else 50)
         say(f"batch solvers at N = {n:,}")
 
-        (q, valid), per = _repeat_batch(lambda k: family.solve_at_pitch_batch(big[:k], 0.0, links), n, repeats)
+        (q, valid), per = repeat_batch(lambda k: family.solve_at_pitch_batch(big[:k], 0.0, links), n, repeats)
         err = np.linalg.norm(fk_position(q, links) - part[:, None, :], axis=2)
         # A target succeeds when some branch exists at pitch 0 and every branch found is within the bound.
         worst = np.where(valid, err, -np.inf).max(axis=1)
@@ -187,7 +153,7 @@ def _batch_rows(batch_sizes, links, seed, say) -> list[BenchRow]:
                          "all four branches at pitch 0; success = some branch exists at pitch 0 (not full "
                          f"coverage: targets with no pitch-0 member fail); per target, {_calls(per)}", n=n))
 
-        out, per = _repeat_batch(lambda k: newton_batch(big[:k], np.zeros(4), links), n, repeats)
+        out, per = repeat_batch(lambda k: newton_batch(big[:k], np.zeros(4), links), n, repeats)
         err = np.linalg.norm(fk_position(out.q, links) - part, axis=1)
         rows.append(_row(f"batch-newton@{n}", per, np.where(out.converged, err, np.inf), NEWTON_ACCURACY,
                          f"from q=0; per target, {_calls(per)}", n=n))
@@ -198,8 +164,8 @@ def _batch_rows(batch_sizes, links, seed, say) -> list[BenchRow]:
              "family member nearest a random seed"),
         ):
             if n >= 100_000:
-                say(f"{name} at N = {n:,} (slow today: timed once if a call takes over {SLOW_BATCH_S:g} s)")
-            out, per = _repeat_batch(fn, n, min(repeats, 3 if n >= 10_000 else 5))
+                say(f"{name} at N = {n:,} (timed once if a call takes over {SLOW_BATCH_S:g} s)")
+            out, per = repeat_batch(fn, n, min(repeats, 3 if n >= 10_000 else 5))
             err = np.linalg.norm(fk_position(out.q, links) - part, axis=1)
             rows.append(_row(f"{name}@{n}", per, np.where(out.ok, err, np.inf), NEWTON_ACCURACY,
                              f"{note}; per target, {_calls(per)}", n=n))
@@ -232,7 +198,7 @@ def _arm_rows(name: str, count: int, seed: int, with_peers: bool, say) -> tuple[
 
     rows, noise = [], {}
     say(f"newton on {name} ({model.nq} coordinates), {count} solves")
-    results, times = _time_each(
+    results, times = time_each(
         lambda p, s: newton(model, data, frame, p, s, respect_limits=True, restarts=ARM_RESTARTS), cases)
     errors, within = judge([r.q for r in results])
     rows.append(_row(f"newton-{name}", times, errors, NEWTON_ACCURACY,
@@ -255,7 +221,7 @@ def _arm_rows(name: str, count: int, seed: int, with_peers: bool, say) -> tuple[
             q[: len(answer)] = answer
             return q
 
-        answers, times = _time_each(padded, cases, warmup=5)
+        answers, times = time_each(padded, cases, warmup=5)
         errors, within = judge(answers)
         rows.append(_row(peer.name, times, errors, NEWTON_ACCURACY,
                          f"{peer.note}; same targets and seeds; v{peer.version}"))
@@ -300,7 +266,7 @@ def run(
     noise: dict = {}
 
     def calibrate(label):
-        _, t = _time_each(lambda p, s: newton(model, data, frame, p, s), newton_cases[:2000], warmup=20)
+        _, t = time_each(lambda p, s: newton(model, data, frame, p, s), newton_cases[:2000], warmup=20)
         noise[label] = float(np.median(t))
 
     say("calibrating (the corrected Newton on 2,000 targets)")
@@ -312,22 +278,33 @@ def run(
     paper_cases += [(t, np.array(paper_default)) for t, paper_default in
                     zip(targets[:n_paper], [(-30.0, 0.0, -30.0, 60.0)] * n_paper)]
     say(f"paper method as printed on {len(paper_cases)} targets (~800 iterations each)")
-    res, times = _time_each(lambda p, g: paper.paper_newton(model, data, frame, p, g), paper_cases, warmup=2)
+    res, times = time_each(lambda p, g: paper.paper_newton(model, data, frame, p, g), paper_cases, warmup=2)
     errors = [r.position_error if r.converged else math.inf for r in res]
     rows.append(_row("paper", times, errors, PAPER_ACCURACY, "InvKin_Newton.m on Pinocchio; 6 paper cases + random"))
 
-    say(f"corrected Newton on {len(newton_cases)} solves")
-    res, times = _time_each(lambda p, s: newton(model, data, frame, p, s), newton_cases)
-    errors = _errors([r.q if r.converged else None for r in res], [c[0] for c in newton_cases], links)
+    # newton, the validated solve and rtb's ik_LM on a prebuilt ETS: their ratios are goals, so they
+    # are timed alternately on the same cases (see _time_alternating).
+    available = peers.available_peers(DEFAULT_URDF) if with_peers else []
+    ets = next((p for p in available if p.name == "rtb-ik_LM-ets@1e-10"), None)
+    paired = {"newton": lambda p, s: newton(model, data, frame, p, s),
+              "solve-newton": lambda p, s: solve(robot, p, method="newton", guess=s)}
+    if ets is not None:
+        paired[ets.name] = ets.solve
+    say(f"corrected Newton, validated solve{' and ' + ets.name if ets else ''} on {len(newton_cases)} solves each, "
+        f"alternately")
+    timed = time_alternating(paired, newton_cases)
+    targets_of = [c[0] for c in newton_cases]
+    res, times = timed["newton"]
+    errors = _errors([r.q if r.converged else None for r in res], targets_of, links)
     rows.append(_row("newton", times, errors, NEWTON_ACCURACY,
-                     "bare newton(): paper cases + random targets from q=0 and random seeds"))
+                     "bare newton(): paper cases + random targets from q=0 and random seeds; timed alternately "
+                     f"with solve-newton{' and ' + ets.name if ets else ''} in chunks of {ALTERNATE_CHUNK}"))
     iterations = np.array([r.iterations for r in res])
     noise["newton_iterations_median"] = float(np.median(iterations))
     noise["newton_iterations_p95"] = float(np.percentile(iterations, 95))
 
-    say(f"solve(method='newton'), validated, on {len(newton_cases)} solves")
-    res, times = _time_each(lambda p, s: solve(robot, p, method="newton", guess=s), newton_cases)
-    errors = _errors([r.q if r.converged else None for r in res], [c[0] for c in newton_cases], links)
+    res, times = timed["solve-newton"]
+    errors = _errors([r.q if r.converged else None for r in res], targets_of, links)
     rows.append(_row("solve-newton", times, errors, NEWTON_ACCURACY,
                      "rrrr_pin.solve(method='newton'): checks, newton, FK residual, family validation; "
                      "same cases as newton"))
@@ -343,14 +320,17 @@ def run(
     ]
     for name, fn, note in single:
         cases = list(zip(targets, seeds_random)) if name == "closest" else [(t,) for t in targets]
-        answers, times = _time_each(fn, cases)
+        answers, times = time_each(fn, cases)
         rows.append(_row(name, times, _errors(answers, targets, links), NEWTON_ACCURACY, note))
 
-    for peer in peers.available_peers(DEFAULT_URDF) if with_peers else []:
+    for peer in available:
         count = len(newton_cases) if peer.name != "ikpy" else min(len(newton_cases), 50 if quick else 300)
         cases = newton_cases[:count]
-        say(f"{peer.name} {peer.version} on {count} solves")
-        answers, times = _time_each(peer.solve, cases, warmup=5)
+        if peer is ets:
+            answers, times = timed[peer.name]
+        else:
+            say(f"{peer.name} {peer.version} on {count} solves")
+            answers, times = time_each(peer.solve, cases, warmup=5)
         errors = _errors(answers, [c[0] for c in cases], links)
         accuracy = NEWTON_ACCURACY if peer.name.endswith("@1e-10") else PEER_ACCURACY
         rows.append(_row(peer.name, times, errors, accuracy, f"{peer.note}; v{peer.version}"))

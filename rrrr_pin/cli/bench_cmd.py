@@ -22,8 +22,8 @@ def register(sub) -> None:
     """Add the ``bench`` sub-command."""
     parser = sub.add_parser("bench", help="benchmark the solvers against the paper's method and the peers")
     parser.add_argument("--quick", action="store_true",
-                        help="fewer single-solve targets (every row kept; the batch rows keep N up to 1e6, "
-                             "whose family searches take minutes today)")
+                        help="fewer single-solve and arm targets (every row kept; the batch rows keep their "
+                             "sizes, N = 1e6 included)")
     parser.add_argument("--json", metavar="FILE", type=output_file,
                         help="also write the results as JSON (atomically)")
     parser.add_argument("--seed", type=seed_int, default=0, help="seed of the random targets (default 0)")

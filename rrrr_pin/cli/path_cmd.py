@@ -1,12 +1,14 @@
 """``rrrr-pin path line|circle|csv ...``: a Cartesian path solved into a continuous joint trajectory.
 
 Positions in metres, angles (``--guess``, ``--max-joint-step``, ``--pitch``, every
-``*_deg`` field) in degrees. ``--json`` prints one object ``{"points": [{"index",
-"target", "q_deg", "branch": {"shoulder", "elbow"}, "joint_step_deg", "pitch_deg",
-"newton_deviation_deg"}, ...], "breaks": [{"index", "kind", "message"}, ...], ...}``
-(a contract: fields are added, never renamed; unreachable points have null q_deg,
-branch and joint_step_deg). Exit 0 when every point is solved and the Newton
-cross-check agrees, 1 otherwise (an unreachable point), 2 for bad input.
+``*_deg`` field) in degrees, times in seconds. ``--json`` prints one object ``{"points":
+[{"index", "target", "q_deg", "branch": {"shoulder", "elbow"}, "joint_step_deg",
+"pitch_deg", "newton_deviation_deg"}, ...], "breaks": [{"index", "kind", "message"}, ...],
+...}`` (a contract: fields are added, never renamed; unreachable points have null q_deg,
+branch and joint_step_deg). With ``--time`` each point also has ``t`` [s] and ``qd_deg``
+[deg/s], and the object ``duration_s``, ``vmax_deg_s``, ``amax_deg_s2``. Exit 0 when every
+point is solved and the Newton cross-check agrees, 1 otherwise (an unreachable point), 2
+for bad input.
 """
 
 from __future__ import annotations
@@ -41,21 +43,36 @@ _steps = whole_number(2, meaning="points on the path", maximum=MAX_PATH_STEPS)
 
 
 def _common_options() -> Parser:
-    from ..path.solver import DEFAULT_MAX_JOINT_STEP, PITCH_POLICIES
+    from ..path.result import DEFAULT_MAX_JOINT_STEP, DEFAULT_PITCH_POLICY, PITCH_POLICIES
+    from ..path.timing import DEFAULT_ACCEL_TIME, DEFAULT_VMAX
 
     common = Parser(add_help=False)
     add_robot_options(common)
     common.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
                         help="guess for the first point, degrees (default: the paper's -30 0 -30 60)")
-    common.add_argument("--pitch-policy", choices=PITCH_POLICIES, default="min-motion",
-                        help="min-motion: each point nearest the previous one; constant: hold the pitch "
-                             "q2+q3+q4 (default min-motion)")
+    common.add_argument("--pitch-policy", choices=PITCH_POLICIES, default=DEFAULT_PITCH_POLICY,
+                        help="smooth: one pitch profile optimised over the whole path, away from the straight "
+                             "or folded elbow (a singular passage the path forces is a 'singular' break); "
+                             "min-motion: each point nearest the previous one; constant: hold the pitch "
+                             f"q2+q3+q4 (default {DEFAULT_PITCH_POLICY})")
+    common.add_argument("--branch", type=_branch, metavar="SHOULDER,ELBOW",
+                        help="keep the whole path on this branch: front|back,up|down (or front/up)")
     common.add_argument("--pitch", type=finite_float, metavar="DEG",
                         help="constant policy: the pitch to hold, degrees (default: the first point's)")
     common.add_argument("--max-joint-step", type=positive_float, metavar="DEG",
                         default=math.degrees(DEFAULT_MAX_JOINT_STEP),
                         help="a joint step above this many degrees is reported as a jump (default 10)")
     common.add_argument("--no-check", action="store_true", help="skip the Newton cross-check of every point")
+    common.add_argument("--time", action="store_true",
+                        help="time-parametrise the joint path (toppra, time-optimal, from rest to rest) within "
+                             "--vmax and --amax: each point gets t [s] and qd [deg/s]")
+    common.add_argument("--vmax", nargs="+", type=positive_float, metavar="DEG_PER_S",
+                        help="with --time: joint velocity limit, deg/s, one for all joints or one per joint "
+                             f"(default: the URDF's velocity limits, 360 for a generated arm; where none, "
+                             f"{math.degrees(DEFAULT_VMAX):g})")
+    common.add_argument("--amax", nargs="+", type=positive_float, metavar="DEG_PER_S2",
+                        help="with --time: joint acceleration limit, deg/s^2, one for all joints or one per joint "
+                             f"(default: vmax / {DEFAULT_ACCEL_TIME:g} s, full speed in {DEFAULT_ACCEL_TIME:g} s)")
     common.add_argument("--json", action="store_true", help="print the trajectory as one JSON object")
     common.add_argument("--csv", metavar="FILE", type=output_file, dest="csv_out",
                         help="write the trajectory as CSV (atomically)")
@@ -65,9 +82,25 @@ def _common_options() -> Parser:
                         help="animate the path in a live meshcat viewer on 127.0.0.1")
     common.add_argument("--html", metavar="FILE", type=output_file,
                         help="write the animated path as a self-contained HTML page")
+    common.add_argument("--once", action="store_true",
+                        help="with --view/--html: play the animation once, then stay on the last point "
+                             "(default: loop)")
     common.add_argument("--port", type=tcp_port, default=7000,
                         help="port of the live viewer on 127.0.0.1, 1..65535 (default 7000)")
     return common
+
+
+def _branch(text: str):
+    """``front,up`` / ``front/up`` -> a Branch (argparse type; a one-line error naming the text)."""
+    import argparse
+
+    from ..kinematics.planar import ELBOWS, SHOULDERS, Branch
+
+    parts = text.replace("/", ",").split(",")
+    if len(parts) != 2 or parts[0] not in SHOULDERS or parts[1] not in ELBOWS:
+        raise argparse.ArgumentTypeError(f"{text!r} is not SHOULDER,ELBOW with SHOULDER front|back and "
+                                         f"ELBOW up|down (e.g. front,up or front/up)")
+    return Branch(parts[0], parts[1])
 
 
 def _coordinates(parser, dest: str, names: tuple[str, ...], help_text: str) -> None:
@@ -164,14 +197,20 @@ def _deg(values) -> list[float]:
     return [math.degrees(float(v)) for v in values]
 
 
-def path_object(solution, check=None) -> dict:
-    """The JSON object of a solved path (a PathSolution and its CrossCheck; the CLI contract, degrees)."""
+def path_object(solution, check=None, timed=None) -> dict:
+    """The JSON object of a solved path (a PathSolution, its CrossCheck and TimedPath; the CLI contract, degrees).
+
+    With ``timed`` every point gains ``t`` [s] and ``qd_deg`` [deg/s] (null where unsolved)
+    and the object ``duration_s``, ``vmax_deg_s`` and ``amax_deg_s2`` (per joint).
+    """
     from ..path.check import all_breaks
 
     points = []
     for i, target in enumerate(solution.targets):
         solved = bool(solution.reachable[i])
         branch = solution.branch[i]
+        timing = {} if timed is None else {"t": float(timed.t[i]) if solved else None,
+                                           "qd_deg": _deg(timed.qd[i]) if solved else None}
         points.append({
             "index": i,
             "target": [float(v) for v in target],
@@ -180,6 +219,7 @@ def path_object(solution, check=None) -> dict:
             "joint_step_deg": math.degrees(solution.joint_step[i]) if solved else None,
             "pitch_deg": math.degrees(solution.pitch[i]) if solved else None,
             "newton_deviation_deg": None if check is None or not solved else math.degrees(check.deviation[i]),
+            **timing,
         })
     return {
         "points": points,
@@ -191,6 +231,8 @@ def path_object(solution, check=None) -> dict:
         "max_joint_step_deg": math.degrees(solution.max_joint_step),
         "all_reachable": bool(solution.reachable.all()),
         "cross_check_agrees": None if check is None else check.all_agree,
+        **({} if timed is None else {"duration_s": timed.duration, "vmax_deg_s": _deg(timed.vmax),
+                                     "amax_deg_s2": _deg(timed.amax)}),
     }
 
 
@@ -232,7 +274,7 @@ def _two_numbers(a: float, b: float) -> tuple[str, str]:
     return texts
 
 
-def _human(solution, check, breaks) -> str:
+def _human(solution, check, breaks, timed=None) -> str:
     solved = int(solution.reachable.sum())
     used = sorted({str(b) for b in solution.branch if b is not None})
     lines = [f"points          {len(solution.targets)} ({solved} solved)",
@@ -241,6 +283,10 @@ def _human(solution, check, breaks) -> str:
              f"branches        {', '.join(used) or '-'}"]
     if check is not None:
         lines.append(f"newton check    {check_line(check)}")
+    if timed is not None:
+        lines.append(f"duration        {timed.duration:.4g} s (toppra, within vmax "
+                     f"{' '.join(f'{v:.4g}' for v in _deg(timed.vmax))} deg/s, amax "
+                     f"{' '.join(f'{v:.4g}' for v in _deg(timed.amax))} deg/s^2)")
     lines.append(f"breaks          {len(breaks) or 'none'}")
     lines += [f"  [{b.kind}] {b.message}" for b in breaks]
     return "\n".join(lines)
@@ -258,6 +304,23 @@ def _check_outputs(args) -> None:
         raise InvalidInput("--plot", args.plot, f"must end in one of {', '.join(suffixes)}")
     if args.pitch is not None and args.pitch_policy != "constant":
         raise InvalidInput("--pitch", args.pitch, "needs --pitch-policy constant")
+    for name in ("vmax", "amax"):
+        if getattr(args, name) is not None and not args.time:
+            raise InvalidInput(f"--{name}", getattr(args, name), "needs --time")
+
+
+def _timing(args, robot, solution):
+    """The TimedPath of --time (None without it); limits from --vmax/--amax [deg/s, deg/s^2] or the URDF."""
+    if not args.time:
+        return None
+    from ..path.timing import default_limits, time_path
+
+    model = robot.model
+    if model.nq != model.nv:
+        raise InvalidInput("--time", robot.source, "needs joints of one coordinate each (revolute or prismatic)")
+    vmax, amax = default_limits(model, vmax=None if args.vmax is None else [math.radians(v) for v in args.vmax],
+                                amax=None if args.amax is None else [math.radians(v) for v in args.amax])
+    return time_path(solution, vmax=vmax, amax=amax)
 
 
 def run(args) -> int:
@@ -272,16 +335,18 @@ def run(args) -> int:
     solution = paths.solve_robot_path(
         robot, targets, seed=None if args.guess is None else np.radians(args.guess),
         pitch_policy=args.pitch_policy, pitch=None if args.pitch is None else math.radians(args.pitch),
-        max_joint_step=math.radians(args.max_joint_step))
+        max_joint_step=math.radians(args.max_joint_step), branch=args.branch)
     check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
-    obj = path_object(solution, check)
+    timed = _timing(args, robot, solution)
+    obj = path_object(solution, check, timed)
     # Everything that can fail is made before anything is written: all outputs or none.
-    scene = _scene(solution) if args.html or args.view else None
+    scene = _scene(solution, timed, loop=not args.once) if args.html or args.view else None
     outputs = []
     if args.csv_out:
-        outputs.append((args.csv_out, paths.trajectory_csv(solution)))
+        outputs.append((args.csv_out, paths.trajectory_csv(solution, timed=timed)))
     if args.plot:
-        outputs.append((args.plot, paths.plot_trajectory(solution, fmt=args.plot.rsplit(".", 1)[-1].lower())))
+        outputs.append((args.plot, paths.plot_trajectory(solution, fmt=args.plot.rsplit(".", 1)[-1].lower(),
+                                                         timed=timed)))
     if args.html:
         from ..viz.scene import export_html
 
@@ -290,7 +355,7 @@ def run(args) -> int:
     if args.json:
         print_json(obj)
     else:
-        print(_human(solution, check, paths.all_breaks(solution, check)))
+        print(_human(solution, check, paths.all_breaks(solution, check), timed))
     ok = obj["all_reachable"] and obj["cross_check_agrees"] is not False
     if args.html:
         print(f"wrote {args.html}")
@@ -304,11 +369,16 @@ def run(args) -> int:
     return 0 if ok else 1
 
 
-def _scene(solution):
-    """The viewer's scene of the path; InvalidInput when no point was solved (nothing to show)."""
+def _scene(solution, timed=None, loop=True):
+    """The viewer's scene of the path (in real time with --time); InvalidInput when no point was solved."""
+    import numpy as np
+
     from ..viz.scene import path_scene
 
-    return path_scene(solution)
+    times = None
+    if timed is not None and np.all(np.diff(timed.t[solution.reachable]) > 0.0):  # a still path plays paced
+        times = timed.t
+    return path_scene(solution, times=times, loop=loop)
 
 
 def _serve(robot, scene, args) -> None:

@@ -1,4 +1,9 @@
-"""``rrrr-pin urdf [--links A1 A2 A3 A4] [-o FILE]``: write the arm's URDF.
+"""``rrrr-pin urdf [--links A1 A2 A3 A4] [--limits LO HI x4] [--velocity V ...] [-o FILE]``: write the arm's URDF.
+
+``--limits`` gives each joint's position limits [deg] (default -180 180: the paper's joints
+are free) and ``--velocity`` the velocity limits [deg/s] (one for all joints or one per
+joint; default 360). A URDF with limits makes every solve method keep to them
+(``rrrr-pin solve --urdf FILE``) and sets ``rrrr-pin path --time``'s default ``--vmax``.
 
 With ``--urdf FILE [--frame NAME] [--lock JOINT=VALUE ...]`` it reads an arm's URDF instead
 and prints the detected geometry as the paper's table: joints, axis signs, zero offsets
@@ -10,8 +15,9 @@ from __future__ import annotations
 
 import sys
 
+from ..errors import InvalidInput
 from ..io import check_output_path, write_atomic
-from .common import guarded_import, output_file
+from .common import finite_float, guarded_import, output_file
 from .robot_args import add_robot_options, links_from_args, robot_from_args
 
 
@@ -21,14 +27,38 @@ def register(sub) -> None:
     add_robot_options(parser)
     parser.add_argument("-o", "--output", metavar="FILE", type=output_file,
                         help="write here (atomically) instead of stdout")
+    parser.add_argument("--limits", nargs=8, type=finite_float, metavar=("LO1", "HI1", "LO2", "HI2", "LO3", "HI3",
+                                                                         "LO4", "HI4"),
+                        help="joint position limits, degrees, a LO HI pair per joint (default -180 180 each)")
+    parser.add_argument("--velocity", nargs="+", type=finite_float, metavar="DEG_PER_S",
+                        help="joint velocity limits, deg/s: one for all joints or one per joint (default 360)")
     parser.set_defaults(func=run)
 
 
-def urdf_string(links) -> str:
-    """:func:`rrrr_pin.robot.urdf.urdf_string` of ``links`` [m], imported on first use."""
+def urdf_string(links, **limits) -> str:
+    """:func:`rrrr_pin.robot.urdf.urdf_string` of ``links`` [m] (``limits``: its keywords), imported on first use."""
     from ..robot.urdf import urdf_string as generate
 
-    return generate(links)
+    return generate(links, **limits)
+
+
+def _limits(args) -> dict:
+    """The --limits/--velocity keywords of urdf_string, in radians (checked: a one-line error naming the value)."""
+    import math
+
+    from ..robot.urdf import joint_limits
+
+    if args.limits is None and args.velocity is None:
+        return {}
+    options = {}
+    if args.limits is not None:
+        options["limits"] = [math.radians(v) for v in args.limits]
+    if args.velocity is not None:
+        if len(args.velocity) not in (1, 4):
+            raise InvalidInput("--velocity", args.velocity, "must be 1 or 4 numbers (deg/s), one per joint")
+        options["velocity"] = [math.radians(v) for v in args.velocity]
+    joint_limits(args.limits, args.velocity)  # unit-free checks, on the degrees the user typed
+    return options
 
 
 def _vector(values) -> str:
@@ -66,6 +96,8 @@ def run(args) -> int:
     from ..kinematics.dh import PAPER_LINKS
 
     if getattr(args, "urdf", None) is not None:
+        if args.limits is not None or args.velocity is not None:
+            raise InvalidInput("--limits/--velocity", "--urdf", "set the limits of a generated arm, not of a read URDF")
         text = geometry_table(robot_from_args(args))
         if args.output:
             write_atomic(args.output, text)
@@ -76,8 +108,9 @@ def run(args) -> int:
     links = links_from_args(args) or PAPER_LINKS
     if args.output:
         check_output_path(args.output)
+    limits = _limits(args)
     guarded_import("yourdfpy")  # trimesh swallows a Ctrl-C during its imports: exit at once instead
-    xml = urdf_string(links)
+    xml = urdf_string(links, **limits)
     if args.output:
         write_atomic(args.output, xml)
     else:

@@ -20,7 +20,7 @@ from ..methods import METHODS, REGISTRY, solve
 from .common import finite_float, output_file, tcp_port, wait_for_stop
 from .robot_args import add_robot_options, limits_from_args, robot_from_args, robot_notes
 
-__all__ = ["register", "run", "scene_for"]
+__all__ = ["register", "run", "scene_for", "panel_rows"]
 
 DEFAULT_PORT = 7000
 ITERATIVE = tuple(name for name, method in REGISTRY.items() if method.iterative)
@@ -39,6 +39,8 @@ def register(sub) -> None:
                         help="also show the closest solution on each of the four branches, as ghosts")
     parser.add_argument("--animate", action="store_true",
                         help="play the solver's iterates (newton or paper; paper thinned to 100 frames)")
+    parser.add_argument("--once", action="store_true",
+                        help="play the animation once, then stay on the solution (default: loop)")
     parser.add_argument("--html", metavar="FILE", type=output_file,
                         help="write a self-contained HTML scene here and exit")
     parser.add_argument("--port", type=tcp_port, default=DEFAULT_PORT,
@@ -56,11 +58,25 @@ def _label(result: IKResult) -> str:
     return f"{result.method}{branch}"
 
 
-def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: bool = False):
-    """The :class:`~rrrr_pin.viz.Scene` of a solve: the answer, the target, ghosts, iterates."""
+def panel_rows(result: IKResult) -> tuple[tuple[str, str], ...]:
+    """The viewer panel's rows for a solve: method, target [m], q [deg], position error [m], branch, pitch [deg]."""
+    target = ", ".join(f"{v:.4g}" for v in result.target)
+    rows = [("method", result.method), ("target", f"({target}) m"),
+            ("q", " ".join(f"{v:.3f}" for v in np.degrees(result.q)) + " deg"),
+            ("position error", f"{result.position_error:.3g} m"),
+            ("branch", "-" if result.branch is None else str(result.branch)),
+            ("pitch", "-" if result.pitch is None else f"{math.degrees(result.pitch):.3f} deg"),
+            ("status", _why(result))]
+    if result.iterations is not None:
+        rows.append(("iterations", str(result.iterations)))
+    return tuple(rows)
+
+
+def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: bool = False, loop: bool = True):
+    """The :class:`~rrrr_pin.viz.Scene` of a solve: the answer, the target, ghosts, iterates, the panel's rows."""
     from ..ik import family
     from ..ik.family.arms import to_robot_q
-    from ..viz.scene import Arm, Scene
+    from ..viz.spec import Arm, Scene
 
     ghosts = []
     if all_branches:
@@ -82,7 +98,8 @@ def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: b
             need = " or ".join(ITERATIVE)
             raise InvalidInput("--animate", result.method, f"needs an iterative method ({need})")
         iterates = result.iterates
-    return Scene(Arm(result.q, _label(result)), target=result.target, ghosts=tuple(ghosts), iterates=iterates)
+    return Scene(Arm(result.q, _label(result)), target=result.target, ghosts=tuple(ghosts), iterates=iterates,
+                 loop=loop, panel=panel_rows(result), title=f"{_label(result)} IK")
 
 
 def run(args) -> int:
@@ -101,7 +118,7 @@ def run(args) -> int:
     else:
         result = solve(robot, (args.x, args.y, args.z), method=args.method, guess=guess, record=args.animate,
                        respect_limits=limits if args.method in ("newton", "closest", "min-norm") else None)
-    scene = scene_for(robot, result, all_branches=args.all_branches, animate=args.animate)
+    scene = scene_for(robot, result, all_branches=args.all_branches, animate=args.animate, loop=not args.once)
     q_deg = " ".join(f"{v:.6g}" for v in np.degrees(result.q))
     summary = f"{_label(result)}: q = [{q_deg}] deg, position error {result.position_error:.3g} m"
     if args.html:

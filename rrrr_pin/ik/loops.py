@@ -24,6 +24,7 @@ STALL_STEPS = 12
 """Steps without a 2% drop of the best squared residual after which an attempt is stalled."""
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_CONVERGED, _STALLED, _MAX_ITER = Status.CONVERGED, Status.STALLED, Status.MAX_ITER  # read once, not per solve
 
 
 def _solve3(a00, a01, a02, a11, a12, a22, ex, ey, ez):
@@ -124,13 +125,13 @@ def lm_generic(model, data, frame, target, q, tol, max_iter, damping, lower, upp
         if err2 < tol2:
             if state is not None:
                 state.append(det < SINGULAR_RATIO * tr * tr * tr)
-            return q, Status.CONVERGED, it, math.sqrt(err2), iterates
+            return q, _CONVERGED, it, math.sqrt(err2), iterates
         if it == max_iter:
             break
         if progress.stalled(err2):
             if state is not None:
                 state.append(det < SINGULAR_RATIO * tr * tr * tr)
-            return q, Status.STALLED, it, math.sqrt(err2), iterates
+            return q, _STALLED, it, math.sqrt(err2), iterates
         j0, j1, j2 = jac[:3].tolist()
         lam = damping * err2
         # sum(..., lam) adds in the order _solve4 does (lam first): the two paths agree bit for bit.
@@ -150,7 +151,7 @@ def lm_generic(model, data, frame, target, q, tol, max_iter, damping, lower, upp
             iterates.append(q.copy())
     if state is not None:
         state.append(det < SINGULAR_RATIO * tr * tr * tr)
-    return q, Status.MAX_ITER, max_iter, math.sqrt(err2), iterates
+    return q, _MAX_ITER, max_iter, math.sqrt(err2), iterates
 
 
 def lm_four(model, data, frame, target, q, tol, max_iter, damping, lower, upper, record, state=None):
@@ -178,7 +179,7 @@ def lm_four(model, data, frame, target, q, tol, max_iter, damping, lower, upper,
         if err2 < tol2:
             if state is not None:
                 state.append(det < SINGULAR_RATIO * tr * tr * tr)
-            return q, Status.CONVERGED, it, math.sqrt(err2), iterates
+            return q, _CONVERGED, it, math.sqrt(err2), iterates
         if it == max_iter:
             break
         if err2 < 0.98 * best:  # the stall test of _Progress, inlined
@@ -188,7 +189,7 @@ def lm_four(model, data, frame, target, q, tol, max_iter, damping, lower, upper,
             if since >= STALL_STEPS:
                 if state is not None:
                     state.append(det < SINGULAR_RATIO * tr * tr * tr)
-                return q, Status.STALLED, it, math.sqrt(err2), iterates
+                return q, _STALLED, it, math.sqrt(err2), iterates
         (p0, p1, p2, p3), (r0, r1, r2, r3), (s0, s1, s2, s3) = jac[:3].tolist()
         lam = damping * err2
         a00 = lam + p0 * p0 + p1 * p1 + p2 * p2 + p3 * p3
@@ -227,6 +228,6 @@ def lm_four(model, data, frame, target, q, tol, max_iter, damping, lower, upper,
             iterates.append(q.copy())
     if state is not None:
         state.append(det < SINGULAR_RATIO * tr * tr * tr)
-    return q, Status.MAX_ITER, max_iter, math.sqrt(err2), iterates
+    return q, _MAX_ITER, max_iter, math.sqrt(err2), iterates
 
 

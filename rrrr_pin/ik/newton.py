@@ -19,7 +19,7 @@ of it above 10 m, never below :data:`FLOOR_ULPS` ulp of the size (floating-point
 
 On the workspace shells the Jacobian is singular and the LM step stalls or crawls (a fold:
 the residual is radial, second order in the joints). After the first attempt that does
-not converge (when ``restarts`` > 0), and after any that converges at a near-singular
+not converge (when ``restarts`` > 0), and after any that ends at a near-singular
 Jacobian, :func:`rrrr_pin.ik.polish.polish_shell` continues from where it stopped: Newton with the second-order
 term (saddle-free), the plain and doubled Gauss-Newton steps, and a fold step that uses J
 where the residual no longer resolves the joints. Random restarts follow as before.
@@ -48,6 +48,7 @@ __all__ = ["NewtonOptions", "newton", "newton_kernel", "random_configuration", "
 
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_CONVERGED = Status.CONVERGED
 
 
 _check_flag = check_flag
@@ -100,15 +101,26 @@ def _revolute_indices(model: pin.Model) -> tuple[int, ...]:
 def wrap_angles(q: np.ndarray, model: pin.Model) -> np.ndarray:
     """Wrap each one-DOF revolute coordinate of ``q`` to (-pi, pi] with atan2 [rad].
 
-    A coordinate is left as it is when its wrapped value would leave the model's limits.
+    A coordinate already in (-pi, pi] is kept exactly; one outside is left as it is when
+    its wrapped value would leave the model's limits (read only then).
     """
-    out = np.array(q, dtype=float).tolist()
-    lower, upper = model.lowerPositionLimit.tolist(), model.upperPositionLimit.tolist()
-    for i in _revolute_indices(model):
-        wrapped = wrap_angle(out[i])
-        if lower[i] - 1e-12 <= wrapped <= upper[i] + 1e-12:
-            out[i] = wrapped
+    out = (q if type(q) is np.ndarray and q.dtype == np.float64 else np.array(q, dtype=float)).tolist()
+    outside = [i for i in _revolute_indices(model) if not -math.pi < out[i] <= math.pi]
+    if outside:
+        lower, upper = model.lowerPositionLimit.tolist(), model.upperPositionLimit.tolist()
+        for i in outside:
+            wrapped = wrap_angle(out[i])
+            if lower[i] - 1e-12 <= wrapped <= upper[i] + 1e-12:
+                out[i] = wrapped
     return np.array(out)
+
+
+def _wrapped(q: np.ndarray, model: pin.Model) -> np.ndarray:
+    """:func:`wrap_angles` of the solver's own answer ``q`` (float (nq,)): ``q`` itself when nothing is to wrap."""
+    values = q.tolist()
+    if all(-math.pi < values[i] <= math.pi for i in _revolute_indices(model)):
+        return q
+    return wrap_angles(q, model)
 
 
 def random_configuration(model: pin.Model, rng: np.random.Generator) -> np.ndarray:
@@ -177,13 +189,15 @@ def newton_kernel(
         )
         ill = state[0]
         total += its
-        converged = status is Status.CONVERGED
-        if (converged and ill) or (not converged and not polished and options.restarts > 0):
+        converged = status is _CONVERGED
+        if (converged and ill) or (not converged and (ill or not polished) and options.restarts > 0):
             # A stall or a fold (a shell: J singular, the residual radial and second order in
             # the joints): the second-order polish from here (at most max_iter steps), down to the
             # floating-point floor when LM converged at a
-            # near-singular Jacobian. Once per solve, and only where restarts are allowed (it is
-            # not counted as one); then the random restarts as before.
+            # near-singular Jacobian. After the first unconverged attempt, and after any that ends
+            # at a near-singular Jacobian (a restart that reached the fold: the first polish may
+            # have been spent on a stall elsewhere); only where restarts are allowed (it is not
+            # counted as one); then the random restarts as before.
             polished = True
             noise2 = floor * floor
             q_pol, err2, extra = polish_shell(model, data, frame, target, q_end, tol2, noise2, lower, upper,
@@ -194,18 +208,18 @@ def newton_kernel(
                 if record:
                     iterates.append(q_pol.copy())
             if err2 < tol2:
-                status = Status.CONVERGED
-        if status is Status.CONVERGED or attempt >= options.restarts:
+                status = _CONVERGED
+        if status is _CONVERGED or attempt >= options.restarts:
             break
         attempt += 1
         rng = rng if rng is not None else np.random.default_rng(0)
         q = random_configuration(model, rng)
     if options.wrap:
-        q_end = wrap_angles(q_end, model)
-    if options.respect_limits and status is not Status.CONVERGED:
+        q_end = _wrapped(q_end, model)
+    if options.respect_limits and status is not _CONVERGED:
         on_limit = np.any(np.isclose(q_end, lower) | np.isclose(q_end, upper))
         status = Status.JOINT_LIMIT if on_limit else status
-    return IKResult(
+    return IKResult.trusted(
         q=q_end,
         status=status,
         iterations=total,
@@ -281,9 +295,13 @@ def newton(
         did: a singularity or a joint limit it cannot leave) or ``JOINT_LIMIT``
         (``respect_limits`` and the answer sits on a limit without converging).
     """
-    given = {"tol": tol, "max_iter": max_iter, "damping": damping, "respect_limits": respect_limits,
-             "wrap": wrap, "restarts": restarts}
-    options = _options(options, {_LEGACY[k]: v for k, v in given.items() if v is not None})
+    if (options is None and tol is None and max_iter is None and damping is None and respect_limits is None
+            and wrap is None and restarts is None):
+        options = _DEFAULT_OPTIONS  # the common call, without building the changes
+    else:
+        given = {"tol": tol, "max_iter": max_iter, "damping": damping, "respect_limits": respect_limits,
+                 "wrap": wrap, "restarts": restarts}
+        options = _options(options, {_LEGACY[k]: v for k, v in given.items() if v is not None})
     _check_model(model)
     check_model_data(model, data)
     target = as_point(target, size=3, what="target")

@@ -7,6 +7,7 @@ Radians and metres everywhere; the paper's degree vectors ride along in
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 from collections.abc import Mapping
@@ -70,6 +71,15 @@ class Validation:
     singular: bool = False
     joint_tolerance: float = 0.0
 
+    @classmethod
+    def trusted(cls, **fields) -> Validation:
+        """A Validation from all its fields, already of their documented types, without ``__init__`` (hot path)."""
+        if fields.keys() != cls.__dataclass_fields__.keys():
+            raise TypeError(f"Validation.trusted() needs exactly the fields {sorted(cls.__dataclass_fields__)}")
+        new = object.__new__(cls)
+        new.__dict__.update(fields)
+        return new
+
 
 @dataclass(frozen=True, eq=False)
 class IKResult:
@@ -113,18 +123,39 @@ class IKResult:
         if type(self.status) is not Status:  # a bare string: the member of that value (ValueError if none)
             object.__setattr__(self, "status", Status(self.status))
 
+    @classmethod
+    def trusted(cls, **fields) -> IKResult:
+        """An IKResult from fields already of their documented types (``status`` a :class:`Status`).
+
+        The solvers' hot path: like :meth:`evolve`, it does not run ``__init__`` (whose frozen
+        field-by-field assignment costs microseconds per result); the fields not given take
+        their defaults. ``q``, ``status``, ``iterations`` and ``residual`` are required.
+        """
+        missing = _REQUIRED.difference(fields)
+        if missing:
+            raise TypeError(f"IKResult.trusted() needs {sorted(missing)[0]!r}")
+        new = object.__new__(cls)
+        state = new.__dict__
+        state.update(_DEFAULTS)
+        state.update(fields)
+        if len(state) != _N_FIELDS:
+            unknown = set(fields).difference(cls.__dataclass_fields__)
+            raise TypeError(f"IKResult has no field {sorted(unknown)[0]!r}")
+        return new
+
     def evolve(self, **changes) -> IKResult:
         """A copy with ``changes`` to fields of an already checked result (the solvers' hot path).
 
         Unlike :func:`dataclasses.replace` it does not run ``__init__`` again; the fields
         given must be of their documented types (a ``status`` is converted to :class:`Status`).
         """
-        unknown = set(changes) - set(self.__dataclass_fields__)
-        if unknown:
-            raise TypeError(f"IKResult has no field {sorted(unknown)[0]!r}")
         new = object.__new__(IKResult)
-        new.__dict__.update(self.__dict__)
-        new.__dict__.update(changes)
+        state = new.__dict__
+        state.update(self.__dict__)
+        state.update(changes)
+        if len(state) != _N_FIELDS:
+            unknown = set(changes).difference(self.__dataclass_fields__)
+            raise TypeError(f"IKResult has no field {sorted(unknown)[0]!r}")
         if "status" in changes and type(new.status) is not Status:
             new.__dict__["status"] = Status(new.status)
         return new
@@ -171,6 +202,12 @@ class IKResult:
         if details is not None and not name.startswith("_") and name in details:
             return details[name]
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+
+_FIELDS = dataclasses.fields(IKResult)
+_N_FIELDS = len(_FIELDS)
+_REQUIRED = frozenset(f.name for f in _FIELDS if f.default is dataclasses.MISSING)
+_DEFAULTS = {f.name: f.default for f in _FIELDS if f.default is not dataclasses.MISSING}
 
 
 @dataclass(frozen=True, eq=False)

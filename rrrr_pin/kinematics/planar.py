@@ -51,10 +51,12 @@ __all__ = [
     "WINDOW_SLACK",
     "ArmGeometry",
     "geometry_of",
+    "fk_point",
     "base_solve",
     "base_solve_array",
     "solve_pair",
     "solve_array",
+    "solve_both_array",
     "windows",
     "windows_array",
 ]
@@ -63,6 +65,8 @@ SHOULDERS = ("front", "back")
 ELBOWS = ("up", "down")
 WINDOW_SLACK = 4e-12
 """Slack on the wrist distance, as a fraction of the reach, at the windows' ends (dimensionless)."""
+WRIST_ON_SHOULDER = 1e-12
+"""w2 / (a2 + a3)^2 below which the wrist is on the shoulder: t4 = phi - t2 - t3 (the e(t4) product is noise)."""
 
 
 @dataclass(frozen=True)
@@ -189,6 +193,17 @@ def geometry_of(links: LinkLengths) -> ArmGeometry:
     return ArmGeometry.from_links(links)
 
 
+def fk_point(arm: ArmGeometry, q) -> tuple[float, float, float]:
+    """Tool position (x, y, z) [m] at joint angles ``q`` (4 floats) [rad]: :meth:`ArmGeometry.fk` in plain math."""
+    t1, t2, t3, t4 = arm.planar_angles(q)
+    t23 = t2 + t3
+    phi = t23 + t4
+    r = arm.r0 + arm.a2 * math.cos(t2) + arm.a3 * math.cos(t23) + arm.a4 * math.cos(phi)
+    h = arm.h0 + arm.a2 * math.sin(t2) + arm.a3 * math.sin(t23) + arm.a4 * math.sin(phi)
+    c1, s1, e = math.cos(t1), math.sin(t1), arm.lateral
+    return c1 * r - s1 * e, s1 * r + c1 * e, h
+
+
 # ----------------------------------------------------------------------------- the base joint
 
 
@@ -266,10 +281,10 @@ def solve_pair(arm: ArmGeometry, X: float, Z: float, phi: float, end: int = 0):
     ea, eb, ec, ed = wz * k1, wx * k2, wx * k1, wz * k2
     l1, l2 = a3 + a2 * c3, a2 * m3
     p, rr = s * wx - c * wz, s * wz + c * wx
-    out = [inside]
+    out, tiny = [inside], WRIST_ON_SHOULDER * hi2
     for sg in (-1.0, 1.0):
         t2 = math.atan2(ea - sg * eb, ec + sg * ed)
-        if w2 == 0.0:  # the wrist on the shoulder (a2 = a3): t2 is free, t4 follows from it
+        if w2 <= tiny:  # the wrist on the shoulder (a2 = a3): t2 is free (noise), t4 follows from it
             d = phi - t2 - sg * t3
             t4 = wrap(d)
         else:  # e(t4) ~ e(phi) conj(w) (a3 + a2 conj(e(t3)))
@@ -289,9 +304,8 @@ def solve_pair(arm: ArmGeometry, X: float, Z: float, phi: float, end: int = 0):
 def solve_array(arm: ArmGeometry, X, Z, phi, sign, *, derivative: bool = False):
     """The planar 3R at pitch ``phi`` [rad], broadcasting over X, Z [m], phi and ``sign`` (+-1).
 
-    Returns ``(t2, t3, t4, inside)`` [rad, bool], or with ``derivative`` also
-    ``(dt2, dt3)`` = d t / d phi (inf/NaN where sin t3 = 0). Where not ``inside`` the elbow
-    is clamped straight or folded (the caller masks those rows).
+    Returns ``(t2, t3, t4, inside)`` [rad, bool], with ``derivative`` also ``(dt2, dt3)`` = d t / d phi
+    (inf/NaN where sin t3 = 0). Where not ``inside`` the elbow is clamped (the caller masks those rows).
     """
     a2, a3, a4, hi2, lo2, i4, i2, w2_max, w2_min = arm.constants
     c, s = np.cos(phi), np.sin(phi)
@@ -307,7 +321,7 @@ def solve_array(arm: ArmGeometry, X, Z, phi, sign, *, derivative: bool = False):
     l1, l2 = a3 + a2 * c3, -a2 * s3
     pr, pim = wx * l1 + wz * l2, wx * l2 - wz * l1
     t4 = np.arctan2(s * pr + c * pim, c * pr - s * pim)
-    zero = w2 == 0.0
+    zero = w2 <= WRIST_ON_SHOULDER * hi2
     if np.any(zero):
         d = phi - t2 - t3
         t4 = np.where(zero, wrap_array(d), t4)
@@ -319,6 +333,35 @@ def solve_array(arm: ArmGeometry, X, Z, phi, sign, *, derivative: bool = False):
         dt3 = -a4 * p / (a3 * det)
         dt2 = a4 * (l1 * p / det - (s * wz + c * wx)) / w2
     return t2, t3, t4, inside, dt2, dt3
+
+
+def solve_both_array(arm: ArmGeometry, X, Z, phi, sign=None, end=None):
+    """Both elbows of :func:`solve_array` at pitch ``phi`` [rad] (broadcasting), cheaply: three atan2 in all.
+
+    ``t2 = atan2(w) -+ atan2(a3 sin t3, a2 + a3 cos t3)``, ``t4 = phi - t2 - t3``: the angles are
+    NOT wrapped (solve_array's modulo 2 pi, to a few ulp). Returns ``(t2, t3, t4, dt2, dt3)``
+    [rad] of shape ``(2,) + broadcast shape`` (index 0: the elbow of sign -1), dt = d t / d phi;
+    with ``sign`` (+-1, broadcasting) only that elbow, of the broadcast shape. ``end`` +1 / -1
+    (broadcasting; 0: neither) forces the elbow exactly straight / folded (at a window end).
+    """
+    a2, a3, a4, hi2, lo2, i4, i2, _, _ = arm.constants
+    c, s = np.cos(phi), np.sin(phi)
+    wx, wz = X - a4 * c, Z - a4 * s
+    w2 = wx * wx + wz * wz
+    u, v = np.maximum(hi2 - w2, 0.0), np.maximum(w2 - lo2, 0.0)
+    if end is not None:
+        u, v = np.where(end > 0, 0.0, u), np.where(end < 0, 0.0, v)
+    c3, m3 = (v - u) * i4, np.sqrt(u * v) * i2
+    sg = np.array([-1.0, 1.0]).reshape((2,) + (1,) * np.ndim(m3)) if sign is None else sign
+    t2 = np.arctan2(wz, wx) - sg * np.arctan2(a3 * m3, a2 + a3 * c3)
+    t3 = sg * np.arctan2(m3, c3)
+    t4 = phi - t2 - t3
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = s * wx - c * wz
+        k = a4 * p / (a2 * m3)  # dt3 = -sg k / a3, dt2 = a4 (sg l1 k / a4 - rr) / w2
+        dt3 = sg * (-k / a3)
+        dt2 = (sg * ((a3 + a2 * c3) * k) - a4 * (s * wz + c * wx)) / w2
+    return t2, t3, t4, dt2, dt3
 
 
 # ----------------------------------------------------------------------------- pitch windows

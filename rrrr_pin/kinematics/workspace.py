@@ -151,9 +151,19 @@ def _cached(arm: ArmGeometry) -> Workspace:
     return Workspace(arm)
 
 
+_last: tuple = (None, None)
+"""(arm object, its Workspace): the hot path solves one arm many times (an identity check, no hashing)."""
+
+
 def workspace_of(arm: ArmGeometry | LinkLengths) -> Workspace:
     """The (cached) :class:`Workspace` of an arm given by its geometry or the paper's link lengths [m]."""
-    return _cached(geometry_of(arm) if isinstance(arm, LinkLengths) else arm)
+    global _last
+    key, found = _last
+    if key is arm:
+        return found
+    found = _cached(geometry_of(arm) if isinstance(arm, LinkLengths) else arm)
+    _last = (arm, found)
+    return found
 
 
 def shoulder_distance(target, links: ArmGeometry | LinkLengths) -> float:

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..angles import wrap_array
 from ..ik.newton import newton
-from .solver import PathBreak, PathSolution
+from .result import PathBreak, PathSolution
 
 __all__ = ["CrossCheck", "cross_check", "all_breaks", "AGREEMENT_SLACK", "FIRST_POINT_SLACK"]
 
@@ -35,7 +35,9 @@ class CrossCheck:
         deviation: (N,) [rad], ||wrap(q_newton - q_family)||.
         agrees: (N,) bool: converged, and ``deviation <= bound``; for the first point:
             converged, and the family answer is no farther from the seed than Newton's
-            (+ :data:`FIRST_POINT_SLACK`; the family's is the closest member).
+            (+ :data:`FIRST_POINT_SLACK`; the family's is the closest member) under the
+            min-motion policy without a held branch; converged otherwise (the pitch
+            policy or the branch, not the guess, picks the first point).
         breaks: a ``"cross-check"`` :class:`PathBreak` for each point that disagrees.
         bound: (N,) [rad], the largest deviation that agrees at each point: the family's
             step ||wrap(q_family - q_previous)|| + :data:`AGREEMENT_SLACK`; inf at the first
@@ -97,7 +99,9 @@ def cross_check(path: PathSolution, model, data, frame: int, *, tol: float = 1e-
         family_step = _norm_wrapped(q_f, seed)
         if first:
             bound[i] = math.inf
-            ok = path.held_pitch is not None or family_step <= _norm_wrapped(result.q, seed) + FIRST_POINT_SLACK
+            # the policy or the held branch, not the guess, picks the first point
+            chosen = path.held_pitch is not None or path.policy == "smooth" or path.held_branch is not None
+            ok = chosen or family_step <= _norm_wrapped(result.q, seed) + FIRST_POINT_SLACK
         else:
             bound[i] = family_step + AGREEMENT_SLACK
             ok = deviation[i] <= bound[i]

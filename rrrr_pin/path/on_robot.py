@@ -17,7 +17,8 @@ import numpy as np
 from ..checks import as_points
 from ..ik.family.arms import to_robot_q
 from ..robot.model import Robot
-from .solver import PathSolution, solve_path
+from .result import PathSolution
+from .solver import solve_path
 
 __all__ = ["solve_robot_path"]
 

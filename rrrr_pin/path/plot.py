@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from ..errors import InvalidInput
-from .solver import PathSolution
+from .result import PathSolution
 
 __all__ = ["plot_trajectory", "PLOT_FORMATS"]
 
@@ -24,15 +24,21 @@ _KIND_STYLE = {"unreachable": ("tab:red", "-"), "branch": ("tab:purple", "--"), 
                "pitch": ("tab:gray", "-."), "cross-check": ("black", "-")}
 
 
-def plot_trajectory(solution: PathSolution, *, fmt: str = "png") -> bytes:
+def plot_trajectory(solution: PathSolution, *, fmt: str = "png", timed=None) -> bytes:
     """Plot the joint angles [deg] (top) and joint steps [deg] (bottom) against the point index.
 
-    The solution's angles are radians; the plot shows degrees. Breaks are marked by
-    vertical lines; returns the figure's bytes in ``fmt`` (png, svg or pdf).
+    With ``timed`` (a :class:`~rrrr_pin.path.timing.TimedPath`) instead q(t) [deg], qd(t)
+    [deg/s] and the finite-difference acceleration [deg/s^2] against time [s], with the
+    velocity and acceleration limits dashed. The solution's angles
+    are radians; the plot shows degrees. Breaks are marked by vertical lines; returns the
+    figure's bytes in ``fmt`` (png, svg or pdf).
     """
     if fmt not in PLOT_FORMATS:
         raise InvalidInput("figure format", fmt, f"must be one of {', '.join(PLOT_FORMATS)}")
     from matplotlib.figure import Figure  # no pyplot: the caller's backend is left alone
+
+    if timed is not None:
+        return _plot_timed(Figure, solution, timed, fmt)
 
     index = np.arange(len(solution.targets))
     fig = Figure(figsize=(8.0, 5.5), layout="constrained")
@@ -59,6 +65,45 @@ def plot_trajectory(solution: PathSolution, *, fmt: str = "png") -> bytes:
     bottom.set_ylabel("joint step [deg]")
     bottom.set_xlabel("point index")
     bottom.grid(alpha=0.3)
+    out = io.BytesIO()
+    fig.savefig(out, format=fmt, dpi=110)
+    return out.getvalue()
+
+
+def _plot_timed(Figure, solution: PathSolution, timed, fmt: str) -> bytes:
+    """q(t) [deg], qd(t) [deg/s] (with +-vmax) and the acceleration between points [deg/s^2] (with +-amax)."""
+    ok = solution.reachable
+    t = timed.t[ok]
+    q = np.unwrap(solution.q[ok], axis=0)
+    fig = Figure(figsize=(8.0, 7.0), layout="constrained")
+    top, bottom, third = fig.subplots(3, 1, sharex=True, height_ratios=(3, 2, 2))
+    qd = timed.qd[ok]
+    with np.errstate(divide="ignore", invalid="ignore"):  # the acceleration between points, finite differences
+        mid = 0.5 * (t[1:] + t[:-1])
+        qdd = np.diff(np.diff(q, axis=0) / np.diff(t)[:, None], axis=0) / np.diff(mid)[:, None]
+    for k in range(q.shape[1]):
+        colour = f"C{k}"
+        top.plot(t, np.degrees(q[:, k]), lw=1.4, color=colour, label=f"q{k + 1}")
+        bottom.plot(t, np.degrees(qd[:, k]), lw=1.2, color=colour, label=f"qd{k + 1}")
+        if len(t) > 2:
+            third.plot(mid[1:] * 0.5 + mid[:-1] * 0.5, np.degrees(qdd[:, k]), lw=1.0, color=colour)
+    for ax, limits in ((bottom, timed.vmax), (third, timed.amax)):
+        for v in sorted(set(np.round(np.degrees(limits), 9))):
+            for sign in (-1.0, 1.0):
+                ax.axhline(sign * v, color="gray", ls="--", lw=0.8)
+    vmax_text = " ".join(f"{v:.4g}" for v in np.degrees(timed.vmax))
+    amax_text = " ".join(f"{v:.4g}" for v in np.degrees(timed.amax))
+    top.set_title(f"timed trajectory ({solution.policy}, {len(t)} points, {timed.duration:.4g} s; "
+                  f"vmax {vmax_text} deg/s, amax {amax_text} deg/s^2)", fontsize=9)
+    top.set_ylabel("joint angle [deg], unwrapped")
+    top.legend(loc="upper right", fontsize=8, ncols=2)
+    top.grid(alpha=0.3)
+    bottom.set_ylabel("joint velocity [deg/s]\n(dashed: the limits)")
+    bottom.legend(loc="upper right", fontsize=8, ncols=2)
+    bottom.grid(alpha=0.3)
+    third.set_ylabel("joint acceleration\n[deg/s^2] (between points)")
+    third.set_xlabel("time [s]")
+    third.grid(alpha=0.3)
     out = io.BytesIO()
     fig.savefig(out, format=fmt, dpi=110)
     return out.getvalue()

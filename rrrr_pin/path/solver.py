@@ -1,15 +1,18 @@
-"""Continuous Cartesian paths: targets along a line, circle, polyline, solved point by point.
+"""Continuous Cartesian paths: targets along a line, circle, polyline, solved into a joint trajectory.
 
-:func:`solve_path` walks the targets in order; each point is the member of the
-closed-form family (:mod:`rrrr_pin.ik.family`) on the current branch nearest the previous
-solution (``"min-motion"``: a Gauss-Newton/secant search over the pitch warm-started
-from the previous pitch, clamped to the branch's pitch window) or at the held pitch
-(``"constant"``). The branch is kept unless keeping it would make a joint jump larger
-than ``max_joint_step``; then the global :func:`~rrrr_pin.ik.family.closest` decides.
-Every place where continuity breaks is reported as a :class:`PathBreak`
-(``"unreachable"``, ``"branch"``, ``"jump"``, ``"pitch"``), never hidden.
-:func:`cross_check` (:mod:`rrrr_pin.path.check`) re-solves every point with the
-corrected Newton (:func:`rrrr_pin.ik.newton.newton`) seeded from the previous point.
+:func:`solve_path` applies a pitch policy. ``"smooth"`` (the default) optimises one pitch
+profile over the whole path (:mod:`rrrr_pin.path.smooth`, assembled by
+:mod:`rrrr_pin.path.smooth_path`). The point-by-point policies walk the targets in order;
+each point is the member of the closed-form family (:mod:`rrrr_pin.ik.family`) on the
+current branch nearest the previous solution (``"min-motion"``: a Gauss-Newton/secant
+search over the pitch warm-started from the previous pitch, clamped to the branch's pitch
+window) or at the held pitch (``"constant"``). The branch is kept unless keeping it would
+make a joint jump larger than ``max_joint_step``; then the global
+:func:`~rrrr_pin.ik.family.closest` decides (unless ``branch=`` holds it). Every place where
+continuity breaks is reported as a :class:`PathBreak` (``"unreachable"``, ``"branch"``,
+``"jump"``, ``"pitch"``, ``"singular"``), never hidden. :func:`cross_check`
+(:mod:`rrrr_pin.path.check`) re-solves every point with the corrected Newton
+(:func:`rrrr_pin.ik.newton.newton`) seeded from the previous point.
 
 The joint step of a point is max_k |wrap(q_k - q_prev_k)| [rad] (the largest single
 joint change); positions are metres, angles radians.
@@ -18,8 +21,6 @@ joint change); positions are metres, angles radians.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from enum import Enum
 
 import numpy as np
 
@@ -28,95 +29,20 @@ from ..checks import as_point, as_points, as_scalar
 from ..errors import InvalidInput
 from ..ik import family
 from ..ik.family.branches import joints
-from ..kinematics.planar import BRANCHES, ArmGeometry, base_solve, solve_pair, windows
-from ..kinematics.workspace import Workspace, workspace_of
+from ..kinematics.planar import BRANCHES, ArmGeometry, Branch, base_solve, solve_pair, windows
+from ..kinematics.workspace import workspace_of
+from .result import (
+    BREAK_KINDS,
+    DEFAULT_MAX_JOINT_STEP,
+    DEFAULT_PITCH_POLICY,
+    PITCH_POLICIES,
+    BreakKind,
+    PathBreak,
+    PathSolution,
+    unreachable_break,
+)
 
-__all__ = [
-    "PITCH_POLICIES",
-    "BreakKind",
-    "BREAK_KINDS",
-    "DEFAULT_MAX_JOINT_STEP",
-    "PathBreak",
-    "PathSolution",
-    "solve_path",
-]
-
-PITCH_POLICIES = ("min-motion", "constant")
-
-
-class BreakKind(str, Enum):
-    """Why a path's continuity breaks at a point (the CLI's JSON ``kind`` is the value)."""
-
-    UNREACHABLE = "unreachable"
-    BRANCH = "branch"
-    JUMP = "jump"
-    PITCH = "pitch"
-    CROSS_CHECK = "cross-check"
-
-    def __str__(self) -> str:
-        return self.value
-
-
-BREAK_KINDS = tuple(kind.value for kind in BreakKind)
-"""The break kinds' names, in report order."""
-DEFAULT_MAX_JOINT_STEP = math.radians(10.0)
-"""Default threshold [rad] above which a joint step is reported as a ``"jump"``."""
-
-
-@dataclass(frozen=True)
-class PathBreak:
-    """A place where the trajectory is not continuous.
-
-    Point ``index``, ``kind`` (one of :data:`BREAK_KINDS`) and a one-line ``message``;
-    ``last_index`` is the last point of an unreachable run (else None).
-    """
-
-    index: int
-    kind: BreakKind
-    message: str
-    last_index: int | None = None
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "kind", BreakKind(self.kind))  # the names of BREAK_KINDS are accepted
-
-
-@dataclass(frozen=True)
-class PathSolution:
-    """The joint trajectory of a path.
-
-    Attributes:
-        targets: (N, 3) [m].
-        q: (N, 4) [rad], each angle in (-pi, pi]; NaN rows at unreachable points.
-        branch: N entries, the :class:`~rrrr_pin.kinematics.planar.Branch` of each point (None: unreachable).
-        pitch: (N,) [rad], q2 + q3 + q4 wrapped (NaN: unreachable).
-        joint_step: (N,) [rad], max |wrap(q_i - q_prev)| over the joints from the previous
-            solved point (0 for the first solved point, NaN at unreachable points).
-        breaks: the continuity breaks, in index order.
-        policy: the pitch policy; held_pitch: the pitch [rad] held by ``"constant"`` (else None).
-        seed: the guess (4,) [rad] the first point was solved from.
-
-    """
-
-    targets: np.ndarray
-    q: np.ndarray
-    branch: tuple
-    pitch: np.ndarray
-    joint_step: np.ndarray
-    breaks: tuple[PathBreak, ...]
-    policy: str
-    held_pitch: float | None
-    seed: np.ndarray
-
-    @property
-    def reachable(self) -> np.ndarray:
-        """(N,) bool: the points that were solved."""
-        return ~np.isnan(self.q[:, 0])
-
-    @property
-    def max_joint_step(self) -> float:
-        """The largest joint step [rad] along the path."""
-        steps = self.joint_step[self.reachable]
-        return float(steps.max()) if steps.size else 0.0
+__all__ = ["solve_path"]
 
 
 # ----------------------------------------------------------------------------- the local solver
@@ -211,11 +137,18 @@ def _held_candidates(arm, point, prev, phi):
 
 
 
-def _first(arm, point, seed, policy, pitch):
+def _first(arm, point, seed, policy, pitch, only=None):
     """Return the first point's (q, branch, pitch, pitch_moved): the member nearest the guess.
 
-    At ``pitch`` [rad] when one is held (or at the pitch nearest it when none exists there).
+    At ``pitch`` [rad] when one is held (or at the pitch nearest it when none exists there);
+    on the branch ``only`` when given (from the guess's pitch, or the held one).
     """
+    if only is not None:
+        hold = policy == "constant"
+        phi0 = pitch if hold and pitch is not None else seed[1] + seed[2] + seed[3]
+        found = _local(arm, point, seed, only, phi0, hold=hold)
+        if found is not None:  # the pitch moved only if one was given to hold
+            return found[0], only, found[1], found[2] and pitch is not None
     if policy == "constant" and pitch is not None:
         _, q, branch, pitch_now = _held_candidates(arm, point, seed, pitch)
         return q, branch, pitch_now, abs(difference(pitch_now, pitch)) > 1e-12
@@ -233,30 +166,26 @@ def _nearest(arm: ArmGeometry, point, prev_t):
     return _planar(arm, [float(v) for v in best.q]), best.branch, best.pitch, False
 
 
-def _unreachable_break(workspace: Workspace, targets, start, stop) -> PathBreak:
-    x, y, z = (float(v) for v in targets[start])
-    distance = workspace.distance((x, y, z))
-    count = stop - start + 1
-    return PathBreak(start, BreakKind.UNREACHABLE,
-                     f"point {start} target {[x, y, z]} is out of reach (distance "
-                     f"{distance:.6g} m from the shoulder, reachable [{workspace.r_in:.6g}, "
-                     f"{workspace.reach:.6g}] m); {count} point(s) {start}..{stop} unsolved", stop)
-
-
-def solve_path(targets, arm, *, seed=None, pitch_policy: str = "min-motion",
-               pitch: float | None = None, max_joint_step: float = DEFAULT_MAX_JOINT_STEP) -> PathSolution:
+def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POLICY,
+               pitch: float | None = None, max_joint_step: float = DEFAULT_MAX_JOINT_STEP,
+               branch: Branch | None = None) -> PathSolution:
     """Solve the targets (N, 3) [m] in order into a joint trajectory.
 
     Args:
         targets: (N >= 1, 3) [m].
         arm: the arm: an ArmGeometry, or the paper's LinkLengths [m].
         seed: guess (4,) [rad] for the first point (default: the paper's guess).
-        pitch_policy: ``"min-motion"`` (each point the member nearest the previous one) or
+        pitch_policy: ``"smooth"`` (the default: one pitch profile optimised over the whole
+            path, away from the straight/folded elbow, :mod:`rrrr_pin.path.smooth`; a
+            passage the path forces through a singularity is a ``"singular"`` break),
+            ``"min-motion"`` (each point the member nearest the previous one) or
             ``"constant"`` (hold the pitch q2 + q3 + q4; where the branch cannot reach the
             target at that pitch, the nearest pitch it can, with a ``"pitch"`` break).
         pitch: the pitch [rad] held by ``"constant"`` (default: the first point's).
         max_joint_step: a joint step above this [rad] is a ``"jump"`` break, and makes the
             solver look on the other branches (a ``"branch"`` break if one is nearer).
+        branch: a :class:`~rrrr_pin.kinematics.planar.Branch` to keep the whole path on
+            (default: any; where keeping it moves a joint too far, a ``"jump"`` break).
 
     Unreachable points get NaN rows and one ``"unreachable"`` break per run; the next
     solved point continues from the last solved one.
@@ -276,13 +205,20 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = "min-motion",
     threshold = as_scalar(max_joint_step, what="max joint step")
     if threshold <= 0.0:
         raise InvalidInput("max joint step", max_joint_step, "must be > 0 rad")
+    if branch is not None and not isinstance(branch, Branch):
+        raise InvalidInput("branch", branch, "must be a Branch (shoulder front|back, elbow up|down)")
     hold = pitch_policy == "constant"
     workspace = workspace_of(arm)
+    if pitch_policy == "smooth":
+        from .smooth_path import solve_smooth
+
+        return solve_smooth(points, arm, seed=seed, seed_t=_planar(arm, [wrap(v) for v in seed.tolist()]),
+                            workspace=workspace, max_joint_step=threshold, branch=branch)
     n = len(points)
     q_out, pitch_out, step_out = np.full((n, 4), np.nan), np.full(n, np.nan), np.full(n, np.nan)
     branches: list = [None] * n
     breaks: list[PathBreak] = []
-    prev = branch = None
+    only, prev, branch = branch, None, None
     phi = phi_prev = 0.0
     gap = None  # start of the current unreachable run
     held_ok, solved = True, 0
@@ -292,10 +228,10 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = "min-motion",
             gap = i if gap is None else gap
             continue
         if gap is not None:
-            breaks.append(_unreachable_break(workspace, points, gap, i - 1))
+            breaks.append(unreachable_break(workspace, points, gap, i - 1))
             gap = None
         if prev is None:
-            q, branch, phi, moved = _first(arm, point, seed_t, pitch_policy, pitch)
+            q, branch, phi, moved = _first(arm, point, seed_t, pitch_policy, pitch, only)
             pitch = phi if hold and pitch is None else pitch
             step = 0.0
         else:
@@ -303,7 +239,11 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = "min-motion",
             found = _local(arm, point, prev, branch, guess, hold=hold)
             q, phi_new, moved = found if found is not None else (prev, phi, False)
             step = _step(q, prev) if found is not None else math.inf
-            if step > threshold:
+            if step > threshold and only is not None:
+                breaks.append(PathBreak(i, BreakKind.JUMP, f"point {i}: a joint moves "
+                                        f"{math.degrees(step):.4g} deg, over the "
+                                        f"{math.degrees(threshold):.4g} deg threshold (kept on branch {only})"))
+            if step > threshold and only is None:
                 if hold:
                     alt_step, alt_q, alt_branch, alt_phi = _held_candidates(arm, point, prev, pitch)
                 else:
@@ -328,7 +268,7 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = "min-motion",
         q_out[i], pitch_out[i], step_out[i], branches[i] = joints(arm, *q), phi, step, branch
         prev, solved = q, solved + 1
     if gap is not None:
-        breaks.append(_unreachable_break(workspace, points, gap, n - 1))
+        breaks.append(unreachable_break(workspace, points, gap, n - 1))
     breaks.sort(key=lambda b: (b.index, BREAK_KINDS.index(b.kind)))
     return PathSolution(points, q_out, tuple(branches), pitch_out, step_out, tuple(breaks), pitch_policy,
-                        pitch if hold else None, seed)
+                        pitch if hold else None, seed, only)

@@ -254,6 +254,12 @@ def _arm_of(full: pin.Model, reduced: pin.Model, frame_name: str, lock: dict[int
     return arm, None, index, held
 
 
+def _narrower_than_a_turn(model: pin.Model) -> bool:
+    """Whether any joint's position limits [rad] are narrower than (-pi, pi] (the generated arms' default)."""
+    return bool(np.any(model.lowerPositionLimit > -math.pi + 1e-9)
+                or np.any(model.upperPositionLimit < math.pi - 1e-9))
+
+
 def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, lock) -> Robot:
     """Any URDF: the chain to ``frame_name`` (default: ``endpoint``; locks applied), its structure detected."""
     full = build_model(xml, source)
@@ -283,7 +289,8 @@ def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, loc
         links = None
     if links is not None:
         return Robot(reduced, reduced.createData(), visual, collision, frame, links, source, xml,
-                     arm=_paper_arm(reduced, links), joint_names=names, locked=locked_names, geometry_note=note)
+                     arm=_paper_arm(reduced, links), joint_names=names, locked=locked_names, geometry_note=note,
+                     respect_limits=_narrower_than_a_turn(reduced))
     arm, error, index, held = _arm_of(full, reduced, frame_name, locks)
     return Robot(reduced, reduced.createData(), visual, collision, frame, None, source, xml, arm=arm,
                  arm_error=error, arm_q_index=index or (0, 1, 2, 3), joint_names=names, locked=locked_names,

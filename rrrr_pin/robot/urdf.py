@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..errors import InvalidInput
 from ..kinematics.dh import LinkLengths, dh_table
 
 if TYPE_CHECKING:
@@ -31,6 +32,7 @@ __all__ = [
     "JOINT_NAMES",
     "LINK_COLOURS",
     "build_robot",
+    "joint_limits",
     "urdf_string",
 ]
 
@@ -135,8 +137,48 @@ def _cylinder_link(name: str, length: float, radius: float, along: str) -> yu.Li
     )
 
 
-def build_robot(links: LinkLengths, *, name: str = "rrrr") -> yu.Robot:
-    """The arm as a yourdfpy :class:`~yourdfpy.urdf.Robot` for ``links`` [m]."""
+def joint_limits(limits=None, velocity=None) -> tuple[tuple[tuple[float, float], ...], tuple[float, ...]]:
+    """Checked joint limits: 4 (lower, upper) pairs [rad] (default +-pi) and 4 velocities [rad/s] (default 2 pi).
+
+    ``velocity`` may also be one number for every joint. Raises :class:`InvalidInput` naming
+    the bad value: not finite, lower >= upper, a range wider than 2 pi... (see the messages).
+    """
+    if limits is None:
+        pairs = ((-JOINT_LIMIT, JOINT_LIMIT),) * 4
+    else:
+        values = np.asarray(limits, dtype=float)
+        if values.shape not in ((4, 2), (8,)):
+            raise InvalidInput("joint limits", np.asarray(limits).tolist(), "must be 4 pairs LO HI, one per joint")
+        values = values.reshape(4, 2)
+        for k, (lo, hi) in enumerate(values):
+            what = f"limits of j{k + 1}"
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                raise InvalidInput(what, [float(lo), float(hi)], "must be finite")
+            if not lo < hi:
+                raise InvalidInput(what, [float(lo), float(hi)], "must have lower < upper")
+        pairs = tuple((float(lo), float(hi)) for lo, hi in values)
+    if velocity is None:
+        speeds = (VELOCITY,) * 4
+    else:
+        v = np.atleast_1d(np.asarray(velocity, dtype=float))
+        if v.shape == (1,):
+            v = np.repeat(v, 4)
+        if v.shape != (4,):
+            raise InvalidInput("joint velocity limits", v.tolist(), "must be 1 or 4 numbers, one per joint")
+        for k, value in enumerate(v):
+            if not (math.isfinite(value) and value > 0.0):
+                raise InvalidInput(f"velocity limit of j{k + 1}", float(value), "must be finite and > 0")
+        speeds = tuple(float(value) for value in v)
+    return pairs, speeds
+
+
+def build_robot(links: LinkLengths, *, name: str = "rrrr", limits=None, velocity=None) -> yu.Robot:
+    """The arm as a yourdfpy :class:`~yourdfpy.urdf.Robot` for ``links`` [m].
+
+    ``limits``: 4 (lower, upper) position limits [rad] (default +-pi, the paper's joints are
+    free); ``velocity``: 1 or 4 velocity limits [rad/s] (default 2 pi); see :func:`joint_limits`.
+    """
+    pairs, speeds = joint_limits(limits, velocity)
     yu = _yourdfpy()
     rows = dh_table(links)
     radius = round(0.1 * min(links.as_tuple()), 9)  # m; thin enough for any link set
@@ -171,7 +213,6 @@ def build_robot(links: LinkLengths, *, name: str = "rrrr") -> yu.Robot:
     )
     robot_links.append(tip)
 
-    limit = yu.Limit(effort=EFFORT, velocity=VELOCITY, lower=-JOINT_LIMIT, upper=JOINT_LIMIT)
     parents = ("base_link", "link1", "link2", "link3")
     joints = []
     previous = None
@@ -189,7 +230,7 @@ def build_robot(links: LinkLengths, *, name: str = "rrrr") -> yu.Robot:
                 child=f"link{i + 1}",
                 origin=origin,
                 axis=np.array([0.0, 0.0, 1.0]),
-                limit=limit,
+                limit=yu.Limit(effort=EFFORT, velocity=speeds[i], lower=pairs[i][0], upper=pairs[i][1]),
             )
         )
         previous = rows[i]
@@ -209,15 +250,17 @@ def build_robot(links: LinkLengths, *, name: str = "rrrr") -> yu.Robot:
 _NEGATIVE_ZERO = re.compile(r"(?<![\w.])-0\.0(?=[\s\"])")
 
 
-def urdf_string(links: LinkLengths, *, name: str = "rrrr") -> str:
+def urdf_string(links: LinkLengths, *, name: str = "rrrr", limits=None, velocity=None) -> str:
     """The URDF XML of the arm for ``links`` [m], as written by yourdfpy.
 
-    The text is deterministic (the same links give the same bytes), starts with a comment
-    naming the link lengths, and ends with a newline.
+    ``limits`` (4 pairs [rad]) and ``velocity`` (1 or 4 [rad/s]) are the joints' limits
+    (:func:`build_robot`). The text is deterministic (the same input gives the same bytes),
+    starts with a comment naming the link lengths, and ends with a newline.
     """
     yu = _yourdfpy()
     from lxml import etree
-    model = yu.URDF(robot=build_robot(links, name=name), build_scene_graph=False, load_meshes=False)
+    robot = build_robot(links, name=name, limits=limits, velocity=velocity)
+    model = yu.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
     # yourdfpy's own write_xml_string drops its keyword arguments, so serialise its tree here.
     root = model.write_xml().getroot()
     lengths = " ".join(repr(value) for value in links.as_tuple())

@@ -29,7 +29,8 @@ a websocket handshake (RFC 6455, section 4.1) and a page cannot remove it, so a 
 scene commands to the zmq port, which has no authentication at all (it is loopback-only).
 Refusing it would only break local tools and scripts, not stop an attacker.
 
-``GET /`` (not a websocket upgrade) redirects (302) to ``/static/``, the viewer's page; the
+``GET /`` (not a websocket upgrade) redirects (302) to ``/static/``, the viewer's page (meshcat's
+``index.html``, with ``page_html`` put before its ``</body>`` when given: the overlay); the
 page's own websocket, opened at ``ws://HOST:PORT/``, works as in meshcat. A websocket message
 that is not the page's answer to ``capture_image`` (``{"type": "img", "data": "data:...;base64,..."}``
 while a capture is pending) is dropped; the first one of each connection is logged with one
@@ -42,7 +43,9 @@ import asyncio
 import base64
 import json
 import logging
+import re
 import threading
+from pathlib import Path
 
 import tornado.web
 import tornado.websocket
@@ -148,6 +151,25 @@ class _QuietWebSocketHandler(zmqserver.WebSocketHandler):
         self.bridge.websocket_pool.discard(self)
 
 
+class _ViewerPage(tornado.web.RequestHandler):
+    """meshcat's viewer page with the server's ``page_html`` before its ``</body>`` (not cached)."""
+
+    def initialize(self, html: str) -> None:  # noqa: D102
+        self.html = html
+
+    def get(self):  # noqa: D102
+        self.set_header("Content-Type", "text/html; charset=utf-8")
+        self.set_header("Cache-Control", "no-store")
+        self.finish(self.html)
+
+
+def _viewer_html(extra: str) -> str:
+    """meshcat's ``index.html`` with ``extra`` before its last ``</body>``."""
+    page = (Path(zmqserver.VIEWER_ROOT) / zmqserver.VIEWER_HTML).read_text(encoding="utf-8")
+    at = page.rfind("</body>")
+    return page + extra if at < 0 else page[:at] + extra + page[at:]
+
+
 class _NoFavicon(tornado.web.RequestHandler):
     """Answer browsers' favicon request with 204, so tornado logs no 404 warning."""
 
@@ -206,6 +228,7 @@ class _LoopbackBridge(zmqserver.ZMQWebSocketBridge):
     """
 
     capture_pending = False
+    page_html = ""
 
     def handle_zmq(self, frames):  # noqa: D102
         if frames and frames[0] == b"capture_image":
@@ -232,7 +255,10 @@ class _LoopbackBridge(zmqserver.ZMQWebSocketBridge):
                     self._write(websocket, data)
 
     def make_app(self):  # noqa: D102
+        index = rf"/static/(?:{re.escape(zmqserver.VIEWER_HTML)})?"
+        page = [(index, _ViewerPage, {"html": _viewer_html(self.page_html)})]
         return _LoopbackApplication([
+            *(page if self.page_html else []),
             (r"/static/(.*)", zmqserver.StaticFileHandlerNoCache,
              {"path": zmqserver.VIEWER_ROOT, "default_filename": zmqserver.VIEWER_HTML}),
             (r"/", _QuietWebSocketHandler, {"bridge": self}),
@@ -254,6 +280,7 @@ class LoopbackServer:
 
     Args:
         port: TCP port of the web page and websocket; 0 lets the system choose a free one.
+        page_html: HTML put before the ``</body>`` of the viewer's page (e.g. a script), or "".
 
     Attributes:
         port: the web port in use.
@@ -268,7 +295,7 @@ class LoopbackServer:
 
     """
 
-    def __init__(self, *, port: int = 0) -> None:
+    def __init__(self, *, port: int = 0, page_html: str = "") -> None:
         if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
             raise ViewerError(f"port {port!r} is not a TCP port number (0..65535)")
         self._ready = threading.Event()
@@ -276,6 +303,7 @@ class LoopbackServer:
         self._bridge: _LoopbackBridge | None = None
         self._loop = None
         self._closed = False
+        self._page_html = str(page_html)
         self._thread = threading.Thread(target=self._serve, args=(port,), name=THREAD_NAME, daemon=True)
         self._thread.start()
         if not self._ready.wait(START_TIMEOUT):
@@ -308,6 +336,7 @@ class LoopbackServer:
         """The bound bridge, or None with ``self._failure`` set (nothing left bound)."""
         bridge = _LoopbackBridge.__new__(_LoopbackBridge)
         bridge.context = zmq.Context()  # its own, so that closing can wait for the socket to go
+        bridge.page_html = self._page_html
         try:
             bridge.__init__(zmq_url=f"tcp://{HOST}:*", host=HOST, port=port)
             bridge.fileserver_port = bridge.app.port  # meshcat keeps the 0 asked for

@@ -1,5 +1,8 @@
 """The closed forms on a loaded :class:`~rrrr_pin.robot.model.Robot`: the paper's arm or any detected arm.
 
+Also the task-space choices of :func:`rrrr_pin.methods.solve`: the member at a given pitch
+(:func:`at_pitch_on`), the search restricted to one branch (:func:`on_branch_on`).
+
 The paper's arm (``robot.links``) takes the family directly (its limits are +-pi, so every
 member is inside them). Another arm of the class (``robot.arm``) takes the family in its
 base frame, inside its joint limits when ``limits`` (:mod:`.limited`), mapped to the
@@ -10,21 +13,27 @@ and the distance it moved is reported. Targets [m] in the world, angles [rad].
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
-from ...checks import as_point
+from ...angles import wrap
+from ...checks import as_point, as_scalar
+from ...errors import InvalidInput, NoSolution
 from ...ik.newton import NewtonOptions, newton_kernel
-from ...ik.result import Validation
-from ...kinematics.planar import Branch
+from ...ik.result import IKResult, Status, Validation
+from ...kinematics.planar import BRANCHES, ELBOWS, SHOULDERS, Branch
 from ...kinematics.workspace import check_reachable, workspace_of
 from ...robot.model import Robot
-from .limited import closest_in_limits, min_norm_in_limits
+from .branches import arm_of, pitch_windows, solutions_at_pitch, solve_at_pitch_batch
+from .limited import closest_in_limits, members_in_limits, min_norm_in_limits
 from .search import closest, min_norm
-from .validate import validate
+from .validate import MAX_CORRECTION, angle_distance, validate
 
 __all__ = ["ClosedForm", "reachable_target", "to_robot_q", "closest_on", "min_norm_on", "validate_on",
-           "POLISH_BOUND"]
+           "certify_batch_on", "as_branch", "at_pitch_on", "on_branch_on", "task_space_on",
+           "TASK_SPACE_METHODS", "POLISH_BOUND"]
 
 POLISH_BOUND = 1e-12
 """Relative FK error (of the reach) of a detected geometry above which answers are polished by Newton."""
@@ -82,7 +91,7 @@ def _on_arm(robot: Robot, target: np.ndarray, seed4, limits: bool, least: bool) 
 
 def closest_on(robot: Robot, target: np.ndarray, seed: np.ndarray, *, limits: bool) -> ClosedForm:
     """The family member nearest the robot's ``seed`` (nq,) [rad], inside the joint limits when ``limits``."""
-    if robot.links is not None:
+    if robot.links is not None and not limits:
         found = closest(target, seed, robot.links)
         return ClosedForm(found.q, found.branch, found.pitch, found.distance, None)
     robot.require_arm()  # before indexing the seed with the arm's joints
@@ -91,7 +100,7 @@ def closest_on(robot: Robot, target: np.ndarray, seed: np.ndarray, *, limits: bo
 
 def min_norm_on(robot: Robot, target: np.ndarray, *, limits: bool) -> ClosedForm:
     """The family member of least ||q||, inside the joint limits when ``limits``."""
-    if robot.links is not None:
+    if robot.links is not None and not limits:
         found = min_norm(target, robot.links)
         return ClosedForm(found.q, found.branch, found.pitch, found.distance, None)
     return _on_arm(robot, target, None, limits, least=True)
@@ -113,3 +122,264 @@ def validate_on(robot: Robot, q: np.ndarray, target: np.ndarray, *, tol: float) 
     scale = min(arm.geometry.a2, arm.geometry.a3, arm.geometry.a4)
     return validate(q4, arm.to_base(target), arm.geometry, q_tol=tol + 10.0 * arm.fk_error / scale,
                      p_tol=tol + 2.0 * slack)
+
+
+def certify_batch_on(robot: Robot, q: np.ndarray, targets: np.ndarray, *, tol: float):
+    """The regular case of :func:`validate_on` for many answers at once (the paper's arm), vectorised.
+
+    ``q`` (N, 4) [rad] and ``targets`` (N, 3) [m], already checked. The same test as the
+    single check's fast path: FK(q) within ``tol`` * max(1, reach) [m] of the target, the
+    residual's first-order (minimum-norm) correction at most ``MAX_CORRECTION`` [rad], and
+    the corrected q equal, to ``tol`` [rad], to the family member at its branch and pitch
+    (q1 against what the residual leaves it free by near the base axis). Returns
+    ``(ok, branch, pitch)``: (N,) bool, (N,) index into :data:`~rrrr_pin.kinematics.planar.BRANCHES` (-1 where not
+    ok) and (N,) pitch [rad] of the corrected q (NaN where not ok). Where ``ok`` is
+    False nothing is decided: those answers go to :func:`validate_on` (singular,
+    near-singular or missed ones); another robot than the paper's arm gets all False.
+    """
+    n = len(q)
+    ok = np.zeros(n, dtype=bool)
+    if robot.links is None or n == 0:
+        return ok, np.full(n, -1), np.full(n, np.nan)
+    arm = arm_of(robot.links)
+    a2, a3, a4, lat = arm.a2, arm.a3, arm.a4, arm.lateral
+    t1, t2, t3, t4 = (q[:, k] for k in range(4))
+    tx, ty, tz = (targets[:, k] for k in range(3))
+    t23, phi = t2 + t3, t2 + t3 + t4
+    c2, s2, c23, s23, c4, s4 = np.cos(t2), np.sin(t2), np.cos(t23), np.sin(t23), np.cos(phi), np.sin(phi)
+    r = arm.r0 + a2 * c2 + a3 * c23 + a4 * c4
+    h = arm.h0 + a2 * s2 + a3 * s23 + a4 * s4
+    c1, s1 = np.cos(t1), np.sin(t1)
+    ex, ey, ez = tx - (c1 * r - s1 * lat), ty - (s1 * r + c1 * lat), tz - h
+    error = np.sqrt(ex * ex + ey * ey + ez * ez)
+    ok = error <= tol * max(1.0, arm.reach)
+    er, et = c1 * ex + s1 * ey, -s1 * ex + c1 * ey
+    dr = (-(a2 * s2 + a3 * s23 + a4 * s4), -(a3 * s23 + a4 * s4), -a4 * s4)
+    dh = (a2 * c2 + a3 * c23 + a4 * c4, a3 * c23 + a4 * c4, a4 * c4)
+    m00 = lat * lat + dr[0] ** 2 + dr[1] ** 2 + dr[2] ** 2
+    m01, m11 = -lat * r, r * r
+    m02 = dr[0] * dh[0] + dr[1] * dh[1] + dr[2] * dh[2]
+    m22 = dh[0] ** 2 + dh[1] ** 2 + dh[2] ** 2
+    det = m00 * m11 * m22 - m01 * m01 * m22 - m02 * m02 * m11
+    ok &= det > 1e-9 * m00 * m11 * m22  # near-singular: the single check decides
+    inv = 1.0 / np.where(ok, det, 1.0)
+    y0 = ((m11 * m22) * er - (m01 * m22) * et - (m02 * m11) * ez) * inv
+    y1 = (-(m01 * m22) * er + (m00 * m22 - m02 * m02) * et + (m01 * m02) * ez) * inv
+    y2 = (-(m02 * m11) * er + (m01 * m02) * et + (m00 * m11 - m01 * m01) * ez) * inv
+    step = np.stack([-lat * y0 + r * y1, dr[0] * y0 + dh[0] * y2, dr[1] * y0 + dh[1] * y2,
+                     dr[2] * y0 + dh[2] * y2], axis=1)
+    ok &= np.linalg.norm(step, axis=1) <= MAX_CORRECTION
+    t = q + step
+    pitch = np.array([wrap(v) for v in (t[:, 1] + t[:, 2] + t[:, 3]).tolist()])  # as the single check, to the bit
+    radial = arm.r0 + a2 * np.cos(t[:, 1]) + a3 * np.cos(t[:, 1] + t[:, 2]) + a4 * np.cos(pitch)
+    back = radial < -1e-12 * arm.reach
+    w3 = np.remainder(t[:, 2] + np.pi, 2.0 * np.pi) - np.pi  # regular: the elbow is not at +-pi
+    up = np.where(back, w3 >= 0.0, w3 <= 0.0)
+    branch = 2 * back + ~up
+    closed, valid = solve_at_pitch_batch(targets, pitch, arm, seeds=t)
+    rows = np.arange(n)
+    ok &= valid[rows, branch]
+    member = closed[rows, branch]
+    diff = np.abs(np.remainder(t - np.where(ok[:, None], member, 0.0) + np.pi, 2.0 * np.pi) - np.pi)
+    distance = np.hypot(tx, ty)
+    slack = error + 1e-15 * arm.reach
+    allowance = np.where(distance <= 2.0 * slack, np.pi,
+                         2.0 * np.arcsin(np.minimum(1.0, slack / np.maximum(distance - slack, 1e-300))))
+    diff[:, 0] = np.maximum(0.0, diff[:, 0] - allowance)
+    ok &= diff.max(axis=1) <= tol
+    return ok, np.where(ok, branch, -1), np.where(ok, pitch, np.nan)
+
+
+
+# ----------------------------------------------------------------------------- task-space options
+
+
+def as_branch(value) -> Branch | None:
+    """A :class:`Branch` from ``value``: a Branch, ``"front,up"``, ``"front/up"`` or ``("front", "up")``; None passes.
+
+    The shoulder comes first (front|back), then the elbow (up|down); case and spaces are ignored.
+    """
+    if value is None or isinstance(value, Branch):
+        return value
+    parts = None
+    if isinstance(value, str):
+        text = value.strip().lower()
+        for sep in (",", "/"):
+            if sep in text:
+                parts = [p.strip() for p in text.split(sep)]
+                break
+    elif isinstance(value, (tuple, list)) and all(isinstance(p, str) for p in value):
+        parts = [p.strip().lower() for p in value]
+    if parts is None or len(parts) != 2 or parts[0] not in SHOULDERS or parts[1] not in ELBOWS:
+        raise InvalidInput("branch", value, f"must be shoulder,elbow with shoulder {'|'.join(SHOULDERS)} and "
+                           f"elbow {'|'.join(ELBOWS)} (e.g. 'front,up' or 'front/up')")
+    return Branch(parts[0], parts[1])
+
+
+def _arm_index(robot: Robot) -> list[int]:
+    return list(range(4)) if robot.links is not None else list(robot.arm_q_index)
+
+
+def _members(robot: Robot, target: np.ndarray, pitch: float, seed: np.ndarray, limits: bool) -> dict:
+    """Branch -> the robot's q (nq,) [rad] of each family member at ``pitch`` [rad] (inside the limits if asked)."""
+    if robot.links is not None:
+        return solutions_at_pitch(target, pitch, robot.links, seed=seed)
+    arm = robot.require_arm()
+    seed4 = np.asarray(seed, dtype=float)[_arm_index(robot)]
+    found = (members_in_limits(arm, target, pitch, seed=seed4) if limits
+             else solutions_at_pitch(arm.to_base(target), pitch, arm.geometry, seed=seed4))
+    return {b: to_robot_q(robot, q) for b, q in found.items()}
+
+
+def _distance(robot: Robot, q: np.ndarray, seed: np.ndarray, limits: bool) -> float:
+    """||q - seed|| over the arm's joints [rad]: wrapped, or plain where limits make the joint values absolute."""
+    idx = _arm_index(robot)
+    d = q[idx] - seed[idx] if limits and robot.links is None else angle_distance(q[idx], seed[idx])
+    return float(np.linalg.norm(d))
+
+
+def _windows_text(robot: Robot, target: np.ndarray, shoulders, limits: bool) -> str:
+    """The pitch windows [deg] of each shoulder in ``shoulders`` (and, with limits, the sampled ones inside them)."""
+    if robot.links is not None:
+        geometry, point = robot.links, target
+    else:
+        geometry, point = robot.arm.geometry, robot.arm.to_base(target)
+    parts = []
+    for shoulder in shoulders:
+        spans = pitch_windows(point, geometry, shoulder=shoulder)
+        parts.append(f"{shoulder} shoulder " + (", ".join(
+            f"[{math.degrees(a):.6g}, {math.degrees(b):.6g}]" for a, b in spans) or "none"))
+    text = "; ".join(parts) + " deg"
+    if limits:  # a detected arm: its limits cut the windows (sampled)
+        step = 0.5
+        grid = np.radians(np.arange(-180.0, 180.0, step))
+        inside = [any(b.shoulder in shoulders for b in _members(robot, target, float(phi), np.zeros(robot.model.nq),
+                                                                True)) for phi in grid]
+        runs, start = [], None
+        for k, ok in enumerate([*inside, False]):
+            if ok and start is None:
+                start = k
+            elif not ok and start is not None:
+                runs.append(f"[{-180.0 + start * step:g}, {-180.0 + (k - 1) * step:g}]")
+                start = None
+        text += f" (ignoring the joint limits); inside them about {', '.join(runs) or 'none'} deg " \
+                f"(sampled every {step:g} deg)"
+    return text
+
+
+def at_pitch_on(robot: Robot, target: np.ndarray, pitch: float, seed: np.ndarray, *, limits: bool,
+                branch: Branch | None = None, least: bool = False) -> ClosedForm:
+    """The family member at pitch ``pitch`` [rad]: on ``branch``, else the one nearest ``seed`` (``least``: q = 0).
+
+    ``target`` [m] is checked already; ``seed`` (nq,) [rad]; ``limits``: only members inside
+    the joint limits (a detected arm). The answer is the closed form itself (not polished),
+    so its pitch is ``pitch`` to rounding. Raises :class:`InvalidInput` naming the pitch
+    [deg] and the feasible windows [deg] when no member (on ``branch``) exists there.
+    """
+    pitch = as_scalar(pitch, what="pitch")
+    if robot.links is None:
+        robot.require_arm()
+    limits = limits and robot.links is None
+    found = _members(robot, target, pitch, seed, limits)
+    if branch is not None:
+        found = {b: q for b, q in found.items() if b == branch}
+    if not found:
+        where = f" on branch {branch}" if branch is not None else ""
+        inside = " inside the joint limits" if limits else ""
+        shoulders = [branch.shoulder] if branch is not None else list(SHOULDERS)
+        raise InvalidInput("pitch", f"{math.degrees(pitch):.6g} deg", f"({pitch:.9g} rad) has no solution{where}"
+                           f"{inside} for target {[float(v) for v in target]}; feasible pitch windows: "
+                           f"{_windows_text(robot, target, shoulders, limits)}")
+    origin = np.zeros_like(seed) if least else seed
+    branch, q = min(found.items(), key=lambda item: (_distance(robot, item[1], origin, limits),
+                                                        BRANCHES.index(item[0])))
+    return ClosedForm(np.asarray(q, dtype=float), branch, float(wrap(pitch)),
+                      _distance(robot, q, origin, limits), None)
+
+
+def _on_branch_in_limits(robot: Robot, target, origin, branch: Branch) -> ClosedForm | None:
+    """The in-limit member of ``branch`` nearest ``origin``: a pitch grid, then Brent on the best cell."""
+    from scipy.optimize import minimize_scalar
+
+    def cost(phi: float) -> float:
+        q = _members(robot, target, phi, origin, True).get(branch)
+        return math.inf if q is None else _distance(robot, q, origin, True)
+
+    grid = np.linspace(-math.pi, math.pi, 721)
+    values = np.array([cost(float(phi)) for phi in grid])
+    k = int(np.argmin(values))
+    if not math.isfinite(values[k]):
+        return None
+    h = grid[1] - grid[0]
+    best = minimize_scalar(lambda p: min(cost(p), 1e300), bounds=(grid[k] - h, grid[k] + h), method="bounded",
+                           options={"xatol": 1e-12})
+    phi = float(best.x) if best.fun < values[k] else float(grid[k])
+    q = _members(robot, target, phi, origin, True)[branch]
+    return ClosedForm(q, branch, float(wrap(phi)), _distance(robot, q, origin, True), None)
+
+
+def on_branch_on(robot: Robot, target: np.ndarray, seed: np.ndarray, branch: Branch, *, limits: bool,
+                 least: bool = False) -> ClosedForm:
+    """The member of ``branch`` nearest ``seed`` (nq,) [rad] (``least``: nearest q = 0), inside the limits if asked.
+
+    Raises :class:`NoSolution` when that branch has no member for the target [m] (inside the limits).
+    """
+    origin = np.zeros_like(seed) if least else seed
+    found = None
+    if robot.links is not None:
+        hit = closest(target, origin, robot.links, branch=branch)
+        if hit.branch == branch:
+            found = ClosedForm(hit.q, hit.branch, hit.pitch, hit.distance, None)
+    elif limits:
+        robot.require_arm()
+        found = _on_branch_in_limits(robot, target, origin, branch)
+    else:
+        arm = robot.require_arm()
+        hit = closest(arm.to_base(target), origin[_arm_index(robot)], arm.geometry, branch=branch)
+        if hit.branch == branch:
+            q, details = _polish(robot, target, to_robot_q(robot, hit.q), False)
+            found = ClosedForm(q, hit.branch, hit.pitch, hit.distance, details)
+    if found is None:
+        inside = " inside the joint limits" if limits and robot.links is None else ""
+        raise NoSolution(f"target {[float(v) for v in target]} has no solution on branch {branch}{inside}",
+                         target=target)
+    return found
+
+
+TASK_SPACE_METHODS = ("newton", "closest", "min-norm")
+"""The methods that take ``pitch`` and ``branch`` (:func:`task_space_on`)."""
+
+
+def task_space_on(robot: Robot, method: str, target: np.ndarray, seed: np.ndarray, *, limits: bool, pitch=None,
+                  branch=None, newton=None, tol: float = 1e-9) -> IKResult:
+    """``method``'s answer with the redundancy fixed by ``pitch`` [rad] and/or restricted to ``branch``.
+
+    With ``pitch``: the exact closed-form member at that pitch (:func:`at_pitch_on`) on
+    ``branch`` if given, else among the branches there the one nearest ``seed`` (``newton``,
+    ``closest``) or of least norm (``min-norm``); not iterated or polished, so its pitch is
+    ``pitch`` to rounding. With ``branch`` only: ``closest`` and ``min-norm`` search that
+    branch only (:func:`on_branch_on`); ``newton`` (``newton(seed) -> IKResult``) keeps its
+    own answer when that is on the branch (validated to ``tol``), else starts again from
+    the branch's member nearest ``seed`` (converged there at once). Unvalidated results
+    (``residual`` NaN for closed forms): :func:`rrrr_pin.methods.solve` finishes them.
+    Raises :class:`InvalidInput` for another method, a bad branch or an infeasible pitch,
+    :class:`NoSolution` when the branch has no member.
+    """
+    if method not in TASK_SPACE_METHODS:
+        what, value = ("pitch", pitch) if pitch is not None else ("branch", branch)
+        raise InvalidInput(what, value, f"applies to the methods {', '.join(TASK_SPACE_METHODS)} only")
+    branch = as_branch(branch)
+    least = method == "min-norm"
+    if pitch is not None:
+        found = at_pitch_on(robot, target, pitch, seed, limits=limits, branch=branch, least=least)
+    elif method == "newton":
+        first = newton(seed)
+        verdict = validate_on(robot, first.q, target, tol=tol) if first.converged else None
+        if verdict is not None and verdict.ok and verdict.branch == branch:
+            return first
+        return newton(on_branch_on(robot, target, seed, branch, limits=limits).q)
+    else:
+        found = on_branch_on(robot, target, seed, branch, limits=limits, least=least)
+    return IKResult(q=np.asarray(found.q, dtype=float), status=Status.CONVERGED, iterations=None,
+                    residual=float("nan"), method=method, target=target, branch=found.branch, pitch=found.pitch,
+                    distance=found.distance, details=found.details)

@@ -6,7 +6,9 @@ parametrised as phi = c + h sin(theta), theta in [-pi/2, pi/2], which makes q(th
 up to the ends (their slope is the analytic limit); the full circle is phi = c + theta.
 A coarse theta grid is subdivided until no joint moves more than _CHORD between
 neighbours; every sign change (- to +) of df/dtheta whose Lipschitz lower bound (the
-distance is 1-Lipschitz in q) could beat the best sample is refined to its root.
+distance is 1-Lipschitz in q) could beat the best sample is refined to its root. The
+shoulder nearer the seed in q1 is searched first; the other is skipped when
+|wrap(q1 - seed1)| alone is no less than the best distance found (a rigorous bound).
 
 Angles in radians, positions in metres. :func:`closest_scalar` returns (q, branch index,
 pitch, distance) like the vectorised search in :mod:`rrrr_pin.ik.family.search`.
@@ -36,6 +38,7 @@ _MAX_SAMPLES = 600
 _ARC = 1.25
 """Assumed bound on (arc length of q) / (chord of q) between neighbouring samples."""
 _PI = math.pi
+_TAU = TAU
 
 
 def _pair(arm: ArmGeometry, r, zz, th, phi, dphi, end, seed):
@@ -54,12 +57,17 @@ def _pair(arm: ArmGeometry, r, zz, th, phi, dphi, end, seed):
         dq3u = -kind * side * dt3
         dq2u = -arm.a3 * l1 / w2 * dq3u if w2 > 0.0 else math.nan
     out = [th, phi]
+    _, s2, s3, s4 = seed
     for sg, (q2, q3, q4, d2, d3) in ((-1.0, minus), (1.0, plus)):
         if end:
             dq2, dq3 = sg * dq2u, sg * dq3u
         else:
             dq2, dq3 = d2 * dphi, d3 * dphi
-        e2, e3, e4 = difference(q2, seed[1]), difference(q3, seed[2]), difference(_fix(q4), seed[3])
+        # angles.difference inlined (the hot loop): wrap(a - b) for a, b in (-pi, pi]
+        e2, e3, e4 = q2 - s2, q3 - s3, (_PI if q4 == -_PI else q4) - s4
+        e2 = e2 - _TAU if e2 > _PI else (e2 + _TAU if e2 <= -_PI else e2)
+        e3 = e3 - _TAU if e3 > _PI else (e3 + _TAU if e3 <= -_PI else e3)
+        e4 = e4 - _TAU if e4 > _PI else (e4 + _TAU if e4 <= -_PI else e4)
         out += (q2, e2 * e2 + e3 * e3 + e4 * e4, 2.0 * (e2 * dq2 + e3 * dq3 + e4 * (dphi - dq2 - dq3)))
     out.append(plus[1])
     return out
@@ -87,8 +95,8 @@ def _moves(a, b):
     """Largest joint change [rad] between two samples, over both elbows."""
     dt3, dphi = b[8] - a[8], b[1] - a[1]
     m = abs(dt3)
-    for i, sg in ((2, -1.0), (5, 1.0)):
-        d2 = difference(b[i], a[i])
+    for d2, sg in ((b[2] - a[2], -1.0), (b[5] - a[5], 1.0)):
+        d2 = d2 - _TAU if d2 > _PI else (d2 + _TAU if d2 <= -_PI else d2)  # angles.difference inlined
         m = max(m, abs(d2), abs(dphi - d2 - sg * dt3))
     return m
 
@@ -221,16 +229,18 @@ def closest_scalar(arm: ArmGeometry, point, seed, branch_ids, in_range):
     """
     x, y, z = point
     best_d, best = math.inf, None
-    pending = []
-    zz = 0.0
+    faces = []
     for shoulder in (0, 1):
         ids = [b for b in branch_ids if b // 2 == shoulder]
         found = base_solve(arm, x, y, z, shoulder == 1, seed[0]) if ids else None
-        if found is None or not in_range(found[1], found[2]):
+        if found is not None and in_range(found[1], found[2]):
+            q1 = _fix(found[0])
+            faces.append((difference(q1, seed[0]) ** 2, ids, q1, found[1], found[2]))
+    # the nearer shoulder (in q1) first: every member of the other is at least |wrap(q1 - seed1)| away
+    for f1, ids, q1, r, zz in sorted(faces, key=lambda face: face[0]):
+        if math.sqrt(f1) >= best_d:
             continue
-        q1, r, zz = found
-        q1 = _fix(q1)
-        f1 = difference(q1, seed[0]) ** 2
+        pending = []
         for interval in _intervals(arm, r, zz):
             grid = _samples(arm, r, zz, interval, seed)
             for b in ids:
@@ -245,23 +255,23 @@ def closest_scalar(arm: ArmGeometry, point, seed, branch_ids, in_range):
                 for a, e in zip(grid, grid[1:], strict=False):
                     if a[gi] < 0.0 < e[gi]:
                         bound = 0.5 * (math.sqrt(a[fi] + f1) + math.sqrt(e[fi] + f1) - _ARC * _chord(a, e, j))
-                        pending.append((min(a[fi], e[fi]), bound, b, r, zz, q1, f1, interval, a, e, gi))
-    pending.sort(key=lambda item: item[0])
-    for _, bound, b, r, zz, q1, f1, (c, h, periodic, *_), a, e, gi in pending:
-        if bound >= best_d:
-            continue
-        sg = _SIGN_OF[b]
+                        pending.append((min(a[fi], e[fi]), bound, b, interval, a, e, gi))
+        pending.sort(key=lambda item: item[0])
+        for _, bound, b, (c, h, periodic, *_), a, e, gi in pending:
+            if bound >= best_d:
+                continue
+            sg = _SIGN_OF[b]
 
-        def slope_of(th, r=r, zz=zz, sg=sg, c=c, h=h, periodic=periodic):
-            if periodic:
-                return _single(arm, r, zz, c + th, sg, seed)[1]
-            return _single(arm, r, zz, c + h * math.sin(th), sg, seed)[1] * h * math.cos(th)
+            def slope_of(th, r=r, zz=zz, sg=sg, c=c, h=h, periodic=periodic):
+                if periodic:
+                    return _single(arm, r, zz, c + th, sg, seed)[1]
+                return _single(arm, r, zz, c + h * math.sin(th), sg, seed)[1] * h * math.cos(th)
 
-        th = _root(a[0], e[0], a[gi], e[gi], slope_of, 1.0 if periodic else h)
-        phi = c + th if periodic else c + h * math.sin(th)
-        dist = math.sqrt(_single(arm, r, zz, phi, sg, seed)[0] + f1)
-        if dist < best_d:
-            best_d, best = dist, (b, phi, r, zz, q1, 0)
+            th = _root(a[0], e[0], a[gi], e[gi], slope_of, 1.0 if periodic else h)
+            phi = c + th if periodic else c + h * math.sin(th)
+            dist = math.sqrt(_single(arm, r, zz, phi, sg, seed)[0] + f1)
+            if dist < best_d:
+                best_d, best = dist, (b, phi, r, zz, q1, 0)
     b, phi, r, zz, q1, end = best
     q = [q1, *(_fix(angle) for angle in _single(arm, r, zz, phi, _SIGN_OF[b], seed, end)[2:])]
     distance = math.sqrt(sum(difference(angle, s) ** 2 for angle, s in zip(q, seed, strict=True)))

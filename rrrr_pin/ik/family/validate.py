@@ -19,15 +19,15 @@ import math
 
 import numpy as np
 
-from ...angles import difference, wrap, wrap_array
+from ...angles import wrap, wrap_array
 from ...checks import as_point
 from ...errors import NoSolution
-from ...kinematics.planar import BRANCHES, base_solve, solve_pair
+from ...kinematics.planar import BRANCHES, ArmGeometry, base_solve, solve_pair
 from ..result import Validation
 from .branches import arm_of, identify, joints, solve_at_pitch
 from .search import closest
 
-__all__ = ["validate", "angle_distance"]
+__all__ = ["validate", "validate_checked", "angle_distance"]
 
 
 def angle_distance(a, b) -> np.ndarray:
@@ -70,67 +70,100 @@ def _difference(q, closed, target, arm, error: float) -> float:
     return float(np.max(diff))
 
 
+_TAU = 2.0 * math.pi
+
+
+def _gap(a: float, b: float) -> float:
+    """|wrap(a - b)| [rad] without trigonometry: the angular distance of a and b (rounding ~1e-16 |a - b|)."""
+    d = (a - b) % _TAU
+    return d if d <= math.pi else _TAU - d
+
+
 def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: float) -> Validation | None:
     """The regular case of :func:`validate` in plain floats: its verdict where it passes, else None.
 
     The same test (the residual's first-order correction by the minimum-norm step, then the
-    family member at the corrected branch and pitch from the one planar kernel), computed
-    without numpy for the common case; anything it cannot certify (a miss, an
+    family member at the corrected branch and pitch from the one planar kernel,
+    :func:`~rrrr_pin.kinematics.planar.base_solve` and
+    :func:`~rrrr_pin.kinematics.planar.solve_pair`), computed without numpy and with one
+    atan2 per wrapped angle, for the common case; anything it cannot certify (a miss, an
     ill-conditioned Jacobian, no member at that pitch) goes to the full check.
     """
     a2, a3, a4 = arm.a2, arm.a3, arm.a4
     t1, t2, t3, t4 = q if arm.identity_joints else arm.planar_angles(q)
     tx, ty, tz = target
-    t23, phi = t2 + t3, t2 + t3 + t4
+    t23 = t2 + t3
+    phi = t23 + t4
     c2, s2, c23, s23, c4, s4 = math.cos(t2), math.sin(t2), math.cos(t23), math.sin(t23), math.cos(phi), math.sin(phi)
-    r = arm.r0 + a2 * c2 + a3 * c23 + a4 * c4
-    h = arm.h0 + a2 * s2 + a3 * s23 + a4 * s4
+    a4c, a4s = a4 * c4, a4 * s4
+    d3r, d3h = a3 * s23 + a4s, a3 * c23 + a4c  # the links from the elbow: -dr/dt3, dh/dt3
+    d2r, d2h = a2 * s2 + d3r, a2 * c2 + d3h
+    r = arm.r0 + a2 * c2 + a3 * c23 + a4c
+    h = arm.h0 + a2 * s2 + a3 * s23 + a4s
     c1, s1, lat = math.cos(t1), math.sin(t1), arm.lateral
     ex, ey, ez = tx - (c1 * r - s1 * lat), ty - (s1 * r + c1 * lat), tz - h
-    error = math.sqrt(ex * ex + ey * ey + ez * ez)
-    if error > p_tol * max(1.0, arm.reach):
+    error2 = ex * ex + ey * ey + ez * ez
+    bound = p_tol * (arm.reach if arm.reach > 1.0 else 1.0)
+    if not error2 <= bound * bound:
         return None
+    error = math.sqrt(error2)
     # J in the arm's frame (radial, tangential, vertical) x (t1..t4); JJ^T is 3x3 with one zero.
     er, et = c1 * ex + s1 * ey, -s1 * ex + c1 * ey
-    dr = (-(a2 * s2 + a3 * s23 + a4 * s4), -(a3 * s23 + a4 * s4), -a4 * s4)
-    dh = (a2 * c2 + a3 * c23 + a4 * c4, a3 * c23 + a4 * c4, a4 * c4)
-    m00 = lat * lat + dr[0] ** 2 + dr[1] ** 2 + dr[2] ** 2
+    m00 = lat * lat + d2r * d2r + d3r * d3r + a4s * a4s
     m01, m11 = -lat * r, r * r
-    m02 = dr[0] * dh[0] + dr[1] * dh[1] + dr[2] * dh[2]
-    m22 = dh[0] ** 2 + dh[1] ** 2 + dh[2] ** 2
-    det = m00 * m11 * m22 - m01 * m01 * m22 - m02 * m02 * m11
-    if not det > 1e-9 * m00 * m11 * m22:  # near-singular: the full check decides
+    m02 = -(d2r * d2h + d3r * d3h + a4s * a4c)
+    m22 = d2h * d2h + d3h * d3h + a4c * a4c
+    m0011, m0022, m1122 = m00 * m11, m00 * m22, m11 * m22
+    det = m0011 * m22 - m01 * m01 * m22 - m02 * m02 * m11
+    if not det > 1e-9 * m0011 * m22:  # near-singular: the full check decides
         return None
     inv = 1.0 / det
-    y0 = ((m11 * m22) * er - (m01 * m22) * et - (m02 * m11) * ez) * inv
-    y1 = (-(m01 * m22) * er + (m00 * m22 - m02 * m02) * et + (m01 * m02) * ez) * inv
-    y2 = (-(m02 * m11) * er + (m01 * m02) * et + (m00 * m11 - m01 * m01) * ez) * inv
-    step = (-lat * y0 + r * y1, dr[0] * y0 + dh[0] * y2, dr[1] * y0 + dh[1] * y2, dr[2] * y0 + dh[2] * y2)
-    size = math.sqrt(sum(v * v for v in step))
+    m0122, m0211, m0102 = m01 * m22, m02 * m11, m01 * m02
+    y0 = (m1122 * er - m0122 * et - m0211 * ez) * inv
+    y1 = (-m0122 * er + (m0022 - m02 * m02) * et + m0102 * ez) * inv
+    y2 = (-m0211 * er + m0102 * et + (m0011 - m01 * m01) * ez) * inv
+    u0, u1, u2, u3 = -lat * y0 + r * y1, d2h * y2 - d2r * y0, d3h * y2 - d3r * y0, a4c * y2 - a4s * y0
+    size = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2 + u3 * u3)
     if size > MAX_CORRECTION:
         return None
-    t1, t2, t3, t4 = t1 + step[0], t2 + step[1], t3 + step[2], t4 + step[3]
+    t1, t2, t3, t4 = t1 + u0, t2 + u1, t3 + u2, t4 + u3
     pitch = wrap(t2 + t3 + t4)
     radial = arm.r0 + a2 * math.cos(t2) + a3 * math.cos(t2 + t3) + a4 * math.cos(pitch)
-    shoulder = "back" if radial < -1e-12 * arm.reach else "front"
+    back = radial < -1e-12 * arm.reach
     w3 = wrap(t3)
-    up = w3 <= 0.0 if shoulder == "front" else w3 >= 0.0
-    branch = BRANCHES[(2 if shoulder == "back" else 0) + (0 if up else 1)]
-    plane = base_solve(arm, tx, ty, tz, shoulder == "back", wrap(t1))
+    up = w3 >= 0.0 if back else w3 <= 0.0
+    branch = BRANCHES[(2 if back else 0) + (0 if up else 1)]
+    plane = base_solve(arm, tx, ty, tz, back, t1 if tx or ty else wrap(t1))  # t1_axis: read on the axis only
     if plane is None:
         return None
     inside, minus, plus, _ = solve_pair(arm, plane[1], plane[2], pitch)
     if not inside:
         return None
-    closed = (plane[0], *(plus if branch.sign > 0 else minus)[:3])
-    diffs = [abs(difference(wrap(a), wrap(b))) for a, b in zip((t1, t2, t3, t4), closed, strict=True)]
-    diffs[0] = max(0.0, diffs[0] - _q1_allowance(tx, ty, error, arm.reach))
-    worst = max(diffs)
+    k1 = plane[0]
+    k2, k3, k4 = (plus if branch.sign > 0 else minus)[:3]
+    pi = math.pi
+    # |wrap(t - k)|: |t - k| itself where that is at most pi (the common case), else reduced.
+    g1, g2, g3, g4 = abs(t1 - k1), abs(t2 - k2), abs(t3 - k3), abs(t4 - k4)
+    if g1 > pi:
+        g1 = _gap(t1, k1)
+    if g2 > pi:
+        g2 = _gap(t2, k2)
+    if g3 > pi:
+        g3 = _gap(t3, k3)
+    if g4 > pi:
+        g4 = _gap(t4, k4)
+    if g1 > q_tol:  # q1 is held only to what the residual fixes (near the base axis)
+        g1 = max(0.0, g1 - _q1_allowance(tx, ty, error, arm.reach))
+    worst = max(g1, g2, g3, g4)
     if worst > q_tol:
         return None
-    return Validation(ok=True, branch=branch, pitch=pitch, q_closed_form=np.array(joints(arm, *closed)),
-                      joint_difference=worst, position_error=error, correction=size, singular=False,
-                      joint_tolerance=q_tol)
+    if arm.identity_joints:  # atan2 outputs in [-pi, pi]: -pi is written pi, as joints() does
+        closed = np.array((pi if k1 == -pi else k1, pi if k2 == -pi else k2, pi if k3 == -pi else k3,
+                           pi if k4 == -pi else k4))
+    else:
+        closed = np.array(joints(arm, k1, k2, k3, k4))
+    return Validation.trusted(ok=True, branch=branch, pitch=pitch, q_closed_form=closed, joint_difference=worst,
+                              position_error=error, correction=size, singular=False, joint_tolerance=q_tol)
 
 
 def validate(q, target, arm, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Validation:
@@ -156,7 +189,16 @@ def validate(q, target, arm, *, q_tol: float = 1e-9, p_tol: float = 1e-9) -> Val
     """
     q = as_point(q, size=4, what="q")
     target = as_point(target, size=3, what="target")
-    arm = arm_of(arm)
+    return validate_checked(q, target, arm_of(arm), q_tol=q_tol, p_tol=p_tol)
+
+
+def validate_checked(q: np.ndarray, target: np.ndarray, arm: ArmGeometry, *, q_tol: float = 1e-9,
+                     p_tol: float = 1e-9) -> Validation:
+    """:func:`validate` on inputs checked at the caller's public boundary (nothing is checked again).
+
+    ``q`` a finite float array (4,) [rad], ``target`` one (3,) [m], ``arm`` an
+    :class:`~rrrr_pin.kinematics.planar.ArmGeometry`; tolerances [rad] and [m] as :func:`validate`.
+    """
     fast = _certify(arm, q.tolist(), target.tolist(), q_tol, p_tol)
     if fast is not None:
         return fast
