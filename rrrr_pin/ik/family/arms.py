@@ -26,10 +26,10 @@ from ...ik.result import IKResult, Status, Validation
 from ...kinematics.planar import BRANCHES, ELBOWS, SHOULDERS, Branch
 from ...kinematics.workspace import check_reachable, workspace_of
 from ...robot.model import Robot
-from .branches import arm_of, pitch_windows, solutions_at_pitch, solve_at_pitch_batch
+from .branches import pitch_windows, solutions_at_pitch
 from .limited import closest_in_limits, members_in_limits, min_norm_in_limits
 from .search import closest, min_norm
-from .validate import MAX_CORRECTION, angle_distance, validate
+from .validate import angle_distance, certify_batch, validate
 
 __all__ = ["ClosedForm", "reachable_target", "to_robot_q", "closest_on", "min_norm_on", "validate_on",
            "certify_batch_on", "as_branch", "at_pitch_on", "on_branch_on", "task_space_on",
@@ -125,69 +125,14 @@ def validate_on(robot: Robot, q: np.ndarray, target: np.ndarray, *, tol: float) 
 
 
 def certify_batch_on(robot: Robot, q: np.ndarray, targets: np.ndarray, *, tol: float):
-    """The regular case of :func:`validate_on` for many answers at once (the paper's arm), vectorised.
+    """:func:`~rrrr_pin.ik.family.validate.certify_batch` on a robot: the paper's arm only (others: all False).
 
-    ``q`` (N, 4) [rad] and ``targets`` (N, 3) [m], already checked. The same test as the
-    single check's fast path: FK(q) within ``tol`` * max(1, reach) [m] of the target, the
-    residual's first-order (minimum-norm) correction at most ``MAX_CORRECTION`` [rad], and
-    the corrected q equal, to ``tol`` [rad], to the family member at its branch and pitch
-    (q1 against what the residual leaves it free by near the base axis). Returns
-    ``(ok, branch, pitch)``: (N,) bool, (N,) index into :data:`~rrrr_pin.kinematics.planar.BRANCHES` (-1 where not
-    ok) and (N,) pitch [rad] of the corrected q (NaN where not ok). Where ``ok`` is
-    False nothing is decided: those answers go to :func:`validate_on` (singular,
-    near-singular or missed ones); another robot than the paper's arm gets all False.
+    ``q`` (N, 4) [rad], ``targets`` (N, 3) [m], already checked; returns ``(ok, branch, pitch)``.
     """
     n = len(q)
-    ok = np.zeros(n, dtype=bool)
     if robot.links is None or n == 0:
-        return ok, np.full(n, -1), np.full(n, np.nan)
-    arm = arm_of(robot.links)
-    a2, a3, a4, lat = arm.a2, arm.a3, arm.a4, arm.lateral
-    t1, t2, t3, t4 = (q[:, k] for k in range(4))
-    tx, ty, tz = (targets[:, k] for k in range(3))
-    t23, phi = t2 + t3, t2 + t3 + t4
-    c2, s2, c23, s23, c4, s4 = np.cos(t2), np.sin(t2), np.cos(t23), np.sin(t23), np.cos(phi), np.sin(phi)
-    r = arm.r0 + a2 * c2 + a3 * c23 + a4 * c4
-    h = arm.h0 + a2 * s2 + a3 * s23 + a4 * s4
-    c1, s1 = np.cos(t1), np.sin(t1)
-    ex, ey, ez = tx - (c1 * r - s1 * lat), ty - (s1 * r + c1 * lat), tz - h
-    error = np.sqrt(ex * ex + ey * ey + ez * ez)
-    ok = error <= tol * max(1.0, arm.reach)
-    er, et = c1 * ex + s1 * ey, -s1 * ex + c1 * ey
-    dr = (-(a2 * s2 + a3 * s23 + a4 * s4), -(a3 * s23 + a4 * s4), -a4 * s4)
-    dh = (a2 * c2 + a3 * c23 + a4 * c4, a3 * c23 + a4 * c4, a4 * c4)
-    m00 = lat * lat + dr[0] ** 2 + dr[1] ** 2 + dr[2] ** 2
-    m01, m11 = -lat * r, r * r
-    m02 = dr[0] * dh[0] + dr[1] * dh[1] + dr[2] * dh[2]
-    m22 = dh[0] ** 2 + dh[1] ** 2 + dh[2] ** 2
-    det = m00 * m11 * m22 - m01 * m01 * m22 - m02 * m02 * m11
-    ok &= det > 1e-9 * m00 * m11 * m22  # near-singular: the single check decides
-    inv = 1.0 / np.where(ok, det, 1.0)
-    y0 = ((m11 * m22) * er - (m01 * m22) * et - (m02 * m11) * ez) * inv
-    y1 = (-(m01 * m22) * er + (m00 * m22 - m02 * m02) * et + (m01 * m02) * ez) * inv
-    y2 = (-(m02 * m11) * er + (m01 * m02) * et + (m00 * m11 - m01 * m01) * ez) * inv
-    step = np.stack([-lat * y0 + r * y1, dr[0] * y0 + dh[0] * y2, dr[1] * y0 + dh[1] * y2,
-                     dr[2] * y0 + dh[2] * y2], axis=1)
-    ok &= np.linalg.norm(step, axis=1) <= MAX_CORRECTION
-    t = q + step
-    pitch = np.array([wrap(v) for v in (t[:, 1] + t[:, 2] + t[:, 3]).tolist()])  # as the single check, to the bit
-    radial = arm.r0 + a2 * np.cos(t[:, 1]) + a3 * np.cos(t[:, 1] + t[:, 2]) + a4 * np.cos(pitch)
-    back = radial < -1e-12 * arm.reach
-    w3 = np.remainder(t[:, 2] + np.pi, 2.0 * np.pi) - np.pi  # regular: the elbow is not at +-pi
-    up = np.where(back, w3 >= 0.0, w3 <= 0.0)
-    branch = 2 * back + ~up
-    closed, valid = solve_at_pitch_batch(targets, pitch, arm, seeds=t)
-    rows = np.arange(n)
-    ok &= valid[rows, branch]
-    member = closed[rows, branch]
-    diff = np.abs(np.remainder(t - np.where(ok[:, None], member, 0.0) + np.pi, 2.0 * np.pi) - np.pi)
-    distance = np.hypot(tx, ty)
-    slack = error + 1e-15 * arm.reach
-    allowance = np.where(distance <= 2.0 * slack, np.pi,
-                         2.0 * np.arcsin(np.minimum(1.0, slack / np.maximum(distance - slack, 1e-300))))
-    diff[:, 0] = np.maximum(0.0, diff[:, 0] - allowance)
-    ok &= diff.max(axis=1) <= tol
-    return ok, np.where(ok, branch, -1), np.where(ok, pitch, np.nan)
+        return np.zeros(n, dtype=bool), np.full(n, -1), np.full(n, np.nan)
+    return certify_batch(q, targets, robot.links, tol=tol)
 
 
 

@@ -24,10 +24,10 @@ from ...checks import as_point
 from ...errors import NoSolution
 from ...kinematics.planar import BRANCHES, ArmGeometry, base_solve, solve_pair
 from ..result import Validation
-from .branches import arm_of, identify, joints, solve_at_pitch
+from .branches import arm_of, identify, joints, solve_at_pitch, solve_at_pitch_batch
 from .search import closest
 
-__all__ = ["validate", "validate_checked", "angle_distance"]
+__all__ = ["validate", "validate_checked", "certify_batch", "angle_distance"]
 
 
 def angle_distance(a, b) -> np.ndarray:
@@ -252,3 +252,68 @@ def validate_checked(q: np.ndarray, target: np.ndarray, arm: ArmGeometry, *, q_t
         singular=singular,
         joint_tolerance=tolerance,
     )
+
+
+def certify_batch(q: np.ndarray, targets: np.ndarray, arm, *, tol: float):
+    """The certificate of :func:`validate_checked` (its regular case) for many answers at once, vectorised.
+
+    ``q`` (N, 4) [rad] and ``targets`` (N, 3) [m], already checked. The same test as the
+    single check's fast path: FK(q) within ``tol`` * max(1, reach) [m] of the target, the
+    residual's first-order (minimum-norm) correction at most ``MAX_CORRECTION`` [rad], and
+    the corrected q equal, to ``tol`` [rad], to the family member at its branch and pitch
+    (q1 against what the residual leaves it free by near the base axis). Returns
+    ``(ok, branch, pitch)``: (N,) bool, (N,) index into :data:`~rrrr_pin.kinematics.planar.BRANCHES` (-1 where not
+    ok) and (N,) pitch [rad] of the corrected q (NaN where not ok). Where ``ok`` is
+    False nothing is decided: those answers go to the single check (singular,
+    near-singular or missed ones). ``arm``: an ArmGeometry or the paper's LinkLengths.
+    """
+    n = len(q)
+    if n == 0:
+        return np.zeros(0, dtype=bool), np.full(0, -1), np.full(0, np.nan)
+    arm = arm_of(arm)
+    a2, a3, a4, lat = arm.a2, arm.a3, arm.a4, arm.lateral
+    t1, t2, t3, t4 = (q[:, k] for k in range(4))
+    tx, ty, tz = (targets[:, k] for k in range(3))
+    t23, phi = t2 + t3, t2 + t3 + t4
+    c2, s2, c23, s23, c4, s4 = np.cos(t2), np.sin(t2), np.cos(t23), np.sin(t23), np.cos(phi), np.sin(phi)
+    r = arm.r0 + a2 * c2 + a3 * c23 + a4 * c4
+    h = arm.h0 + a2 * s2 + a3 * s23 + a4 * s4
+    c1, s1 = np.cos(t1), np.sin(t1)
+    ex, ey, ez = tx - (c1 * r - s1 * lat), ty - (s1 * r + c1 * lat), tz - h
+    error = np.sqrt(ex * ex + ey * ey + ez * ez)
+    ok = error <= tol * max(1.0, arm.reach)
+    er, et = c1 * ex + s1 * ey, -s1 * ex + c1 * ey
+    dr = (-(a2 * s2 + a3 * s23 + a4 * s4), -(a3 * s23 + a4 * s4), -a4 * s4)
+    dh = (a2 * c2 + a3 * c23 + a4 * c4, a3 * c23 + a4 * c4, a4 * c4)
+    m00 = lat * lat + dr[0] ** 2 + dr[1] ** 2 + dr[2] ** 2
+    m01, m11 = -lat * r, r * r
+    m02 = dr[0] * dh[0] + dr[1] * dh[1] + dr[2] * dh[2]
+    m22 = dh[0] ** 2 + dh[1] ** 2 + dh[2] ** 2
+    det = m00 * m11 * m22 - m01 * m01 * m22 - m02 * m02 * m11
+    ok &= det > 1e-9 * m00 * m11 * m22  # near-singular: the single check decides
+    inv = 1.0 / np.where(ok, det, 1.0)
+    y0 = ((m11 * m22) * er - (m01 * m22) * et - (m02 * m11) * ez) * inv
+    y1 = (-(m01 * m22) * er + (m00 * m22 - m02 * m02) * et + (m01 * m02) * ez) * inv
+    y2 = (-(m02 * m11) * er + (m01 * m02) * et + (m00 * m11 - m01 * m01) * ez) * inv
+    step = np.stack([-lat * y0 + r * y1, dr[0] * y0 + dh[0] * y2, dr[1] * y0 + dh[1] * y2,
+                     dr[2] * y0 + dh[2] * y2], axis=1)
+    ok &= np.linalg.norm(step, axis=1) <= MAX_CORRECTION
+    t = q + step
+    pitch = np.array([wrap(v) for v in (t[:, 1] + t[:, 2] + t[:, 3]).tolist()])  # as the single check, to the bit
+    radial = arm.r0 + a2 * np.cos(t[:, 1]) + a3 * np.cos(t[:, 1] + t[:, 2]) + a4 * np.cos(pitch)
+    back = radial < -1e-12 * arm.reach
+    w3 = np.remainder(t[:, 2] + np.pi, 2.0 * np.pi) - np.pi  # regular: the elbow is not at +-pi
+    up = np.where(back, w3 >= 0.0, w3 <= 0.0)
+    branch = 2 * back + ~up
+    closed, valid = solve_at_pitch_batch(targets, pitch, arm, seeds=t)
+    rows = np.arange(n)
+    ok &= valid[rows, branch]
+    member = closed[rows, branch]
+    diff = np.abs(np.remainder(t - np.where(ok[:, None], member, 0.0) + np.pi, 2.0 * np.pi) - np.pi)
+    distance = np.hypot(tx, ty)
+    slack = error + 1e-15 * arm.reach
+    allowance = np.where(distance <= 2.0 * slack, np.pi,
+                         2.0 * np.arcsin(np.minimum(1.0, slack / np.maximum(distance - slack, 1e-300))))
+    diff[:, 0] = np.maximum(0.0, diff[:, 0] - allowance)
+    ok &= diff.max(axis=1) <= tol
+    return ok, np.where(ok, branch, -1), np.where(ok, pitch, np.nan)
