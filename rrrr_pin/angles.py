@@ -3,7 +3,8 @@
 ``wrap`` (one float, through atan2) and ``wrap_array`` (any array) give the same value to
 an ulp or two (libm's and numpy's sin/cos may round differently); ``difference(a, b)`` is
 ``wrap(a - b)`` for angles already in (-pi, pi] (one conditional turn, no trigonometry), the
-hot path of the searches.
+hot path of the searches; ``reduce_in_place`` is the vectorised searches' arithmetic reduction
+(no trigonometry, the sign at +-pi left open: for squared differences).
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import math
 
 import numpy as np
 
-__all__ = ["wrap", "wrap_array", "difference", "difference_array", "TAU"]
+__all__ = ["wrap", "wrap_array", "difference", "difference_array", "reduce_in_place", "TAU"]
 
 TAU = 2.0 * math.pi
 """A full turn [rad]."""
@@ -41,3 +42,22 @@ def difference_array(a, b) -> np.ndarray:
     """:func:`difference` element-wise, for arrays of angles in (-pi, pi] [rad]."""
     d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
     return d - TAU * (d > np.pi) + TAU * (d <= -np.pi)
+
+
+_MAGIC = 6755399441055744.0
+"""1.5 * 2^52: x + _MAGIC - _MAGIC rounds x to the nearest integer (ties to even)."""
+
+
+def reduce_in_place(d: np.ndarray) -> np.ndarray:
+    """``d`` [rad] reduced to [-pi, pi] by arithmetic, in place (``d`` must be a fresh float array).
+
+    The nearest multiple of 2 pi is found with the 1.5 * 2^52 rounding trick (exact for
+    |d| < 2^50 rad; four SIMD array operations, no rint). Either end, -pi or pi, may come out
+    for an odd multiple of pi: for objectives of squared differences, not for reported angles.
+    """
+    r = d * (1.0 / TAU)
+    r += _MAGIC
+    r -= _MAGIC
+    r *= TAU
+    d -= r
+    return d

@@ -82,8 +82,8 @@ def check_count(value, what: str, *, minimum: int = 0) -> int:
 
 def as_point(value, *, size: int, what: str) -> np.ndarray:
     """One vector of ``size`` finite numbers, shape (size,) (InvalidInput otherwise)."""
-    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (size,) and all(
-            map(math.isfinite, value.tolist())):
+    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (size,) and math.isfinite(
+            sum(value.tolist())):  # all finite (finite ones whose sum overflows: as_vector below, the same answer)
         return value  # the hot path of as_vector's, without its second look at the shape
     array = as_vector(value, size=size, what=what)
     if array.shape != (size,):

@@ -32,7 +32,7 @@ from .checks import as_point, as_vector, target_rows
 from .errors import InvalidInput, RrrrPinError
 from .ik import family
 from .ik.batch import newton_batch
-from .ik.family.arms import closest_on, min_norm_on, reachable_target, task_space_on, validate_on
+from .ik.family.arms import closest_on, min_norm_on, reachable_target, reported_branch, task_space_on, validate_answer
 from .ik.newton import NewtonOptions, newton_kernel
 from .ik.result import IKResult, Status
 from .paper import geometric
@@ -56,7 +56,8 @@ class Method:
     Attributes:
         name: the method's name (as in :data:`METHODS` and ``--method``).
         run: ``run(robot, target [m], seed [rad], seed_deg [deg], options, record) -> IKResult``
-            on inputs :func:`solve` has already checked (no family validation yet).
+            on inputs :func:`solve` has already checked (no family validation yet); :func:`solve`
+            passes ``seed_deg`` to the ``paper`` method only (None to the others, which do not read it).
         options: the method's options type (None: the method takes none).
         iterative: the method iterates (it reports iterations and can record iterates).
         validate_tol: the joint [rad] and position [m] tolerance its answers are validated to.
@@ -73,6 +74,12 @@ class Method:
     def make_options(self, options=None, *, tol=None, max_iter=None, respect_limits=None, limits_default=False):
         """:meth:`build_options`, cached when no options object is given (the common call)."""
         if options is None:
+            if tol is None and max_iter is None and respect_limits is None and type(limits_default) is bool:
+                key = (self.name, self.options, limits_default)  # the plainest call: a dict look-up
+                found = _PLAIN.get(key)
+                if found is None:
+                    found = _PLAIN[key] = self.build_options(None, limits_default=limits_default)
+                return found
             return _default_options(self, tol, max_iter, respect_limits, limits_default)
         return self.build_options(options, tol=tol, max_iter=max_iter, respect_limits=respect_limits,
                                   limits_default=limits_default)
@@ -109,6 +116,10 @@ class Method:
             raise InvalidInput("respect_limits", respect_limits, "applies to newton, closest and min-norm only")
         changes = {k: v for k, v in changes.items() if v is not None}
         return dataclasses.replace(options, **changes) if changes else options
+
+
+_PLAIN: dict = {}
+"""(method name, options type, limits_default) -> its default options (frozen: shared by every thread)."""
 
 
 @lru_cache(maxsize=256)
@@ -199,13 +210,8 @@ def _method(method: str) -> Method:
     return spec
 
 
-def _float4(q) -> bool:
-    """``q`` is a finite float array (4,) (what :func:`rrrr_pin.ik.family.validate` would check)."""
-    return type(q) is np.ndarray and q.shape == (4,) and q.dtype == np.float64 and all(map(math.isfinite, q.tolist()))
-
-
-def _finish(robot: Robot, spec: Method, result: IKResult, check: bool) -> IKResult:
-    """Pinocchio's FK error of the answer [m] and the family's verdict on it (``check``)."""
+def _finish(robot: Robot, spec: Method, result: IKResult, check: bool, asked=None) -> IKResult:
+    """Pinocchio's FK error of the answer [m] and the family's verdict on it (``check``); ``asked``: ``branch=``."""
     q = result.q
     changes = {}
     if math.isnan(result.residual):  # closed forms; the iterative methods measured theirs with Pinocchio
@@ -214,13 +220,10 @@ def _finish(robot: Robot, spec: Method, result: IKResult, check: bool) -> IKResu
         position = pin.updateFramePlacement(robot.model, data, robot.frame_id).translation
         changes["residual"] = float(np.linalg.norm(position - result.target))
     if check:
-        tol = spec.validate_tol
-        if robot.links is not None and _float4(q):  # the solver's own answer: validated without re-checking
-            verdict = family.validate_checked(q, result.target, family.arm_of(robot.links), q_tol=tol, p_tol=tol)
-        else:
-            verdict = validate_on(robot, q, result.target, tol=tol)
+        verdict = validate_answer(robot, q, result.target, tol=spec.validate_tol)
         if verdict is not None:
-            changes.update(validation=verdict, branch=verdict.branch, pitch=verdict.pitch)
+            branch = verdict.branch if asked is None else reported_branch(robot, q, result.target, verdict, asked)
+            changes.update(validation=verdict, branch=branch, pitch=verdict.pitch)
     return result.evolve(**changes) if changes else result
 
 
@@ -284,17 +287,16 @@ def solve(
     if guess_deg is not None:
         seed_deg = as_point(guess_deg, size=nq, what="guess")
         seed = np.radians(seed_deg)
-    elif guess is not None:
-        seed = as_point(guess, size=nq, what="guess")
-        seed_deg = np.degrees(seed)
     else:
-        seed = default_guess(robot)
-        seed_deg = np.array(PAPER_GUESS_DEG) if robot.links is not None else np.degrees(seed)
+        seed = default_guess(robot) if guess is None else as_point(guess, size=nq, what="guess")
+        seed_deg = None  # the paper's method alone reads it
+        if spec.name == "paper":
+            seed_deg = np.array(PAPER_GUESS_DEG) if guess is None and robot.links is not None else np.degrees(seed)
     if pitch is not None or branch is not None:
         limits = bool(getattr(opts, "respect_limits", False))
         return _finish(robot, spec, task_space_on(robot, method, target, seed, limits=limits, pitch=pitch,
                        branch=branch, tol=spec.validate_tol,
-                       newton=lambda s: spec.run(robot, target, s, np.degrees(s), opts, record)), check)
+                       newton=lambda s: spec.run(robot, target, s, np.degrees(s), opts, record)), check, branch)
     return _finish(robot, spec, spec.run(robot, target, seed, seed_deg, opts, record), check)
 
 

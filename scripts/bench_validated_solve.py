@@ -2,8 +2,9 @@
 
     .venv/bin/python scripts/bench_validated_solve.py [--targets 2000] [--repeats 3] [--paper 20]
 
-Each repeat times, interleaved on the same random reachable targets and seeds (half from
-q = 0, half random), the medians [us] of ``newton``, ``rrrr_pin.solve`` (validated),
+Each repeat times, alternately in chunks of 100 cases as ``rrrr-pin bench`` does
+(:func:`rrrr_pin.bench.timing.time_alternating`), on the same random reachable targets and
+seeds (half from q = 0, half random), the medians [us] of ``newton``, ``rrrr_pin.solve`` (validated),
 roboticstoolbox's ``ets.ik_LM`` at 1e-10 m (when installed: the benchmark's
 ``rtb-ik_LM-ets@1e-10`` row) and the paper's method (``--paper`` targets, its ~800
 iterations take ~20 ms each), and prints their ratios against newton (the performance
@@ -22,6 +23,7 @@ import numpy as np
 import rrrr_pin
 from rrrr_pin import paper
 from rrrr_pin.bench import peers
+from rrrr_pin.bench.timing import time_alternating
 from rrrr_pin.ik.newton import newton
 from rrrr_pin.kinematics.workspace import sample_reachable
 from rrrr_pin.robot.urdf import DEFAULT_URDF
@@ -60,10 +62,8 @@ def main() -> int:
             rows["rtb-ik_LM-ets@1e-10"] = peers.rtb_ik_lm_ets(DEFAULT_URDF, "endpoint").solve
     guess = np.array([-30.0, 0.0, -30.0, 60.0])
     paper_cases = [(t, guess) for t in targets[: args.paper]]
-    for fn in rows.values():  # warm-up, untimed
-        _median_us(fn, cases[:50])
     for _ in range(args.repeats):
-        medians = {name: _median_us(fn, cases) for name, fn in rows.items()}
+        medians = {name: float(np.median(times)) for name, (_, times) in time_alternating(rows, cases).items()}
         if paper_cases:
             medians["paper"] = _median_us(lambda t, g: paper.paper_newton(model, data, frame, t, g), paper_cases)
         bare = medians["newton"]

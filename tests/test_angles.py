@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from rrrr_pin.angles import difference, difference_array, wrap, wrap_array
+from rrrr_pin.angles import TAU, difference, difference_array, reduce_in_place, wrap, wrap_array
 
 angles = st.floats(-1e4, 1e4)
 principal = st.floats(-math.pi, math.pi).map(lambda a: math.pi if a == -math.pi else a)
@@ -35,3 +35,14 @@ def test_difference_is_the_wrapped_difference(a, b):
     assert -math.pi < d <= math.pi
     assert math.isclose(d, wrap(a - b), abs_tol=1e-12) or math.isclose(abs(d), math.pi, abs_tol=1e-12)
     assert difference_array(np.array([a]), np.array([b]))[0] == d
+
+
+@given(st.lists(angles, min_size=1, max_size=50))
+def test_reduce_in_place_is_the_wrap_up_to_the_end_at_pi(values):
+    a = np.array(values, dtype=float)
+    out = reduce_in_place(a.copy())
+    assert np.all(np.abs(out) <= math.pi)
+    turns = (a - out) / TAU  # a whole number of turns removed
+    assert np.allclose(turns, np.round(turns), atol=1e-9)
+    gap, tol = np.abs(out - wrap_array(a)), 1e-14 * (1.0 + np.abs(a))  # rounding of the removed turns
+    assert np.all((gap <= tol) | (np.abs(gap - TAU) <= tol))  # only -pi vs pi may differ

@@ -286,3 +286,120 @@ def test_a_timed_path_animates_in_real_time(tmp_path, capsys):
         ends.append(_animation_end_ms(out.read_text(encoding="utf-8")))
     assert durations[1] > 1.5 * durations[0]
     assert ends[1] - ends[0] == pytest.approx(1000 * (durations[1] - durations[0]), abs=50)
+
+
+def _panel(html: str) -> dict:
+    commands = [umsgpack.unpackb(base64.b64decode(blob)) for blob in
+                re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"', html)]
+    return json.loads(next(c["value"] for c in commands if c.get("property") == "rrrr_info"))
+
+
+def test_a_very_slow_trajectory_plays_faster_on_a_bounded_page(tmp_path, capsys):
+    """A trajectory of 1e5 years: the page plays it in at most a minute, says so, and stays small."""
+    from rrrr_pin.viz import END_HOLD, MAX_PLAY, START_HOLD
+
+    out = tmp_path / "slow.html"
+    code, text, err = run(capsys, "path", *P1_P2, "--time", "--vmax", "1e-10", "--no-check", "--json",
+                          "--html", str(out))
+    assert code == 0, err
+    duration = json.loads(text.split("\nwrote ")[0])["duration_s"]
+    html = out.read_text(encoding="utf-8")
+    assert _animation_end_ms(html) <= 1000 * (START_HOLD + MAX_PLAY + END_HOLD) + 1
+    assert len(html) < 10_000_000
+    rows = dict(_panel(html)["rows"])
+    assert f"played {duration / MAX_PLAY:.3g}x faster" in rows["duration"]
+
+
+def test_time_keeps_the_limits_at_the_points_of_a_kinked_path(capsys):
+    """The constant pitch bends the joint path: the law is stretched until the points keep amax."""
+    code, out, err = run(capsys, "path", *P1_P2, "--steps", "50", "--pitch-policy", "constant", "--time",
+                         "--json", "--no-check")
+    assert code == 0, err
+    obj = json.loads(out)
+    q = np.unwrap(np.radians([p["q_deg"] for p in obj["points"]]), axis=0)
+    t = np.array([p["t"] for p in obj["points"]])
+    v = np.diff(q, axis=0) / np.diff(t)[:, None]
+    a = np.diff(v, axis=0) / np.diff(0.5 * (t[1:] + t[:-1]))[:, None]
+    assert (np.abs(a) / np.radians(obj["amax_deg_s2"])).max() <= 1.01
+    assert (np.abs(v) / np.radians(obj["vmax_deg_s"])).max() <= 1.01
+    assert obj["time_stretch"] > 1.0
+    code, out, _ = run(capsys, "path", *P1_P2, "--steps", "50", "--pitch-policy", "constant", "--time", "--no-check")
+    assert code == 0 and f"stretched {obj['time_stretch']:.4g}x" in out
+    code, out, _ = run(capsys, "path", *P1_P2, "--steps", "50", "--time", "--json", "--no-check")
+    assert json.loads(out)["time_stretch"] == 1.0  # smooth pitch: toppra's time-optimal law as it is
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--vmax", "1e308"], "--amax (default vmax / 0.5 s)"),  # 2e308 deg/s^2 is not a float
+    (["--vmax", "1", "2", "3"], "--vmax [1.0, 2.0, 3.0] must be one number or 4"),  # in the units typed
+    (["--amax", "1", "2"], "--amax [1.0, 2.0] must be one number or 4"),
+])
+def test_limits_are_checked_in_degrees_and_nothing_is_written(tmp_path, capsys, argv, needle):
+    table = tmp_path / "a.csv"
+    code, out, err = run(capsys, "path", *P1_P2, "--steps", "50", "--time", *argv, "--csv", str(table), "--json")
+    assert one_line_error(code, err) and needle in err, err
+    assert json.loads(out)["error"]["type"] == "InvalidInput" and "0.0174" not in err
+    assert not table.exists()
+
+
+def test_a_tiny_amax_is_kept_and_printed_with_its_digits(capsys):
+    code, out, err = run(capsys, "path", *P1_P2, "--time", "--amax", "1e-300", "--no-check", "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    assert obj["amax_deg_s2"] == pytest.approx([1e-300] * 4, rel=1e-12)
+    assert math.isfinite(obj["duration_s"]) and obj["duration_s"] > 1e150  # 2 sqrt(angle / amax) and more
+    code, out, err = run(capsys, "path", *P1_P2, "--time", "--amax", "1e-300", "--no-check")
+    assert code == 0 and "amax 1e-300 1e-300 1e-300 1e-300 deg/s^2" in out, err
+
+
+@pytest.mark.parametrize("pitch", [1e20, 1e308, -7.5e15 + 0.5])
+def test_a_huge_pitch_is_reduced_in_degrees(capsys, pitch):
+    code, out, _ = run(capsys, "path", *P1_P2, "--pitch-policy", "constant", "--pitch", repr(pitch), "--json",
+                       "--no-check")
+    assert code in (0, 1)
+    assert json.loads(out)["held_pitch_deg"] == pytest.approx(math.remainder(pitch, 360.0), abs=1e-9)
+
+
+def test_once_needs_view_or_html(capsys):
+    code, _, err = run(capsys, "path", *P1_P2, "--once", "--no-check")
+    assert one_line_error(code, err) and "--once needs --view or --html" in err
+
+
+def test_timed_outputs_have_no_negative_zero(tmp_path, capsys):
+    table = tmp_path / "t.csv"
+    code, out, err = run(capsys, "path", *P1_P2, "--steps", "20", "--time", "--json", "--csv", str(table),
+                         "--no-check")
+    assert code == 0, err
+    points = json.loads(out)["points"]
+    rest = [v for p in (points[0], points[-1]) for v in p["qd_deg"]]
+    assert rest == [0.0] * 8 and not np.signbit(rest).any()
+    rows = list(csv.DictReader(table.open(encoding="utf-8")))
+    cells = [row[f"qd{k}_deg"] for row in (rows[0], rows[-1]) for k in range(1, 5)]
+    assert not any(cell.startswith("-") for cell in cells), cells
+
+
+def test_a_line_through_the_shoulder_point_is_one_branch_break(capsys):
+    """(1, -1, a1) -> (-1, 1, a1) passes the shoulder point itself: q1 stays, the shoulder switches once."""
+    code, out, err = run(capsys, "path", "line", "1", "-1", "2", "-1", "1", "2", "--steps", "101", "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    assert [b["kind"] for b in obj["breaks"]] == ["branch"] and obj["cross_check_agrees"]
+    q1 = np.unwrap(np.radians([p["q_deg"][0] for p in obj["points"]]))
+    assert np.ptp(q1) < 1e-9 and obj["max_joint_step_deg"] < 10.0
+
+
+def test_a_singular_break_reports_the_joint_speed_it_needs(capsys):
+    """A circle tangent to the reach (2.5 m from the shoulder at (2.5, 0, 2)): one ``singular`` break whose
+    ``joint_speed_deg_per_m`` is the points' own largest joint rate there (deg per m of path)."""
+    code, out, _ = run(capsys, "path", "circle", "1.6", "0", "2", "0.9", "--normal", "0", "1", "0",
+                       "--steps", "240", "--json", "--no-check")
+    doc = json.loads(out)
+    singular = [b for b in doc["breaks"] if b["kind"] == "singular"]
+    assert code == 0 and len(singular) == 1, doc["breaks"]
+    k = singular[0]["index"]
+    assert np.allclose(doc["points"][k]["target"], [2.5, 0.0, 2.0], atol=0.03)
+    q = np.radians([p["q_deg"] for p in doc["points"]])
+    x = np.array([p["target"] for p in doc["points"]])
+    rates = [np.degrees(np.abs((q[j + 1] - q[j] + np.pi) % (2 * np.pi) - np.pi).max()) / np.linalg.norm(x[j + 1] - x[j])
+             for j in (k - 1, k)]
+    assert singular[0]["joint_speed_deg_per_m"] == pytest.approx(max(rates), rel=1e-6)

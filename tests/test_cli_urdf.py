@@ -116,6 +116,8 @@ def test_limits_and_velocity_options(tmp_path, capsys):
     (["--velocity", "1", "2"], "--velocity"),
     (["--velocity", "0"], "j1"),
     (["--limits", "nan", "1", "0", "1", "0", "1", "0", "1"], "nan"),
+    (["--limits", "0", "1", "-1000", "1000", "0", "1", "0", "1"], "j2 [-1000.0, 1000.0] span 2000 deg"),
+    (["--velocity", "1e308"], "--velocity [1e+308] must be at most"),
 ])
 def test_bad_limits_are_one_line_errors(tmp_path, capsys, argv, needle):
     target = tmp_path / "x.urdf"
@@ -129,7 +131,34 @@ def test_limits_do_not_apply_to_a_read_urdf(tmp_path, capsys):
     urdf = _limited(tmp_path, capsys)
     code = main(["urdf", "--urdf", str(urdf), "--velocity", "10"])
     _, err = capsys.readouterr()
-    assert code == 2 and "--urdf" in err and err.count("\n") == 1
+    assert code == 2 and err == "error: --limits/--velocity apply to a generated arm, not to --urdf FILE\n"
+
+
+def test_a_full_turn_of_limits_is_accepted(tmp_path, capsys):
+    import numpy as np
+
+    target = tmp_path / "full.urdf"
+    code = main(["urdf", "--limits", *["-180", "180"] * 3, "0", "360", "-o", str(target)])
+    assert code == 0, capsys.readouterr().err
+    np.testing.assert_allclose(load(target).model.upperPositionLimit, np.radians([180, 180, 180, 360]))
+
+
+def test_the_largest_velocity_and_a_huge_hand_written_one_keep_path_time_sane(tmp_path, capsys):
+    """A URDF velocity so large that its degrees overflow: path --time is a one-line error, not a crash."""
+    import json
+    import re
+
+    big = tmp_path / "big.urdf"
+    assert main(["urdf", "--velocity", "1e6", "-o", str(big)]) == 0
+    line = ["path", "line", "1.5", "-1", "2.5", "-1.8", "0.5", "1.5", "--time", "--json"]
+    code, (out, err) = main([*line, "--urdf", str(big)]), capsys.readouterr()
+    assert code == 0, err
+    assert json.loads(out)["vmax_deg_s"] == pytest.approx([1e6] * 4)
+    huge = tmp_path / "huge.urdf"
+    huge.write_text(re.sub(r'velocity="[^"]*"', 'velocity="1e308"', big.read_text()), encoding="utf-8")
+    code, (out, err) = main([*line, "--urdf", str(huge)]), capsys.readouterr()
+    assert code == 2 and err.count("\n") == 1 and "velocity limit" in err and "finite" in err, err
+    assert json.loads(out)["error"]["type"] == "InvalidInput"
 
 
 TARGET = [1.5, 0.5, 2.5]  # min-norm and closest's unlimited answers break these limits

@@ -70,6 +70,13 @@ def test_animate_needs_an_iterative_method(tmp_path, capsys):
     assert not (tmp_path / "s.html").exists()
 
 
+def test_once_needs_animate(tmp_path, capsys):
+    code = main(["view", *TARGET, "--once", "--html", str(tmp_path / "v.html")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("error: ") and err.count("\n") == 1 and "--once needs --animate" in err
+    assert not (tmp_path / "v.html").exists()
+
+
 def test_unreachable_target_is_one_line_error(tmp_path, capsys):
     code = main(["view", "9", "9", "9", "--html", str(tmp_path / "s.html")])
     err = capsys.readouterr().err

@@ -1,11 +1,12 @@
 """The smooth pitch policy: the largest joint step shrinks with the Cartesian step (no kink), FK(q) = target,
 a forced singular passage and a base-axis crossing are each one reported break, --branch keeps the branch."""
 
+import functools
 import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from rrrr_pin import path
@@ -93,6 +94,56 @@ def test_a_line_through_the_base_axis_has_one_break_and_no_kink_elsewhere(height
         assert sol.branch[0].shoulder != sol.branch[-1].shoulder
         largest.append(sol.max_joint_step)
     assert largest[0] / largest[1] >= REFINE
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.floats(0.0, 2 * math.pi), st.sampled_from([0.0, 0.3, -0.5, 1.0, -2.0]) | st.floats(-3.0, 3.0),
+       st.floats(0.6, 1.6))
+@example(math.radians(135.0), 0.0, math.sqrt(2.0))  # (1, -1, a1) -> (-1, 1, a1): q1 jumped 180 deg here
+@example(math.radians(40.0), 0.0, 1.5)
+@example(math.radians(-70.0), 0.4, 1.2)
+def test_a_line_through_the_shoulder_point_switches_the_shoulder_once_and_keeps_q1(heading, rise, half):
+    """Through (0, 0, a1) itself (the pitch window's centre atan2(Z, X) flips by pi there) the shoulder
+    switches once, q1 stays put (the target moves through the shoulder in one arm plane), Newton agrees and
+    the steps shrink as 1/N (on a horizontal line longer than 256 DP stages of 0.01 m the DP's grid used to
+    miss the switch)."""
+    d = np.array([math.cos(heading), math.sin(heading), rise])
+    d /= np.linalg.norm(d)
+    a, b = SHOULDER - half * d, SHOULDER + half * d
+    largest = []
+    for steps in (101, 401):  # odd: the middle point is the shoulder point
+        sol = path.solve_path(path.line_path(a, b, steps=steps), L)
+        assert np.abs(sol.targets[steps // 2] - SHOULDER).max() < 1e-12
+        assert sol.reachable.all() and np.abs(fk_position(sol.q, L) - sol.targets).max() < 1e-10
+        breaks = [(br.index, br.kind) for br in path.all_breaks(sol, path.cross_check(sol, *_robot()))]
+        assert len(breaks) == 1 and breaks[0][1] in ("branch", "singular"), breaks
+        assert abs(breaks[0][0] - steps // 2) <= 1
+        assert sol.branch[0].shoulder != sol.branch[-1].shoulder
+        assert np.abs(np.diff(np.unwrap(sol.q[:, 0]))).max() < 1e-9
+        largest.append(sol.max_joint_step)
+    assert largest[0] / largest[1] >= REFINE
+
+
+@pytest.mark.parametrize("ends", [(1.2, 2.8), (1.5, 2.5), (2.0, 3.3), (0.9, 2.0)])
+def test_a_vertical_line_on_the_base_axis_keeps_q1_and_refines(ends):
+    """On the axis the whole way (through the shoulder point or ending on it) q1 is free: it stays constant,
+    the shoulder does not switch, nothing breaks."""
+    def line(n):
+        return path.line_path([0.0, 0.0, ends[0]], [0.0, 0.0, ends[1]], steps=n)
+
+    coarse, fine = shrink(line, 101)
+    for sol in (coarse, fine):
+        assert np.ptp(sol.q[:, 0]) == 0.0 and len({br.shoulder for br in sol.branch}) == 1
+        assert path.all_breaks(sol, path.cross_check(sol, *_robot())) == ()
+    assert_smooth(coarse, fine)
+
+
+@functools.cache
+def _robot():
+    from rrrr_pin.robot.model import load
+
+    robot = load()
+    return robot.model, robot.data, robot.frame_id
 
 
 def test_touching_the_workspace_boundary_is_one_singular_break_with_its_joint_speed():

@@ -262,3 +262,72 @@ def test_cli_branch_without_a_member_is_exit_1(capsys, omx):
     code, _, err = run(capsys, "solve", *target.tolist(), "--urdf", str(OPEN_MANIPULATOR_X), "--frame",
                        "end_effector_link", "--branch", "back,up", "--method", "closest")
     assert code == 1 and "no solution on branch back/up" in err and err.count("error:") == 1, err
+
+
+@pytest.mark.parametrize("value", ["1e6", "1e20", "1e308", "-1e308", "-1e20"])
+def test_cli_a_huge_pitch_is_reduced_by_whole_turns_in_degrees(capsys, value):
+    exact = int(float(value)) % 360  # the asked pitch modulo a turn, in exact integer arithmetic
+    exact = exact - 360 if exact > 180 else exact
+    code, out, err = run(capsys, "solve", "1.5", "-1", "2.5", "--pitch", value, "--method", "closest", "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    assert wrapped(math.radians(obj["pitch_deg"] - exact)) <= 1e-12
+    assert wrapped(math.radians(sum(obj["q_deg"][1:]) - exact)) <= 1e-12
+
+
+def test_cli_pitch_for_a_method_without_it_names_the_unit(capsys):
+    code, out, err = run(capsys, "solve", "1.5", "-1", "2.5", "--pitch", "30", "--method", "paper")
+    assert code == 2 and err.count("\n") == 1, err
+    assert "pitch '30 deg' (" in err and " rad) applies to the methods newton, closest, min-norm" in err, err
+
+
+# ------------------------------------------------------------------ where branches meet, the asked one is reported
+# (needs the methods.py `_finish(..., asked=)` patch of helper H's report)
+
+
+def _straight_elbow_cases(paper, n, seed):
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        q = rng.uniform(-math.pi, math.pi, 4)
+        q[2] = 0.0  # the elbow straight: the member of both elbows
+        target = fk_position(q, paper.links)
+        if math.hypot(target[0], target[1]) < 0.05:
+            continue
+        out.append((q, target))
+    return out
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_straight_elbow_answer_reports_the_asked_elbow(paper, method):
+    for q, target in _straight_elbow_cases(paper, 10, seed=21):
+        shoulder, phi = identify(q, paper.links)[0].shoulder, float(np.sum(q[1:]))
+        for elbow in ("up", "down"):
+            result = rrrr_pin.solve(paper, target, method=method, pitch=phi, branch=(shoulder, elbow))
+            assert result.validated and np.linalg.norm(fk_position(result.q, paper.links) - target) <= 1e-10
+            assert wrapped(float(np.sum(result.q[1:])) - phi) <= 1e-12
+            # q itself, to what a straight elbow (a singularity, the window's end) resolves: ~sqrt(rounding)
+            assert np.max(np.abs(np.remainder(result.q - q + math.pi, 2 * math.pi) - math.pi)) <= 1e-6
+            assert result.branch == Branch(shoulder, elbow)
+
+
+def test_cli_the_reviewers_branch_cases_report_the_asked_branch(capsys):
+    code, out, err = run(capsys, "solve", "1.201088", "-0.651277", "4.031632", "--branch", "front,down", "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    q = np.radians(obj["q_deg"])
+    # on front/down: labelled so by the family, or at the window end where both elbows meet (elbow straight/folded)
+    assert identify(q, rrrr_pin.load().links)[0] == Branch("front", "down") or abs(math.sin(q[2])) <= 1e-9
+    assert obj["branch"] == {"shoulder": "front", "elbow": "down"}
+    for shoulder in ("front", "back"):  # on the base axis either shoulder reaches the target (q1 is free)
+        for elbow in ("up", "down"):
+            code, out, err = run(capsys, "solve", "0", "0", "3", "--pitch", "30", "--branch", f"{shoulder},{elbow}",
+                                 "--json")
+            if code == 2:  # no member of that branch at that pitch
+                assert "has no solution on branch" in err, err
+                continue
+            obj = json.loads(out)
+            assert code == 0 and obj["validated"] is True, err
+            assert np.linalg.norm(np.array(fk_position(np.radians(obj["q_deg"]), rrrr_pin.load().links))
+                                  - [0.0, 0.0, 3.0]) <= 1e-10
+            assert obj["branch"] == {"shoulder": shoulder, "elbow": elbow}

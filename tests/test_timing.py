@@ -1,5 +1,6 @@
-"""Timed paths (toppra): times increase, finite-difference velocities and accelerations keep the limits,
-a single-joint move takes the closed-form time-optimal (trapezoid / bang-bang) duration, bad limits."""
+"""Timed paths (toppra): times increase, finite-difference velocities and accelerations keep the limits (a
+kinked joint path by a stretched law), a single-joint move takes the closed-form time-optimal (trapezoid /
+bang-bang) duration whatever the scale of the limits, bad limits."""
 
 import math
 
@@ -39,6 +40,8 @@ def test_the_limits_hold_between_points(vmax_deg, amax_deg):
         assert np.all(np.abs(a) <= SLACK * amax)
         assert np.all(np.abs(timed.qd) <= SLACK * vmax)
         np.testing.assert_allclose(timed.qd[[0, -1]], 0.0, atol=1e-9)  # from rest to rest
+        assert not np.signbit(timed.qd[[0, -1]]).any()  # 0.0, never -0.0
+        assert timed.stretch == 1.0  # smooth points: toppra's own law, not stretched
         # time-optimal: some joint is at a limit somewhere (velocity or acceleration)
         assert max((np.abs(v) / vmax).max(), (np.abs(a) / amax).max()) > 0.95
 
@@ -49,7 +52,9 @@ def _arc(theta_end, steps=400, radius=1.5, height=2.5):
     return np.c_[radius * np.cos(angle), radius * np.sin(angle), np.full(steps, height)]
 
 
-@pytest.mark.parametrize("theta_deg, vmax_deg, amax_deg", [(120, 90, 180), (120, 90, 45), (60, 30, 300), (10, 90, 90)])
+@pytest.mark.parametrize("theta_deg, vmax_deg, amax_deg", [(120, 90, 180), (120, 90, 45), (60, 30, 300), (10, 90, 90),
+                                                      (120, 1e-6, 1e-12), (120, 1e6, 1e12), (10, 1e12, 1e-300),
+                                                      (60, 1e-9, 1e3)])
 def test_a_single_joint_move_takes_the_closed_form_optimal_time(theta_deg, vmax_deg, amax_deg):
     sol = path.solve_path(_arc(math.radians(theta_deg)), L)
     assert np.ptp(np.unwrap(sol.q[:, 1:], axis=0), axis=0).max() < 1e-9  # q2..q4 stay put
@@ -60,6 +65,31 @@ def test_a_single_joint_move_takes_the_closed_form_optimal_time(theta_deg, vmax_
     else:  # bang-bang: vmax is never reached
         optimal = 2.0 * math.sqrt(theta / amax)
     assert timed.duration == pytest.approx(optimal, rel=0.05)
+
+
+@pytest.mark.parametrize("policy, steps", [("constant", 50), ("constant", 300), ("min-motion", 50),
+                                           ("min-motion", 300)])
+def test_a_kinked_joint_path_is_stretched_until_its_points_keep_the_limits(policy, steps):
+    """toppra bounds its spline; motion through the points at their times must keep the limits too."""
+    sol = path.solve_path(path.line_path([1.5, -1.0, 2.5], [-1.8, 0.5, 1.5], steps=steps), L, pitch_policy=policy)
+    vmax, amax = np.full(4, math.radians(360.0)), np.full(4, math.radians(720.0))
+    timed = path.time_path(sol, vmax=vmax, amax=amax)
+    v, a = finite_differences(np.unwrap(sol.q, axis=0), timed.t)
+    worst = max((np.abs(v) / vmax).max(), (np.abs(a) / amax).max())
+    assert worst <= 1.0 + path.STRETCH_TOLERANCE + 1e-9
+    assert np.all(np.abs(timed.qd) <= SLACK * vmax)
+    if timed.stretch > 1.0:  # stretched by the least factor: some joint is at its limit
+        assert worst == pytest.approx(1.0, abs=1e-6)
+    assert timed.duration == pytest.approx(timed.t[-1])
+
+
+def test_the_constant_pitch_line_is_stretched_and_says_by_how_much():
+    sol = path.solve_path(path.line_path([1.5, -1.0, 2.5], [-1.8, 0.5, 1.5], steps=50), L, pitch_policy="constant")
+    vmax, amax = np.full(4, math.radians(360.0)), np.full(4, math.radians(720.0))
+    timed = path.time_path(sol, vmax=vmax, amax=amax)
+    assert timed.stretch > 1.05  # toppra's law through these points accelerates ~1.4 amax at the kinks
+    _, a = path.point_rates(np.unwrap(sol.q, axis=0), timed.t / timed.stretch)  # the law before stretching
+    assert (np.abs(a) / amax).max() == pytest.approx(timed.stretch ** 2, rel=1e-9)
 
 
 def test_default_limits_come_from_the_urdf():

@@ -324,9 +324,23 @@ def load_xml(xml, tmp_path):
     (None, [1.0, 2.0]),
     (None, 0.0),
     (None, [1.0, 1.0, math.inf, 1.0]),
+    ([(-4.0, 4.0)] + LIMITS[1:], None),  # wider than a full turn
 ])
 def test_bad_joint_limits_are_typed_errors(limits, velocity):
     from rrrr_pin.errors import InvalidInput
 
     with pytest.raises(InvalidInput):
         urdf_string(PAPER_LINKS, limits=limits, velocity=velocity)
+
+
+def test_a_joint_range_is_at_most_a_full_turn_in_the_unit_given():
+    from rrrr_pin.errors import InvalidInput
+    from rrrr_pin.robot.urdf import joint_limits
+
+    pairs, _ = joint_limits([(-math.pi, math.pi), (0.0, 2.0 * math.pi), (-1.0, 1.0), (0.0, 1.0)])
+    assert pairs[1] == (0.0, 2.0 * math.pi)
+    with pytest.raises(InvalidInput, match="j3"):
+        joint_limits([(-1.0, 1.0), (-1.0, 1.0), (-3.2, 3.2), (-1.0, 1.0)])
+    joint_limits([-180, 180, 0, 360, -10, 10, 0, 1], turn=360.0, unit="deg")
+    with pytest.raises(InvalidInput, match=r"j4 \[-1000.0, 1000.0\] span 2000 deg"):
+        joint_limits([-180, 180, 0, 360, -10, 10, -1000, 1000], turn=360.0, unit="deg")

@@ -8,8 +8,9 @@ import pytest
 
 from rrrr_pin.ik import family
 from rrrr_pin.ik.family import angle_distance, validate
+from rrrr_pin.ik.result import Validation
 from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
-from rrrr_pin.kinematics.planar import ArmGeometry
+from rrrr_pin.kinematics.planar import BRANCHES, ArmGeometry
 from rrrr_pin.kinematics.workspace import sample_reachable
 
 
@@ -144,3 +145,15 @@ def test_validate_checked_gives_validates_verdict_on_checked_inputs():
         np.testing.assert_array_equal(a.q_closed_form, b.q_closed_form)
         # Independent truth: the family member it names reaches the target (eq. 1).
         assert np.linalg.norm(fk_position(b.q_closed_form, PAPER_LINKS) - target) < 1e-9
+
+
+def test_the_trusted_constructor_takes_exactly_the_verdicts_fields():
+    """Validation.trusted (the certificate's hot path) names every field of Validation, and builds an equal one."""
+    code = Validation.trusted.__code__
+    assert code.co_varnames[code.co_argcount:code.co_argcount + code.co_kwonlyargcount] == tuple(
+        Validation.__dataclass_fields__)
+    fields = dict(ok=True, branch=BRANCHES[2], pitch=0.5, q_closed_form=None, joint_difference=1e-12,
+                  position_error=2e-12, correction=3e-12, singular=False, joint_tolerance=1e-9)
+    assert Validation.trusted(**fields) == Validation(**fields)
+    with pytest.raises(TypeError):
+        Validation.trusted(**{k: v for k, v in fields.items() if k != "singular"})

@@ -211,6 +211,24 @@ def test_a_timed_animation_plays_in_real_time_and_moves_in_joint_space():
         Scene(Arm(Q_B), iterates=iterates, times=[0.0, 1.0])
 
 
+@pytest.mark.parametrize("span", [3600.0, 1e12])
+def test_a_long_timed_animation_plays_faster_with_bounded_keyframes(span):
+    """An hour (or 30,000 years) of trajectory plays in MAX_PLAY s, with at most MAX_KEYS keyframes between steps."""
+    from rrrr_pin.viz import END_HOLD, MAX_KEYS, MAX_PLAY, START_HOLD, speedup, timeline
+
+    count = 150
+    times = span * np.linspace(0.0, 1.0, count) ** 2
+    iterates = np.linspace(Q_A, Q_B, count)
+    line = timeline(Scene(Arm(Q_B), iterates=iterates, times=times, holds=False, max_frames=count), _linear)
+    assert line.speedup == pytest.approx(span / MAX_PLAY) and speedup(span) == line.speedup
+    np.testing.assert_allclose(line.arrivals, START_HOLD + times[line.indices] * MAX_PLAY / span, atol=1e-9)
+    assert line.duration == pytest.approx(START_HOLD + MAX_PLAY + END_HOLD, abs=1e-3)
+    assert len(line.keys) <= MAX_KEYS + 2 * count + 2 and np.all(np.diff(line.keys) > 0)
+    short = timeline(Scene(Arm(Q_B), iterates=iterates, times=times * 30.0 / span, holds=False,
+                           max_frames=count), _linear)
+    assert short.speedup == 1.0 and speedup(30.0) == 1.0  # up to MAX_PLAY: real time
+
+
 def test_ghost_parts_on_the_solid_arm_are_found_and_others_are_not(robot):
     from rrrr_pin.viz.stage import coinciding, placed_shapes
 

@@ -3,10 +3,13 @@
 Positions in metres, angles (``--guess``, ``--max-joint-step``, ``--pitch``, every
 ``*_deg`` field) in degrees, times in seconds. ``--json`` prints one object ``{"points":
 [{"index", "target", "q_deg", "branch": {"shoulder", "elbow"}, "joint_step_deg",
-"pitch_deg", "newton_deviation_deg"}, ...], "breaks": [{"index", "kind", "message"}, ...],
+"pitch_deg", "newton_deviation_deg"}, ...], "breaks": [{"index", "kind", "message"}, ...] (a
+``singular`` break also ``joint_speed_deg_per_m``: deg/s of joint speed per m/s of tool speed),
 ...}`` (a contract: fields are added, never renamed; unreachable points have null q_deg,
 branch and joint_step_deg). With ``--time`` each point also has ``t`` [s] and ``qd_deg``
-[deg/s], and the object ``duration_s``, ``vmax_deg_s``, ``amax_deg_s2``. Exit 0 when every
+[deg/s], and the object ``duration_s``, ``vmax_deg_s``, ``amax_deg_s2`` and ``time_stretch``
+(1: toppra's time-optimal law; above 1: the law stretched by that factor so that the points,
+where the joint path has kinks, keep the limits too -- no longer time-optimal). Exit 0 when every
 point is solved and the Newton cross-check agrees, 1 otherwise (an unreachable point), 2
 for bad input.
 """
@@ -14,6 +17,8 @@ for bad input.
 from __future__ import annotations
 
 import csv
+import dataclasses
+import json
 import math
 import sys
 
@@ -22,16 +27,17 @@ from ..io import check_output_path, write_all_atomic
 from .common import (
     MAX_PATH_STEPS,
     Parser,
+    UsageError,
     ascii_float,
     check_distinct_outputs,
     finite_float,
     output_file,
     positive_float,
-    print_json,
     tcp_port,
     wait_for_stop,
     whole_number,
 )
+from .path_timing import timed_path
 from .robot_args import add_robot_options, robot_from_args
 
 __all__ = ["register", "run", "read_points_csv", "path_object", "check_line"]
@@ -194,14 +200,15 @@ def _targets(args):
 
 
 def _deg(values) -> list[float]:
-    return [math.degrees(float(v)) for v in values]
+    return [math.degrees(float(v)) + 0.0 for v in values]  # + 0.0: no -0.0
 
 
 def path_object(solution, check=None, timed=None) -> dict:
     """The JSON object of a solved path (a PathSolution, its CrossCheck and TimedPath; the CLI contract, degrees).
 
     With ``timed`` every point gains ``t`` [s] and ``qd_deg`` [deg/s] (null where unsolved)
-    and the object ``duration_s``, ``vmax_deg_s`` and ``amax_deg_s2`` (per joint).
+    and the object ``duration_s``, ``vmax_deg_s`` and ``amax_deg_s2`` (per joint) and
+    ``time_stretch`` (:attr:`rrrr_pin.path.TimedPath.stretch`).
     """
     from ..path.check import all_breaks
 
@@ -224,7 +231,8 @@ def path_object(solution, check=None, timed=None) -> dict:
     return {
         "points": points,
         "breaks": [{"index": b.index, "kind": b.kind, "message": b.message,
-                    **({"last_index": b.last_index} if b.last_index is not None else {})}
+                    **({"last_index": b.last_index} if b.last_index is not None else {}),
+                    **({"joint_speed_deg_per_m": math.degrees(b.joint_speed)} if b.joint_speed is not None else {})}
                    for b in all_breaks(solution, check)],
         "pitch_policy": solution.policy,
         "held_pitch_deg": None if solution.held_pitch is None else math.degrees(solution.held_pitch),
@@ -232,7 +240,7 @@ def path_object(solution, check=None, timed=None) -> dict:
         "all_reachable": bool(solution.reachable.all()),
         "cross_check_agrees": None if check is None else check.all_agree,
         **({} if timed is None else {"duration_s": timed.duration, "vmax_deg_s": _deg(timed.vmax),
-                                     "amax_deg_s2": _deg(timed.amax)}),
+                                     "amax_deg_s2": _deg(timed.amax), "time_stretch": timed.stretch}),
     }
 
 
@@ -287,6 +295,9 @@ def _human(solution, check, breaks, timed=None) -> str:
         lines.append(f"duration        {timed.duration:.4g} s (toppra, within vmax "
                      f"{' '.join(f'{v:.4g}' for v in _deg(timed.vmax))} deg/s, amax "
                      f"{' '.join(f'{v:.4g}' for v in _deg(timed.amax))} deg/s^2)")
+        if timed.stretch > 1.0:
+            lines.append(f"                stretched {timed.stretch:.4g}x so that the points keep the limits "
+                         "(the joint path has kinks): not time-optimal")
     lines.append(f"breaks          {len(breaks) or 'none'}")
     lines += [f"  [{b.kind}] {b.message}" for b in breaks]
     return "\n".join(lines)
@@ -307,20 +318,8 @@ def _check_outputs(args) -> None:
     for name in ("vmax", "amax"):
         if getattr(args, name) is not None and not args.time:
             raise InvalidInput(f"--{name}", getattr(args, name), "needs --time")
-
-
-def _timing(args, robot, solution):
-    """The TimedPath of --time (None without it); limits from --vmax/--amax [deg/s, deg/s^2] or the URDF."""
-    if not args.time:
-        return None
-    from ..path.timing import default_limits, time_path
-
-    model = robot.model
-    if model.nq != model.nv:
-        raise InvalidInput("--time", robot.source, "needs joints of one coordinate each (revolute or prismatic)")
-    vmax, amax = default_limits(model, vmax=None if args.vmax is None else [math.radians(v) for v in args.vmax],
-                                amax=None if args.amax is None else [math.radians(v) for v in args.amax])
-    return time_path(solution, vmax=vmax, amax=amax)
+    if args.once and not (args.view or args.html):
+        raise UsageError("--once needs --view or --html (without them there is nothing to play)")
 
 
 def run(args) -> int:
@@ -334,11 +333,14 @@ def run(args) -> int:
     robot = robot_from_args(args)
     solution = paths.solve_robot_path(
         robot, targets, seed=None if args.guess is None else np.radians(args.guess),
-        pitch_policy=args.pitch_policy, pitch=None if args.pitch is None else math.radians(args.pitch),
+        pitch_policy=args.pitch_policy,
+        pitch=None if args.pitch is None else math.radians(math.remainder(args.pitch, 360.0)),  # exact in degrees
         max_joint_step=math.radians(args.max_joint_step), branch=args.branch)
     check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
-    timed = _timing(args, robot, solution)
+    timed = timed_path(args, robot, solution)
     obj = path_object(solution, check, timed)
+    text = json.dumps(obj, allow_nan=False) if args.json else _human(solution, check, paths.all_breaks(solution, check),
+                                                                     timed)
     # Everything that can fail is made before anything is written: all outputs or none.
     scene = _scene(solution, timed, loop=not args.once) if args.html or args.view else None
     outputs = []
@@ -352,10 +354,7 @@ def run(args) -> int:
 
         outputs.append((args.html, export_html(robot, scene)))
     write_all_atomic(outputs)
-    if args.json:
-        print_json(obj)
-    else:
-        print(_human(solution, check, paths.all_breaks(solution, check), timed))
+    print(text)
     ok = obj["all_reachable"] and obj["cross_check_agrees"] is not False
     if args.html:
         print(f"wrote {args.html}")
@@ -374,11 +373,18 @@ def _scene(solution, timed=None, loop=True):
     import numpy as np
 
     from ..viz.scene import path_scene
+    from ..viz.timeline import speedup
 
     times = None
     if timed is not None and np.all(np.diff(timed.t[solution.reachable]) > 0.0):  # a still path plays paced
         times = timed.t
-    return path_scene(solution, times=times, loop=loop)
+    scene = path_scene(solution, times=times, loop=loop)
+    fast = 1.0 if times is None else speedup(timed.duration)
+    if fast > 1.0:  # a long trajectory plays faster than real time (rrrr_pin.viz.timeline.MAX_PLAY): say so
+        rows = tuple((name, f"{timed.duration:.3g} s (played {fast:.3g}x faster)") if name == "duration"
+                     else (name, value) for name, value in scene.panel)
+        scene = dataclasses.replace(scene, panel=rows)
+    return scene
 
 
 def _serve(robot, scene, args) -> None:

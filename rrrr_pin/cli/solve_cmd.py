@@ -35,6 +35,7 @@ def register(sub) -> None:
                              "its neutral configuration inside the limits)")
     parser.add_argument("--pitch", type=finite_float, metavar="DEG",
                         help="newton, closest, min-norm: solve at this pitch of the last link in degrees "
+                             "(modulo 360) "
                              "(the arm-plane angle sum t2+t3+t4 that pitch_deg reports; the paper's arm: "
                              "q2+q3+q4; 0 = horizontal, > 0 = the tool above the wrist): "
                              "the exact closed-form member there, on --branch if given, else the branch nearest "
@@ -71,7 +72,8 @@ def _limits(args) -> bool | None:
 
 
 def _solve_one(robot, args, target, guess_deg) -> IKResult:
-    pitch = None if args.pitch is None else math.radians(args.pitch)
+    # reduced by a turn in degrees first (exact): radians of a huge angle would lose it to rounding
+    pitch = None if args.pitch is None else math.radians(math.remainder(args.pitch, 360.0))
     return solve(robot, target, method=args.method, guess_deg=guess_deg, tol=args.tol, max_iter=args.max_iter,
                  respect_limits=_limits(args), pitch=pitch, branch=args.branch)
 

@@ -1,9 +1,10 @@
 """``rrrr-pin urdf [--links A1 A2 A3 A4] [--limits LO HI x4] [--velocity V ...] [-o FILE]``: write the arm's URDF.
 
 ``--limits`` gives each joint's position limits [deg] (default -180 180: the paper's joints
-are free) and ``--velocity`` the velocity limits [deg/s] (one for all joints or one per
-joint; default 360). A URDF with limits makes every solve method keep to them
-(``rrrr-pin solve --urdf FILE``) and sets ``rrrr-pin path --time``'s default ``--vmax``.
+are free; a range is at most 360) and ``--velocity`` the velocity limits [deg/s] (one for
+all joints or one per joint, at most :data:`MAX_VELOCITY`; default 360). A URDF with
+limits makes every solve method keep to them (``rrrr-pin solve --urdf FILE``) and sets
+``rrrr-pin path --time``'s default ``--vmax``.
 
 With ``--urdf FILE [--frame NAME] [--lock JOINT=VALUE ...]`` it reads an arm's URDF instead
 and prints the detected geometry as the paper's table: joints, axis signs, zero offsets
@@ -17,8 +18,11 @@ import sys
 
 from ..errors import InvalidInput
 from ..io import check_output_path, write_atomic
-from .common import finite_float, guarded_import, output_file
+from .common import UsageError, finite_float, guarded_import, output_file
 from .robot_args import add_robot_options, links_from_args, robot_from_args
+
+MAX_VELOCITY = 1e6
+"""[deg/s] the largest ``--velocity`` (so that ``path --time``'s limits stay finite in every unit)."""
 
 
 def register(sub) -> None:
@@ -31,7 +35,8 @@ def register(sub) -> None:
                                                                          "LO4", "HI4"),
                         help="joint position limits, degrees, a LO HI pair per joint (default -180 180 each)")
     parser.add_argument("--velocity", nargs="+", type=finite_float, metavar="DEG_PER_S",
-                        help="joint velocity limits, deg/s: one for all joints or one per joint (default 360)")
+                        help="joint velocity limits, deg/s: one for all joints or one per joint, each > 0 and "
+                             f"at most {MAX_VELOCITY:g} (default 360)")
     parser.set_defaults(func=run)
 
 
@@ -57,7 +62,9 @@ def _limits(args) -> dict:
         if len(args.velocity) not in (1, 4):
             raise InvalidInput("--velocity", args.velocity, "must be 1 or 4 numbers (deg/s), one per joint")
         options["velocity"] = [math.radians(v) for v in args.velocity]
-    joint_limits(args.limits, args.velocity)  # unit-free checks, on the degrees the user typed
+    if args.velocity is not None and max(args.velocity) > MAX_VELOCITY:
+        raise InvalidInput("--velocity", args.velocity, f"must be at most {MAX_VELOCITY:g} deg/s")
+    joint_limits(args.limits, args.velocity, turn=360.0, unit="deg")  # the checks on the degrees the user typed
     return options
 
 
@@ -97,7 +104,7 @@ def run(args) -> int:
 
     if getattr(args, "urdf", None) is not None:
         if args.limits is not None or args.velocity is not None:
-            raise InvalidInput("--limits/--velocity", "--urdf", "set the limits of a generated arm, not of a read URDF")
+            raise UsageError("--limits/--velocity apply to a generated arm, not to --urdf FILE")
         text = geometry_table(robot_from_args(args))
         if args.output:
             write_atomic(args.output, text)

@@ -17,7 +17,7 @@ from ..errors import InvalidInput, NoSolution
 from ..ik.result import IKResult
 from ..io import check_output_path, write_atomic
 from ..methods import METHODS, REGISTRY, solve
-from .common import finite_float, output_file, tcp_port, wait_for_stop
+from .common import UsageError, finite_float, output_file, tcp_port, wait_for_stop
 from .robot_args import add_robot_options, limits_from_args, robot_from_args, robot_notes
 
 __all__ = ["register", "run", "scene_for", "panel_rows"]
@@ -40,7 +40,7 @@ def register(sub) -> None:
     parser.add_argument("--animate", action="store_true",
                         help="play the solver's iterates (newton or paper; paper thinned to 100 frames)")
     parser.add_argument("--once", action="store_true",
-                        help="play the animation once, then stay on the solution (default: loop)")
+                        help="with --animate: play the animation once, then stay on the solution (default: loop)")
     parser.add_argument("--html", metavar="FILE", type=output_file,
                         help="write a self-contained HTML scene here and exit")
     parser.add_argument("--port", type=tcp_port, default=DEFAULT_PORT,
@@ -106,6 +106,8 @@ def run(args) -> int:
     """Solve, then export or serve the scene; 0 on success."""
     from ..viz.scene import export_html, serve
 
+    if args.once and not args.animate:
+        raise UsageError("--once needs --animate (without it there is nothing to play)")
     if args.html:
         check_output_path(args.html)
     robot = robot_from_args(args)

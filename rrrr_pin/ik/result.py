@@ -72,12 +72,13 @@ class Validation:
     joint_tolerance: float = 0.0
 
     @classmethod
-    def trusted(cls, **fields) -> Validation:
+    def trusted(cls, *, ok, branch, pitch, q_closed_form, joint_difference, position_error, correction, singular,
+                joint_tolerance) -> Validation:
         """A Validation from all its fields, already of their documented types, without ``__init__`` (hot path)."""
-        if fields.keys() != cls.__dataclass_fields__.keys():
-            raise TypeError(f"Validation.trusted() needs exactly the fields {sorted(cls.__dataclass_fields__)}")
         new = object.__new__(cls)
-        new.__dict__.update(fields)
+        new.__dict__.update({"ok": ok, "branch": branch, "pitch": pitch, "q_closed_form": q_closed_form,
+                             "joint_difference": joint_difference, "position_error": position_error,
+                             "correction": correction, "singular": singular, "joint_tolerance": joint_tolerance})
         return new
 
 

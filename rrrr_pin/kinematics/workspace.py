@@ -181,8 +181,15 @@ def reachable_xyz(target, links: ArmGeometry | LinkLengths) -> tuple[float, floa
     return x, y, z
 
 
+_FLOAT64 = np.dtype(np.float64)
+
+
 def check_reachable(target, links: ArmGeometry | LinkLengths) -> np.ndarray:
-    """Like :func:`reachable_xyz`, but returns the target as a float array (3,) [m]."""
+    """Like :func:`reachable_xyz`, but returns the target as a (new) float array (3,) [m]."""
+    if type(target) is np.ndarray and target.dtype is _FLOAT64 and target.shape == (3,):  # the hot path
+        x, y, z = target.tolist()
+        if math.isfinite(x + y + z) and workspace_of(links).contains(x, y, z):  # else: the checks say what is wrong
+            return target.copy()
     return np.array(reachable_xyz(target, links))
 
 

@@ -52,13 +52,16 @@ class PathBreak:
     """A place where the trajectory is not continuous.
 
     Point ``index``, ``kind`` (one of :data:`BREAK_KINDS`) and a one-line ``message``;
-    ``last_index`` is the last point of an unreachable run (else None).
+    ``last_index`` is the last point of an unreachable run (else None); ``joint_speed``
+    [rad/m]: for a ``singular`` break, the largest joint speed there per unit tool speed
+    (rad/s per m/s; else None).
     """
 
     index: int
     kind: BreakKind
     message: str
     last_index: int | None = None
+    joint_speed: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kind", BreakKind(self.kind))  # the names of BREAK_KINDS are accepted

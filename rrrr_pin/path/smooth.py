@@ -16,6 +16,9 @@ length a point stands for), in two stages:
    each point's window (node k sits at the same fraction of the window at every point, so
    the grid follows the window), four branches, transitions within :data:`BAND` nodes on a
    branch and between branches at the same node (a shoulder switch through the base axis);
+   where a window is the whole circle (near the shoulder, whose centre psi = atan2(Z, X) turns
+   by up to pi in one stage: by pi on a path through the shoulder point) consecutive grids
+   are matched by pitch instead, and the points there start from the stages' pitch;
 2. refinement of the pitches by Levenberg-Marquardt on the same cost (the normal equations
    are tridiagonal: one banded solve per iteration), keeping each pitch inside its window.
 
@@ -136,11 +139,31 @@ def _angles(arm, t1, X, Z, phi, sign, derivative=False):
     return t, out[3], d
 
 
+def _full(A, B):
+    """Where a pitch window is the whole circle (A = pi, B = 0: near the shoulder): any pitch is valid there."""
+    return (A >= math.pi) & (B <= 0.0)
+
+
+def _rolls(psi_to, psi_from, full):
+    """Node shifts aligning two full windows' grids by pitch: node k at psi_to meets node k + roll at psi_from.
+
+    A full window's node k sits at pitch psi + 2 pi u_k, and psi = atan2(Z, X) turns by up to pi
+    in one step where the path passes (near) the shoulder, d = |(X, Z)| = 0; 0 unless both are full.
+    """
+    r = np.rint(difference_array(psi_to, psi_from) * (GRID / (2.0 * math.pi))).astype(int)
+    return np.where(full, r, 0)
+
+
 def _dp(arm, planes, h, w, allowed, start):
-    """The DP of stage 1 over the stages' points: (branch index (S,), window fraction (S,))."""
+    """The DP of stage 1 over the stages' points: (branch index (S,), window fraction (S,)).
+
+    Between two stages whose windows are both full the grids are aligned by pitch (:func:`_rolls`),
+    on a branch and across the base axis, so a path through the shoulder point itself keeps its pitch.
+    """
     t1, X, Z, ok, psi, A, B = planes
     S, G = len(h), GRID
-    u = (np.arange(G) + 0.5) / G
+    g = np.arange(G)
+    u = (g + 0.5) / G
     nb = len(BRANCHES)
     shoulder = np.array([0 if b.shoulder == "front" else 1 for b in BRANCHES])
     sign = np.array([b.sign for b in BRANCHES])
@@ -151,26 +174,43 @@ def _dp(arm, planes, h, w, allowed, start):
                                                     + SIN_FLOOR ** 2)
     usable = ok[:, shoulder][:, :, None] & allowed[None, :, None]
     node = np.where(usable, node, np.inf)
+    # between branches: the other shoulder with the same sign of sin t3 (the same planar arm; through the
+    # base axis)
+    mirror = np.array([next(c for c, o in enumerate(BRANCHES) if o.shoulder != b.shoulder and o.sign == b.sign)
+                       for b in BRANCHES])
+    full = _full(A, B)
+    r_along = _rolls(psi[1:, shoulder], psi[:-1, shoulder], full[1:, shoulder] & full[:-1, shoulder])  # (S-1, b)
+    r_across = _rolls(psi[1:, shoulder], psi[:-1, shoulder[mirror]], full[1:, shoulder] & full[:-1, shoulder[mirror]])
     offsets = np.arange(-BAND, BAND + 1)
-    source = (np.arange(G)[:, None] - offsets[None, :]) % G  # (G, O): node k' feeding node k at offset o
     inv_h = 1.0 / h[1:, None, None]
     base = difference_array(t[1:, :, 0, 0], t[:-1, :, 0, 0]) ** 2  # (S-1, b): t1 is the same at every node
     along = np.empty((S - 1, nb, G, len(offsets)))
-    for j, o in enumerate(offsets):
+    rolled = np.nonzero(r_along.any(axis=1))[0]  # the few stages near the shoulder
+    for j, o in enumerate(offsets):  # node k fed by node k - o + roll
         d = difference_array(t[1:, :, :, 1:], np.roll(t[:-1, :, :, 1:], o, axis=2))
+        if len(rolled):
+            src = (g[None, None, :] - o + r_along[rolled, :, None]) % G
+            d[rolled] = difference_array(t[rolled + 1, :, :, 1:],
+                                         np.take_along_axis(t[rolled, :, :, 1:], src[..., None], axis=2))
         along[..., j] = (np.einsum("sbgj,sbgj->sbg", d, d) + base[:, :, None]) * inv_h
-    # between branches: the other shoulder with the same sign of sin t3 (the same planar arm; through the
-    # base axis), at the same node
-    mirror = np.array([next(c for c, o in enumerate(BRANCHES) if o.shoulder != b.shoulder and o.sign == b.sign)
-                       for b in BRANCHES])
-    d = difference_array(t[1:], t[:-1, mirror])  # (S-1, b, G, 4): into b from its mirror
+    d = difference_array(t[1:], t[:-1, mirror])  # (S-1, b, G, 4): into b at node k from its mirror's node k
+    rolled = np.nonzero(r_across.any(axis=1))[0]
+    if len(rolled):  # ... + roll
+        src = (g[None, None, :] + r_across[rolled, :, None]) % G
+        d[rolled] = difference_array(t[rolled + 1], np.take_along_axis(t[rolled][:, mirror], src[..., None], axis=2))
     across = np.einsum("sbgj,sbgj->sbg", d, d) * inv_h + SWITCH_COST
+    fixed = (g[:, None] - offsets[None, :]) % G  # (G, O): the source nodes without a roll
     cost = node[0] + np.where(start[:, None], 0.0, np.inf)
     back = np.empty((S - 1, nb, G), dtype=np.int16)
+    rows = np.arange(nb)[:, None, None]
     for i in range(S - 1):
-        cand = cost[:, source] + along[i]  # (b, G, O)
+        if r_along[i].any():
+            cand = cost[rows, (fixed[None] + r_along[i][:, None, None]) % G] + along[i]  # (b, G, O)
+        else:
+            cand = cost[:, fixed] + along[i]
         j, best = cand.argmin(axis=2), cand.min(axis=2)
-        bx = cost[mirror] + across[i]  # (b, G)
+        bx = cost[mirror] if not r_across[i].any() else cost[mirror[:, None], (g[None, :] + r_across[i][:, None]) % G]
+        bx = bx + across[i]  # (b, G)
         use = bx < best
         back[i] = np.where(use, len(offsets), j)
         cost = np.where(use, bx, best) + node[i + 1]
@@ -180,8 +220,9 @@ def _dp(arm, planes, h, w, allowed, start):
     for i in range(S - 2, -1, -1):
         code = int(back[i, b, k])
         if code < len(offsets):
-            k = int(source[k, code])
+            k = int((k - offsets[code] + r_along[i, b]) % G)
         else:
+            k = int((k + r_across[i, b]) % G)
             b = int(mirror[b])
         bs[i], ks[i] = b, k
     return bs, u[ks]
@@ -271,7 +312,16 @@ def _at(points: np.ndarray, s: np.ndarray, where: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(where, s, points[:, k]) for k in range(3)], axis=1)
 
 
-def _branch_of(arm, planes, s, stage_s, bs, u):
+def _start_pitch(psi, A, B, u, absolute):
+    """A point's pitch [rad] before the refinement.
+
+    At the interpolated window fraction ``u``, or, where its window is full (near the shoulder,
+    where the grid turns with psi), the stages' pitch interpolated (``absolute``).
+    """
+    return np.where(_full(A, B), absolute, _node_pitch(psi, A, B, u))
+
+
+def _branch_of(arm, planes, s, stage_s, bs, u, absolute):
     """The branch index of each point: its stage's.
 
     Where the DP switches between two stages, the split (among the points between them)
@@ -289,7 +339,7 @@ def _branch_of(arm, planes, s, stage_s, bs, u):
         cand = []
         for b in (bs[stage], bs[stage + 1]):
             sh = 0 if BRANCHES[b].shoulder == "front" else 1
-            phi = _node_pitch(psi[rows, sh], A[rows, sh], B[rows, sh], u[rows])
+            phi = _start_pitch(psi[rows, sh], A[rows, sh], B[rows, sh], u[rows], absolute[rows])
             cand.append(_angles(arm, t1[rows, sh], X[rows, sh], Z[rows, sh], phi, BRANCHES[b].sign)[0])
         best, split = math.inf, hi
         for p in range(lo, hi + 1):  # points rows < p on the old branch
@@ -328,15 +378,19 @@ def smooth_profile(arm: ArmGeometry, points: np.ndarray, *, seed_t, start_branch
     ok = workspace.shoulder_masks(stage_points)
     ok[~ok.any(axis=1)] = True  # a stage off the workspace (a chord across a gap): let the DP through
     hs, ws = _lengths(stage_points)
-    bs, us = _dp(arm, _planes(arm, stage_points, float(seed_t[0]), ok), hs, ws, allowed, start)
+    stage_planes = _planes(arm, stage_points, float(seed_t[0]), ok)
+    bs, us = _dp(arm, stage_planes, hs, ws, allowed, start)
     u = np.interp(s, stage_s, np.unwrap(us * 2 * np.pi) / (2 * np.pi)) % 1.0
-    bi = _branch_of(arm, planes, s, stage_s, bs, u)
+    col = np.array([0 if BRANCHES[b].shoulder == "front" else 1 for b in bs])
+    psi_s, A_s, B_s = (x[np.arange(len(bs)), col] for x in stage_planes[4:])
+    absolute = np.interp(s, stage_s, np.unwrap(_node_pitch(psi_s, A_s, B_s, us)))
+    bi = _branch_of(arm, planes, s, stage_s, bs, u, absolute)
     t1, X, Z, _, psi, A, B = planes
     shoulder = np.array([0 if BRANCHES[b].shoulder == "front" else 1 for b in bi])
     rows = np.arange(m)
     sign = np.array([BRANCHES[b].sign for b in bi])
     planes_b = (t1[rows, shoulder], X[rows, shoulder], Z[rows, shoulder])
-    phi = _node_pitch(psi[rows, shoulder], A[rows, shoulder], B[rows, shoulder], u)
+    phi = _start_pitch(psi[rows, shoulder], A[rows, shoulder], B[rows, shoulder], u, absolute)
     if m > 1:
         phi = _refine(arm, planes_b, phi, sign, h, w)
     t, _ = _angles(arm, *planes_b, phi, sign)

@@ -54,7 +54,7 @@ def _breaks(idx, profile, q, step, h, threshold):
                              f"point {idx[k]}: the path forces a singular configuration (|sin q3| = "
                              f"{profile.sin_t3[k]:.2g}: the elbow straight or folded, the target on the workspace "
                              f"boundary); it needs a joint speed of {math.degrees(speed[k]):.4g} deg/s per m/s of "
-                             f"tool speed", int(idx[stop]) if stop > start else None))
+                             f"tool speed", int(idx[stop]) if stop > start else None, float(speed[k])))
     return out
 
 

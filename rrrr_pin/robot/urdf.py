@@ -137,11 +137,15 @@ def _cylinder_link(name: str, length: float, radius: float, along: str) -> yu.Li
     )
 
 
-def joint_limits(limits=None, velocity=None) -> tuple[tuple[tuple[float, float], ...], tuple[float, ...]]:
+def joint_limits(limits=None, velocity=None, *, turn: float = 2.0 * math.pi,
+                 unit: str = "rad") -> tuple[tuple[tuple[float, float], ...], tuple[float, ...]]:
     """Checked joint limits: 4 (lower, upper) pairs [rad] (default +-pi) and 4 velocities [rad/s] (default 2 pi).
 
     ``velocity`` may also be one number for every joint. Raises :class:`InvalidInput` naming
-    the bad value: not finite, lower >= upper, a range wider than 2 pi... (see the messages).
+    the bad value: not finite, lower >= upper, a range wider than a full turn (a revolute
+    joint), a velocity not finite or not > 0. ``turn`` is the full turn in the unit of
+    ``limits`` (2 pi rad; 360 to check degrees as the user typed them), ``unit`` its name in
+    the messages.
     """
     if limits is None:
         pairs = ((-JOINT_LIMIT, JOINT_LIMIT),) * 4
@@ -156,6 +160,10 @@ def joint_limits(limits=None, velocity=None) -> tuple[tuple[tuple[float, float],
                 raise InvalidInput(what, [float(lo), float(hi)], "must be finite")
             if not lo < hi:
                 raise InvalidInput(what, [float(lo), float(hi)], "must have lower < upper")
+            if hi - lo > turn * (1.0 + 1e-12):
+                raise InvalidInput(what, [float(lo), float(hi)],
+                                   f"span {float(hi - lo):g} {unit}, more than a full turn ({turn:g} {unit}) "
+                                   "of a revolute joint")
         pairs = tuple((float(lo), float(hi)) for lo, hi in values)
     if velocity is None:
         speeds = (VELOCITY,) * 4

@@ -2,7 +2,10 @@
 
 Between two steps the arm moves in joint space (keyframes at :data:`SUB_RATE` per second, angles
 interpolated the short way round), so it stays one rigid chain while three.js interpolates. A
-solve lasts 2 to 4 s (0.5 s a step) and pauses at each iterate; a timed path plays in real time.
+solve lasts 2 to 4 s (0.5 s a step) and pauses at each iterate; a timed path plays in real time,
+or, when it lasts longer than :data:`MAX_PLAY` s, :attr:`Timeline.speedup` times faster so that it
+plays in :data:`MAX_PLAY` s. The keyframes between steps are at most :data:`MAX_KEYS` (fewer per
+second on a long animation), so the page stays small whatever the duration.
 The animation holds the first pose :data:`START_HOLD` s and the last :data:`END_HOLD` s, so a
 looping animation can be read. Seconds throughout; nothing here draws.
 """
@@ -17,7 +20,7 @@ import numpy as np
 from .spec import Scene, thin
 
 __all__ = ["Timeline", "timeline", "FRAME_RATE", "SUB_RATE", "START_HOLD", "END_HOLD", "STEP_TIME",
-           "SOLVE_TIME"]
+           "SOLVE_TIME", "MAX_PLAY", "MAX_KEYS", "speedup"]
 
 FRAME_RATE = 1000
 """meshcat animation frames per second: frame numbers are milliseconds."""
@@ -33,6 +36,15 @@ SOLVE_TIME = (2.0, 4.0)
 """Shortest and longest [s] an untimed animation takes (start and end holds excluded)."""
 HOLD_SHARE = 0.35
 """Share of each step's time the arm rests at the step (when :attr:`Scene.holds`)."""
+MAX_PLAY = 60.0
+"""Longest [s] an animation plays (start and end holds excluded); a longer timed path plays faster."""
+MAX_KEYS = 3000
+"""Most joint-space keyframes between the steps of an animation."""
+
+
+def speedup(span: float) -> float:
+    """How many times faster than real time [1] an animation of ``span`` [s] plays (1 up to :data:`MAX_PLAY`)."""
+    return max(1.0, float(span) / MAX_PLAY)
 
 
 @dataclass(frozen=True)
@@ -46,6 +58,7 @@ class Timeline:
         times: (n,) the scene's own time [s] of each step (its ``times``), or None.
         keys: (m,) keyframe times [s], strictly increasing, on whole milliseconds.
         poses: (m, nq) the arm's joint angles [rad] at each keyframe.
+        speedup: [1] how many times faster than the scene's own ``times`` it plays (1: real time).
 
     """
 
@@ -55,6 +68,7 @@ class Timeline:
     times: np.ndarray | None
     keys: np.ndarray
     poses: np.ndarray
+    speedup: float = 1.0
 
     @property
     def duration(self) -> float:
@@ -76,14 +90,18 @@ def timeline(scene: Scene, between: Callable[[np.ndarray, np.ndarray, float], np
         if times is not None:
             times = np.append(times, times[-1] + STEP_TIME)
     count = len(steps)
+    fast = 1.0
     if times is not None:
-        arrivals = START_HOLD + (times - times[0])
+        fast = speedup(times[-1] - times[0])
+        arrivals = START_HOLD + (times - times[0]) / fast
     elif count == 1:
         arrivals = np.array([START_HOLD])
     else:
         total = scene.duration if scene.duration is not None else float(np.clip(STEP_TIME * (count - 1),
                                                                                  *SOLVE_TIME))
         arrivals = START_HOLD + total / (count - 1) * np.arange(count)
+    span = arrivals[-1] - arrivals[0]
+    rate = SUB_RATE if span <= 0.0 else min(SUB_RATE, max(0, MAX_KEYS - 2 * count) / span)  # keyframes [1/s]
     keys, poses = [0.0], [steps[0]]
     for k in range(count):
         _key(keys, poses, arrivals[k], steps[k])
@@ -92,12 +110,12 @@ def timeline(scene: Scene, between: Callable[[np.ndarray, np.ndarray, float], np
         gap = arrivals[k + 1] - arrivals[k]
         depart = arrivals[k] + (HOLD_SHARE * gap if scene.holds else 0.0)
         _key(keys, poses, depart, steps[k])
-        moves = int(np.floor((arrivals[k + 1] - depart) * SUB_RATE))
+        moves = int(np.floor((arrivals[k + 1] - depart) * rate))
         for s in range(1, moves):
             share = s / moves
             _key(keys, poses, depart + (arrivals[k + 1] - depart) * share, between(steps[k], steps[k + 1], share))
     _key(keys, poses, arrivals[-1] + END_HOLD, steps[-1])
-    return Timeline(steps, np.asarray(indices), arrivals, times, np.array(keys), np.array(poses))
+    return Timeline(steps, np.asarray(indices), arrivals, times, np.array(keys), np.array(poses), fast)
 
 
 def _key(keys: list, poses: list, time: float, q) -> None:

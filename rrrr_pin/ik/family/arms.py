@@ -26,13 +26,14 @@ from ...ik.result import IKResult, Status, Validation
 from ...kinematics.planar import BRANCHES, ELBOWS, SHOULDERS, Branch
 from ...kinematics.workspace import check_reachable, workspace_of
 from ...robot.model import Robot
-from .branches import pitch_windows, solutions_at_pitch
+from .branches import arm_of, identify, pitch_windows, solutions_at_pitch
 from .limited import closest_in_limits, members_in_limits, min_norm_in_limits
 from .search import closest, min_norm
-from .validate import angle_distance, certify_batch, validate
+from .validate import angle_distance, certify_batch, validate, validate_checked
 
 __all__ = ["ClosedForm", "reachable_target", "to_robot_q", "closest_on", "min_norm_on", "validate_on",
-           "certify_batch_on", "as_branch", "at_pitch_on", "on_branch_on", "task_space_on",
+           "validate_answer", "certify_batch_on", "as_branch", "at_pitch_on", "on_branch_on", "lies_on_branch",
+           "reported_branch", "task_space_on",
            "TASK_SPACE_METHODS", "POLISH_BOUND"]
 
 POLISH_BOUND = 1e-12
@@ -124,6 +125,30 @@ def validate_on(robot: Robot, q: np.ndarray, target: np.ndarray, *, tol: float) 
                      p_tol=tol + 2.0 * slack)
 
 
+_FLOAT64 = np.dtype(np.float64)
+_geometry: tuple = (None, None)
+"""(the paper arm's LinkLengths, its ArmGeometry): the hot path validates one arm many times (an identity check)."""
+
+
+def validate_answer(robot: Robot, q: np.ndarray, target: np.ndarray, *, tol: float) -> Validation | None:
+    """:func:`validate_on` for a solver's own answer ``q`` [rad] to a checked ``target`` (3,) [m]: the same verdict.
+
+    On the paper's arm a finite float q (4,) is judged without the boundary checks
+    (:func:`~rrrr_pin.ik.family.validate.validate_checked`); anything else goes to :func:`validate_on`.
+    """
+    global _geometry
+    links = robot.links
+    if links is not None and type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (4,):
+        a, b, c, d = q.tolist()
+        if math.isfinite(a + b + c + d):  # all finite (finite ones whose sum overflows: validate_on, same verdict)
+            key, arm = _geometry
+            if key is not links:
+                arm = arm_of(links)
+                _geometry = (links, arm)
+            return validate_checked(q, target, arm, q_tol=tol, p_tol=tol)
+    return validate_on(robot, q, target, tol=tol)
+
+
 def certify_batch_on(robot: Robot, q: np.ndarray, targets: np.ndarray, *, tol: float):
     """:func:`~rrrr_pin.ik.family.validate.certify_batch` on a robot: the paper's arm only (others: all False).
 
@@ -166,8 +191,12 @@ def _arm_index(robot: Robot) -> list[int]:
 
 
 def _members(robot: Robot, target: np.ndarray, pitch: float, seed: np.ndarray, limits: bool) -> dict:
-    """Branch -> the robot's q (nq,) [rad] of each family member at ``pitch`` [rad] (inside the limits if asked)."""
-    if robot.links is not None:
+    """Branch -> the robot's q (nq,) [rad] of each family member at ``pitch`` [rad] (inside the limits if asked).
+
+    The paper's arm without limits takes the family directly; with limits (a URDF of the
+    paper's arm with joint limits, too) only the members inside them count (:mod:`.limited`).
+    """
+    if robot.links is not None and not limits:
         return solutions_at_pitch(target, pitch, robot.links, seed=seed)
     arm = robot.require_arm()
     seed4 = np.asarray(seed, dtype=float)[_arm_index(robot)]
@@ -179,7 +208,7 @@ def _members(robot: Robot, target: np.ndarray, pitch: float, seed: np.ndarray, l
 def _distance(robot: Robot, q: np.ndarray, seed: np.ndarray, limits: bool) -> float:
     """||q - seed|| over the arm's joints [rad]: wrapped, or plain where limits make the joint values absolute."""
     idx = _arm_index(robot)
-    d = q[idx] - seed[idx] if limits and robot.links is None else angle_distance(q[idx], seed[idx])
+    d = q[idx] - seed[idx] if limits else angle_distance(q[idx], seed[idx])
     return float(np.linalg.norm(d))
 
 
@@ -195,7 +224,7 @@ def _windows_text(robot: Robot, target: np.ndarray, shoulders, limits: bool) -> 
         parts.append(f"{shoulder} shoulder " + (", ".join(
             f"[{math.degrees(a):.6g}, {math.degrees(b):.6g}]" for a, b in spans) or "none"))
     text = "; ".join(parts) + " deg"
-    if limits:  # a detected arm: its limits cut the windows (sampled)
+    if limits:  # the joint limits cut the windows (sampled)
         step = 0.5
         grid = np.radians(np.arange(-180.0, 180.0, step))
         inside = [any(b.shoulder in shoulders for b in _members(robot, target, float(phi), np.zeros(robot.model.nq),
@@ -217,14 +246,14 @@ def at_pitch_on(robot: Robot, target: np.ndarray, pitch: float, seed: np.ndarray
     """The family member at pitch ``pitch`` [rad]: on ``branch``, else the one nearest ``seed`` (``least``: q = 0).
 
     ``target`` [m] is checked already; ``seed`` (nq,) [rad]; ``limits``: only members inside
-    the joint limits (a detected arm). The answer is the closed form itself (not polished),
-    so its pitch is ``pitch`` to rounding. Raises :class:`InvalidInput` naming the pitch
-    [deg] and the feasible windows [deg] when no member (on ``branch``) exists there.
+    the joint limits (any arm with them, the paper's arm from a URDF with limits too). The
+    answer is the closed form itself (not polished), so its pitch is ``pitch`` to rounding.
+    Raises :class:`InvalidInput` naming the pitch [deg] and the feasible windows [deg] (inside
+    the limits too) when no member (on ``branch``) exists there.
     """
     pitch = as_scalar(pitch, what="pitch")
-    if robot.links is None:
+    if robot.links is None or limits:
         robot.require_arm()
-    limits = limits and robot.links is None
     found = _members(robot, target, pitch, seed, limits)
     if branch is not None:
         found = {b: q for b, q in found.items() if b == branch}
@@ -267,11 +296,12 @@ def on_branch_on(robot: Robot, target: np.ndarray, seed: np.ndarray, branch: Bra
                  least: bool = False) -> ClosedForm:
     """The member of ``branch`` nearest ``seed`` (nq,) [rad] (``least``: nearest q = 0), inside the limits if asked.
 
+    ``limits`` applies to any arm with limits (the paper's arm from a URDF with limits too).
     Raises :class:`NoSolution` when that branch has no member for the target [m] (inside the limits).
     """
     origin = np.zeros_like(seed) if least else seed
     found = None
-    if robot.links is not None:
+    if robot.links is not None and not limits:
         hit = closest(target, origin, robot.links, branch=branch)
         if hit.branch == branch:
             found = ClosedForm(hit.q, hit.branch, hit.pitch, hit.distance, None)
@@ -285,10 +315,36 @@ def on_branch_on(robot: Robot, target: np.ndarray, seed: np.ndarray, branch: Bra
             q, details = _polish(robot, target, to_robot_q(robot, hit.q), False)
             found = ClosedForm(q, hit.branch, hit.pitch, hit.distance, details)
     if found is None:
-        inside = " inside the joint limits" if limits and robot.links is None else ""
+        inside = " inside the joint limits" if limits else ""
         raise NoSolution(f"target {[float(v) for v in target]} has no solution on branch {branch}{inside}",
                          target=target)
     return found
+
+
+def lies_on_branch(robot: Robot, q: np.ndarray, target: np.ndarray, branch, *, tol: float) -> bool:
+    """Whether the answer ``q`` (nq,) [rad] to ``target`` [m] is also ``branch``'s member at its pitch (to ``tol`` rad).
+
+    Where branches meet, an answer is on both: the elbow straight or folded (both elbows),
+    the target on the base axis (both shoulders); a validator labels it one way only. Such a
+    q is singular, its joints resolved to ~sqrt(rounding) only: ``tol`` is widened by that.
+    """
+    arm = robot.arm
+    if arm is None:
+        return False
+    q4 = np.asarray(q, dtype=float)[_arm_index(robot)]
+    geometry, point = (robot.links, target) if robot.links is not None else (arm.geometry, arm.to_base(target))
+    g = arm_of(geometry)
+    member = solutions_at_pitch(point, identify(q4, g)[1], g, seed=q4).get(as_branch(branch))
+    resolution = 10.0 * math.sqrt(1e-15 * g.reach / min(g.a2, g.a3, g.a4))  # as validate's singular tolerance
+    return member is not None and float(np.max(np.abs(angle_distance(member, q4)))) <= tol + resolution
+
+
+def reported_branch(robot: Robot, q: np.ndarray, target: np.ndarray, verdict: Validation, asked) -> Branch:
+    """``asked`` (``branch=``, any spelling) where the answer ``q`` [rad] lies on it too, else ``verdict``'s branch."""
+    asked = as_branch(asked)
+    if asked is None or asked == verdict.branch or not verdict.ok:
+        return verdict.branch
+    return asked if lies_on_branch(robot, q, target, asked, tol=verdict.joint_tolerance) else verdict.branch
 
 
 TASK_SPACE_METHODS = ("newton", "closest", "min-norm")
@@ -311,8 +367,10 @@ def task_space_on(robot: Robot, method: str, target: np.ndarray, seed: np.ndarra
     :class:`NoSolution` when the branch has no member.
     """
     if method not in TASK_SPACE_METHODS:
-        what, value = ("pitch", pitch) if pitch is not None else ("branch", branch)
-        raise InvalidInput(what, value, f"applies to the methods {', '.join(TASK_SPACE_METHODS)} only")
+        what, value, unit = ("pitch", pitch, "") if pitch is not None else ("branch", branch, "")
+        if pitch is not None and isinstance(pitch, (int, float, np.floating)) and math.isfinite(pitch):
+            value, unit = f"{math.degrees(pitch):.6g} deg", f"({float(pitch):.9g} rad) "
+        raise InvalidInput(what, value, f"{unit}applies to the methods {', '.join(TASK_SPACE_METHODS)} only")
     branch = as_branch(branch)
     least = method == "min-norm"
     if pitch is not None:
@@ -320,7 +378,8 @@ def task_space_on(robot: Robot, method: str, target: np.ndarray, seed: np.ndarra
     elif method == "newton":
         first = newton(seed)
         verdict = validate_on(robot, first.q, target, tol=tol) if first.converged else None
-        if verdict is not None and verdict.ok and verdict.branch == branch:
+        if verdict is not None and verdict.ok and (verdict.branch == branch or lies_on_branch(
+                robot, first.q, target, branch, tol=verdict.joint_tolerance)):
             return first
         return newton(on_branch_on(robot, target, seed, branch, limits=limits).q)
     else:

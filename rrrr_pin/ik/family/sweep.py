@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from ...angles import TAU
+from ...angles import reduce_in_place
 from ...kinematics.planar import (
     ELBOW_SIGNS,
     ArmGeometry,
@@ -62,24 +62,8 @@ PHI_TOL = 1e-13
 """Pitch tolerance [rad] of the refinement."""
 MAX_STEPS = 80
 """Cap on the refinement steps (bisection from step 40 on)."""
-_MAGIC = 6755399441055744.0
-"""1.5 * 2^52: x + _MAGIC - _MAGIC rounds x to the nearest integer (ties to even)."""
 _TINY = 1e-200
 """Scale of the slope at a piece end that is no window end (there ds/dphi vanishes)."""
-
-
-def _wrapped(d):
-    """``d`` [rad] wrapped to [-pi, pi] by arithmetic, in place (``d`` must be a fresh float array).
-
-    The nearest multiple of 2 pi is found with the 1.5 * 2^52 rounding trick (exact for
-    |d| < 2^50 rad; four SIMD array operations, no rint).
-    """
-    r = d * (1.0 / TAU)
-    r += _MAGIC
-    r -= _MAGIC
-    r *= TAU
-    d -= r
-    return d
 
 
 def _objective(arm, X, Z, phi, s2, s3, s4, sign=None):
@@ -89,7 +73,7 @@ def _objective(arm, X, Z, phi, s2, s3, s4, sign=None):
 
 def _score(t2, t3, t4, dt2, dt3, s2, s3, s4):
     """:func:`_objective` of the kernel's angles and slopes."""
-    e2, e3, e4 = _wrapped(t2 - s2), _wrapped(t3 - s3), _wrapped(t4 - s4)
+    e2, e3, e4 = reduce_in_place(t2 - s2), reduce_in_place(t3 - s3), reduce_in_place(t4 - s4)
     with np.errstate(invalid="ignore"):
         g = 2.0 * (e2 * dt2 + e3 * dt3 + e4 * (1.0 - dt2 - dt3))
     return t2, t3, t4, e2 * e2 + e3 * e3 + e4 * e4, g, (e2, e3, e4)
@@ -126,7 +110,7 @@ def _block(arm: ArmGeometry, x, y, z, seeds, allowed, in_range, k):
     faces = np.stack([pl[3] & in_range(pl[1], pl[2]) for pl in planes], axis=1)
     q1 = np.stack([pl[0] for pl in planes], axis=1)
     q1[q1 == -np.pi] = np.pi
-    f1 = _wrapped(q1 - s1) ** 2
+    f1 = reduce_in_place(q1 - s1) ** 2
     psi, big, small = windows_array(arm, X, Z)
     span, dist = big - small, np.hypot(X, Z)
     rep = np.repeat(np.arange(2), 2 * k)  # shoulder of each column
@@ -223,8 +207,8 @@ def _grid_pick(k, col, piece, angles, total, slope, gphi, f1c, seeds):
     grid_s = np.linspace(0.0, 1.0, k)
     t2, t3, t4 = angles
     with np.errstate(invalid="ignore"):
-        chord = np.sqrt(_wrapped(np.diff(t2, axis=-1)) ** 2 + np.diff(t3, axis=-1) ** 2
-                        + _wrapped(np.diff(t4, axis=-1)) ** 2)
+        chord = np.sqrt(reduce_in_place(np.diff(t2, axis=-1)) ** 2 + np.diff(t3, axis=-1) ** 2
+                        + reduce_in_place(np.diff(t4, axis=-1)) ** 2)
         da, db = d[..., :-1], d[..., 1:]
         lower = 0.5 * (da + db - ARC * chord)
         inside = (np.arange(width - 1) % k) != k - 1
@@ -279,7 +263,7 @@ def _settle(arm: ArmGeometry, k: int, blocks, offsets):
     if ends.size:  # exactly at the window end (q ~ sqrt(pitch - end): no rounding of the pitch inside it)
         pitch[ends] = psi[ends] + piece[ends] * np.where(end[ends] > 0, big[ends], small[ends])
         exact = solve_both_array(arm, X[ends], Z[ends], pitch[ends], sign[ends], end[ends])
-        t2[ends], t3[ends], t4[ends] = (_wrapped(a) for a in exact[:3])
+        t2[ends], t3[ends], t4[ends] = (reduce_in_place(a) for a in exact[:3])
     out = np.stack([q1, t2, t3, t4], axis=1)
     out[out == -np.pi] = np.pi
     return out, _BRANCH_OF[at[1], pick_j], pitch, unsure

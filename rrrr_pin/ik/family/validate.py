@@ -103,7 +103,8 @@ def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: floa
     c1, s1, lat = math.cos(t1), math.sin(t1), arm.lateral
     ex, ey, ez = tx - (c1 * r - s1 * lat), ty - (s1 * r + c1 * lat), tz - h
     error2 = ex * ex + ey * ey + ez * ez
-    bound = p_tol * (arm.reach if arm.reach > 1.0 else 1.0)
+    reach = arm.reach
+    bound = p_tol * (reach if reach > 1.0 else 1.0)
     if not error2 <= bound * bound:
         return None
     error = math.sqrt(error2)
@@ -127,10 +128,16 @@ def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: floa
     if size > MAX_CORRECTION:
         return None
     t1, t2, t3, t4 = t1 + u0, t2 + u1, t3 + u2, t4 + u3
-    pitch = wrap(t2 + t3 + t4)
-    radial = arm.r0 + a2 * math.cos(t2) + a3 * math.cos(t2 + t3) + a4 * math.cos(pitch)
-    back = radial < -1e-12 * arm.reach
-    w3 = wrap(t3)
+    pi, sin, cos, atan2 = math.pi, math.sin, math.cos, math.atan2
+    pitch = t2 + t3 + t4
+    pitch = atan2(sin(pitch), cos(pitch))  # wrap(), inlined (the hot path)
+    if pitch == -pi:
+        pitch = pi
+    radial = arm.r0 + a2 * cos(t2) + a3 * cos(t2 + t3) + a4 * cos(pitch)
+    back = radial < -1e-12 * reach
+    w3 = atan2(sin(t3), cos(t3))  # wrap(t3), inlined
+    if w3 == -pi:
+        w3 = pi
     up = w3 >= 0.0 if back else w3 <= 0.0
     branch = BRANCHES[(2 if back else 0) + (0 if up else 1)]
     plane = base_solve(arm, tx, ty, tz, back, t1 if tx or ty else wrap(t1))  # t1_axis: read on the axis only
@@ -140,8 +147,7 @@ def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: floa
     if not inside:
         return None
     k1 = plane[0]
-    k2, k3, k4 = (plus if branch.sign > 0 else minus)[:3]
-    pi = math.pi
+    k2, k3, k4 = (plus if back == up else minus)[:3]  # branch.sign > 0: front/down, back/up
     # |wrap(t - k)|: |t - k| itself where that is at most pi (the common case), else reduced.
     g1, g2, g3, g4 = abs(t1 - k1), abs(t2 - k2), abs(t3 - k3), abs(t4 - k4)
     if g1 > pi:
@@ -153,7 +159,7 @@ def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: floa
     if g4 > pi:
         g4 = _gap(t4, k4)
     if g1 > q_tol:  # q1 is held only to what the residual fixes (near the base axis)
-        g1 = max(0.0, g1 - _q1_allowance(tx, ty, error, arm.reach))
+        g1 = max(0.0, g1 - _q1_allowance(tx, ty, error, reach))
     worst = max(g1, g2, g3, g4)
     if worst > q_tol:
         return None
