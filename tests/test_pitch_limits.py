@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 import pytest
+from test_pitch import METHODS, run, wrapped  # the CLI runner and the pitch distance, shared
 
 import rrrr_pin
 from rrrr_pin.cli import main
@@ -26,17 +27,6 @@ from rrrr_pin.kinematics.dh import fk_position
 LIMITS_DEG = (-170, 170, -100, 100, -120, 120, -90, 90)
 LOWER = np.radians(LIMITS_DEG[0::2])
 UPPER = np.radians(LIMITS_DEG[1::2])
-METHODS = ("newton", "closest", "min-norm")
-
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def wrapped(a: float) -> float:
-    return abs(math.remainder(a, 2.0 * math.pi))
 
 
 @pytest.fixture(scope="module")
