@@ -3,7 +3,8 @@
 ``wrap`` (one float, through atan2) and ``wrap_array`` (any array) give the same value to
 an ulp or two (libm's and numpy's sin/cos may round differently); ``difference(a, b)`` is
 ``wrap(a - b)`` for angles already in (-pi, pi] (one conditional turn, no trigonometry), the
-hot path of the searches; ``reduce_in_place`` is the vectorised searches' arithmetic reduction
+hot path of the searches; ``distance(a, b)`` is ``|wrap(a - b)|`` for any angles (one modulo);
+``reduce_in_place`` is the vectorised searches' arithmetic reduction
 (no trigonometry, the sign at +-pi left open: for squared differences).
 """
 
@@ -13,7 +14,7 @@ import math
 
 import numpy as np
 
-__all__ = ["wrap", "wrap_array", "difference", "difference_array", "reduce_in_place", "TAU"]
+__all__ = ["wrap", "wrap_array", "difference", "difference_array", "distance", "reduce_in_place", "TAU"]
 
 TAU = 2.0 * math.pi
 """A full turn [rad]."""
@@ -36,6 +37,12 @@ def difference(a: float, b: float) -> float:
     """``wrap(a - b)`` [rad] for ``a`` and ``b`` in (-pi, pi] (one conditional turn)."""
     d = a - b
     return d - TAU if d > math.pi else (d + TAU if d <= -math.pi else d)
+
+
+def distance(a: float, b: float) -> float:
+    """|wrap(a - b)| [rad] for any ``a``, ``b`` [rad], without trigonometry (rounding ~1e-16 |a - b|)."""
+    d = (a - b) % TAU
+    return d if d <= math.pi else TAU - d
 
 
 def difference_array(a, b) -> np.ndarray:

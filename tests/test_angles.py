@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from rrrr_pin.angles import TAU, difference, difference_array, reduce_in_place, wrap, wrap_array
+from rrrr_pin.angles import TAU, difference, difference_array, distance, reduce_in_place, wrap, wrap_array
 
 angles = st.floats(-1e4, 1e4)
 principal = st.floats(-math.pi, math.pi).map(lambda a: math.pi if a == -math.pi else a)
@@ -46,3 +46,10 @@ def test_reduce_in_place_is_the_wrap_up_to_the_end_at_pi(values):
     assert np.allclose(turns, np.round(turns), atol=1e-9)
     gap, tol = np.abs(out - wrap_array(a)), 1e-14 * (1.0 + np.abs(a))  # rounding of the removed turns
     assert np.all((gap <= tol) | (np.abs(gap - TAU) <= tol))  # only -pi vs pi may differ
+
+
+@given(angles, angles)
+def test_distance_is_the_absolute_wrapped_difference(a, b):
+    d = distance(a, b)
+    assert 0.0 <= d <= math.pi
+    assert math.isclose(d, abs(wrap(a - b)), abs_tol=1e-12)

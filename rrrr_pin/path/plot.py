@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from .result import PathSolution
+from .timing import point_rates
 
 __all__ = ["plot_trajectory", "PLOT_FORMATS"]
 
@@ -65,9 +66,7 @@ def plot_trajectory(solution: PathSolution, *, fmt: str = "png", timed=None) -> 
     bottom.set_ylabel("joint step [deg]")
     bottom.set_xlabel("point index")
     bottom.grid(alpha=0.3)
-    out = io.BytesIO()
-    fig.savefig(out, format=fmt, dpi=110)
-    return out.getvalue()
+    return _encoded(fig, fmt)
 
 
 def _plot_timed(Figure, solution: PathSolution, timed, fmt: str) -> bytes:
@@ -78,9 +77,9 @@ def _plot_timed(Figure, solution: PathSolution, timed, fmt: str) -> bytes:
     fig = Figure(figsize=(8.0, 7.0), layout="constrained")
     top, bottom, third = fig.subplots(3, 1, sharex=True, height_ratios=(3, 2, 2))
     qd = timed.qd[ok]
-    with np.errstate(divide="ignore", invalid="ignore"):  # the acceleration between points, finite differences
-        mid = 0.5 * (t[1:] + t[:-1])
-        qdd = np.diff(np.diff(q, axis=0) / np.diff(t)[:, None], axis=0) / np.diff(mid)[:, None]
+    mid = 0.5 * (t[1:] + t[:-1])
+    with np.errstate(divide="ignore", invalid="ignore"):  # the acceleration between points, as the limits are checked
+        qdd = point_rates(q, t)[1]
     for k in range(q.shape[1]):
         colour = f"C{k}"
         top.plot(t, np.degrees(q[:, k]), lw=1.4, color=colour, label=f"q{k + 1}")
@@ -104,6 +103,11 @@ def _plot_timed(Figure, solution: PathSolution, timed, fmt: str) -> bytes:
     third.set_ylabel("joint acceleration\n[deg/s^2] (between points)")
     third.set_xlabel("time [s]")
     third.grid(alpha=0.3)
+    return _encoded(fig, fmt)
+
+
+def _encoded(fig, fmt: str) -> bytes:
+    """The figure as ``fmt`` (png, svg, pdf) bytes at 110 dpi."""
     out = io.BytesIO()
     fig.savefig(out, format=fmt, dpi=110)
     return out.getvalue()

@@ -126,26 +126,19 @@ def validate_on(robot: Robot, q: np.ndarray, target: np.ndarray, *, tol: float) 
 
 
 _FLOAT64 = np.dtype(np.float64)
-_geometry: tuple = (None, None)
-"""(the paper arm's LinkLengths, its ArmGeometry): the hot path validates one arm many times (an identity check)."""
 
 
 def validate_answer(robot: Robot, q: np.ndarray, target: np.ndarray, *, tol: float) -> Validation | None:
     """:func:`validate_on` for a solver's own answer ``q`` [rad] to a checked ``target`` (3,) [m]: the same verdict.
 
     On the paper's arm a finite float q (4,) is judged without the boundary checks
-    (:func:`~rrrr_pin.ik.family.validate.validate_checked`); anything else goes to :func:`validate_on`.
+    (:func:`~rrrr_pin.ik.family.validate.validate_checked`), on the geometry the Robot carries
+    (``robot.arm.geometry``, the paper arm's own); anything else goes to :func:`validate_on`.
     """
-    global _geometry
-    links = robot.links
-    if links is not None and type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (4,):
+    if robot.links is not None and type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (4,):
         a, b, c, d = q.tolist()
         if math.isfinite(a + b + c + d):  # all finite (finite ones whose sum overflows: validate_on, same verdict)
-            key, arm = _geometry
-            if key is not links:
-                arm = arm_of(links)
-                _geometry = (links, arm)
-            return validate_checked(q, target, arm, q_tol=tol, p_tol=tol)
+            return validate_checked(q, target, robot.arm.geometry, q_tol=tol, p_tol=tol)
     return validate_on(robot, q, target, tol=tol)
 
 

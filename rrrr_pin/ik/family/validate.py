@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from ...angles import wrap, wrap_array
+from ...angles import distance, reduce_in_place, wrap, wrap_array
 from ...checks import as_point
 from ...errors import NoSolution
 from ...kinematics.planar import BRANCHES, ArmGeometry, base_solve, solve_pair
@@ -69,14 +69,6 @@ def _difference(q, closed, target, arm, error: float) -> float:
     diff[0] = max(0.0, diff[0] - _q1_allowance(target[0], target[1], error, arm.reach))
     return float(np.max(diff))
 
-
-_TAU = 2.0 * math.pi
-
-
-def _gap(a: float, b: float) -> float:
-    """|wrap(a - b)| [rad] without trigonometry: the angular distance of a and b (rounding ~1e-16 |a - b|)."""
-    d = (a - b) % _TAU
-    return d if d <= math.pi else _TAU - d
 
 
 def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: float) -> Validation | None:
@@ -151,13 +143,13 @@ def _certify(arm, q: list[float], target: list[float], q_tol: float, p_tol: floa
     # |wrap(t - k)|: |t - k| itself where that is at most pi (the common case), else reduced.
     g1, g2, g3, g4 = abs(t1 - k1), abs(t2 - k2), abs(t3 - k3), abs(t4 - k4)
     if g1 > pi:
-        g1 = _gap(t1, k1)
+        g1 = distance(t1, k1)
     if g2 > pi:
-        g2 = _gap(t2, k2)
+        g2 = distance(t2, k2)
     if g3 > pi:
-        g3 = _gap(t3, k3)
+        g3 = distance(t3, k3)
     if g4 > pi:
-        g4 = _gap(t4, k4)
+        g4 = distance(t4, k4)
     if g1 > q_tol:  # q1 is held only to what the residual fixes (near the base axis)
         g1 = max(0.0, g1 - _q1_allowance(tx, ty, error, reach))
     worst = max(g1, g2, g3, g4)
@@ -308,14 +300,14 @@ def certify_batch(q: np.ndarray, targets: np.ndarray, arm, *, tol: float):
     pitch = np.array([wrap(v) for v in (t[:, 1] + t[:, 2] + t[:, 3]).tolist()])  # as the single check, to the bit
     radial = arm.r0 + a2 * np.cos(t[:, 1]) + a3 * np.cos(t[:, 1] + t[:, 2]) + a4 * np.cos(pitch)
     back = radial < -1e-12 * arm.reach
-    w3 = np.remainder(t[:, 2] + np.pi, 2.0 * np.pi) - np.pi  # regular: the elbow is not at +-pi
+    w3 = reduce_in_place(t[:, 2].copy())  # regular: the elbow is not at +-pi
     up = np.where(back, w3 >= 0.0, w3 <= 0.0)
     branch = 2 * back + ~up
     closed, valid = solve_at_pitch_batch(targets, pitch, arm, seeds=t)
     rows = np.arange(n)
     ok &= valid[rows, branch]
     member = closed[rows, branch]
-    diff = np.abs(np.remainder(t - np.where(ok[:, None], member, 0.0) + np.pi, 2.0 * np.pi) - np.pi)
+    diff = np.abs(reduce_in_place(t - np.where(ok[:, None], member, 0.0)))
     distance = np.hypot(tx, ty)
     slack = error + 1e-15 * arm.reach
     allowance = np.where(distance <= 2.0 * slack, np.pi,
