@@ -32,7 +32,15 @@ from .checks import as_point, as_vector, target_rows
 from .errors import InvalidInput, RrrrPinError
 from .ik import family
 from .ik.batch import newton_batch
-from .ik.family.arms import closest_on, min_norm_on, reachable_target, reported_branch, task_space_on, validate_answer
+from .ik.family.arms import (
+    closest_on,
+    in_limits_many_on,
+    min_norm_on,
+    reachable_target,
+    reported_branch,
+    task_space_on,
+    validate_answer,
+)
 from .ik.newton import NewtonOptions, newton_kernel
 from .ik.result import IKResult, Status
 from .paper import geometric
@@ -362,7 +370,13 @@ def solve_all(
             out[i] = exc
     idx = np.array(reachable, dtype=int)
     links = robot.links
-    if links is None:  # another arm: one by one (the vectorised kernels are the paper arm's)
+    if method in ("closest", "min-norm") and opts.respect_limits and robot.family is not None and len(idx):
+        seeds = np.zeros((len(idx), nq)) if method == "min-norm" else np.radians(guesses[idx])
+        for i, found in zip(idx, in_limits_many_on(robot, points[idx], seeds), strict=True):
+            out[i] = found if isinstance(found, RrrrPinError) else _finish(
+                robot, spec, _closed_form(method, found.q, points[i], found), check)
+        idx = idx[:0]
+    elif links is None:  # another arm without its limits: one by one (the vectorised kernels are the paper arm's)
         pass
     elif method == "newton" and not opts.respect_limits and len(idx):
         batch = newton_batch(points[idx], np.radians(guesses[idx]), links,

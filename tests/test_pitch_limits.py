@@ -120,7 +120,7 @@ def test_an_infeasible_pitch_inside_the_limits_is_refused_with_the_windows(robot
             rrrr_pin.solve(robot, target, method=method, pitch=phi)
         text = str(info.value)
         assert "pitch '150 deg'" in text and "inside the joint limits" in text and "\n" not in text
-        assert "feasible pitch windows" in text and "inside them about [" in text
+        assert "feasible pitch windows" in text and "inside them [" in text  # computed, no longer sampled
     # with the limits ignored the pitch is answered (outside them)
     loose = rrrr_pin.solve(robot, target, method="min-norm", pitch=phi, respect_limits=False)
     assert loose.validated and not inside(loose.q)

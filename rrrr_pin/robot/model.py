@@ -10,6 +10,7 @@ import math
 import threading
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,7 @@ import pinocchio as pin
 
 from ..checks import as_vector
 from ..errors import InvalidInput, InvalidLinkLengths, InvalidURDF, OutsideArmClass, UnknownFrame
+from ..kinematics.closed_form import ArmFamily
 from ..kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
 from ..kinematics.planar import geometry_of
 from .detect import DetectedArm, arm_chain, detect_arm, reduce_chain
@@ -94,6 +96,19 @@ class Robot:
     def frame_name(self) -> str:
         """The tool frame's name."""
         return self.model.frames[self.frame_id].name
+
+    @cached_property
+    def family(self) -> ArmFamily | None:
+        """The closed form of the arm (:class:`~rrrr_pin.kinematics.closed_form.ArmFamily`), None outside the class.
+
+        Its limits are the URDF's (the paper's generated arm: +-pi); its other joints keep the
+        model's neutral configuration.
+        """
+        arm = self.arm
+        if arm is None:
+            return None
+        return ArmFamily(arm.geometry, arm.rotation, arm.origin, arm.lower, arm.upper, q_index=self.arm_q_index,
+                         neutral=pin.neutral(self.model))
 
     def require_arm(self) -> DetectedArm:
         """The detected arm; raises its :class:`OutsideArmClass` when the chain is not of the class."""

@@ -27,12 +27,11 @@ from ...kinematics.planar import BRANCHES, ELBOWS, SHOULDERS, Branch
 from ...kinematics.workspace import check_reachable, workspace_of
 from ...robot.model import Robot
 from .branches import arm_of, identify, pitch_windows, solutions_at_pitch
-from .limited import closest_in_limits, members_in_limits, min_norm_in_limits
 from .search import closest, min_norm
 from .validate import angle_distance, certify_batch, validate, validate_checked
 
-__all__ = ["ClosedForm", "reachable_target", "to_robot_q", "closest_on", "min_norm_on", "validate_on",
-           "validate_answer", "certify_batch_on", "as_branch", "at_pitch_on", "on_branch_on", "lies_on_branch",
+__all__ = ["ClosedForm", "reachable_target", "to_robot_q", "closest_on", "min_norm_on", "in_limits_many_on",
+           "validate_on", "validate_answer", "certify_batch_on", "as_branch", "at_pitch_on", "on_branch_on", "lies_on_branch",
            "reported_branch", "task_space_on",
            "TASK_SPACE_METHODS", "POLISH_BOUND"]
 
@@ -79,15 +78,52 @@ def _polish(robot: Robot, target: np.ndarray, q: np.ndarray, limits: bool):
     return polished.q, {"polish_moved_rad": moved, "polish_status": str(polished.status)}
 
 
+def _in_limits(robot: Robot, target: np.ndarray, seed4, branch: Branch | None = None):
+    """The in-limit member nearest ``seed4`` (the arm's four joints) [rad] from the robot's family; else NoSolution."""
+    family = robot.family
+    found = family.best(family.to_base(target), seed4, branch=branch)
+    if found is None:
+        limits = ", ".join(f"{n} [{lo:.4g}, {hi:.4g}]" for n, lo, hi in zip(robot.arm.names, family.lower,
+                                                                             family.upper, strict=True))
+        where = "" if branch is None else f" on branch {branch}"
+        raise NoSolution(f"target {[float(v) for v in target]} is reachable, but{where} only outside the joint limits "
+                         f"({limits} rad)", target=target)
+    return found
+
+
 def _on_arm(robot: Robot, target: np.ndarray, seed4, limits: bool, least: bool) -> ClosedForm:
     arm = robot.require_arm()
     if limits:
-        found = min_norm_in_limits(arm, target) if least else closest_in_limits(arm, target, seed4)
-    else:
-        point = arm.to_base(target)
-        found = min_norm(point, arm.geometry) if least else closest(point, seed4, arm.geometry)
+        q4, branch, pitch, distance = _in_limits(robot, target, np.zeros(4) if least else seed4)
+        q, details = _polish(robot, target, robot.family.robot_q(q4), limits)
+        return ClosedForm(q, branch, pitch, distance, details)
+    point = arm.to_base(target)
+    found = min_norm(point, arm.geometry) if least else closest(point, seed4, arm.geometry)
     q, details = _polish(robot, target, to_robot_q(robot, found.q), limits)
     return ClosedForm(q, found.branch, found.pitch, found.distance, details)
+
+
+def in_limits_many_on(robot: Robot, targets: np.ndarray, seeds: np.ndarray) -> list:
+    """The in-limit member nearest each seed, for many checked targets (N, 3) [m] and seeds (N, nq) [rad] at once.
+
+    One entry per target: a :class:`ClosedForm` (polished where the detected geometry asks for
+    it), or the :class:`NoSolution` that :func:`closest_on` would raise. The vectorised engine
+    (:meth:`~rrrr_pin.kinematics.closed_form.ArmFamily.best_many`), the same answers as one by one.
+    """
+    family = robot.family
+    found = family.best_many(family.to_base(targets), family.arm_q(seeds))
+    out: list = []
+    for k, target in enumerate(targets):
+        b = int(found.branch[k])
+        if b < 0:
+            try:
+                _in_limits(robot, target, family.arm_q(seeds[k]))
+            except NoSolution as exc:
+                out.append(exc)
+                continue
+        q, details = _polish(robot, target, family.robot_q(found.q[k]), True)
+        out.append(ClosedForm(q, BRANCHES[b], float(found.pitch[k]), float(found.distance[k]), details))
+    return out
 
 
 def closest_on(robot: Robot, target: np.ndarray, seed: np.ndarray, *, limits: bool) -> ClosedForm:
@@ -193,7 +229,8 @@ def _members(robot: Robot, target: np.ndarray, pitch: float, seed: np.ndarray, l
         return solutions_at_pitch(target, pitch, robot.links, seed=seed)
     arm = robot.require_arm()
     seed4 = np.asarray(seed, dtype=float)[_arm_index(robot)]
-    found = (members_in_limits(arm, target, pitch, seed=seed4) if limits
+    family = robot.family
+    found = (family.members(family.to_base(target), pitch, seed4=seed4) if limits
              else solutions_at_pitch(arm.to_base(target), pitch, arm.geometry, seed=seed4))
     return {b: to_robot_q(robot, q) for b, q in found.items()}
 
@@ -217,20 +254,12 @@ def _windows_text(robot: Robot, target: np.ndarray, shoulders, limits: bool) -> 
         parts.append(f"{shoulder} shoulder " + (", ".join(
             f"[{math.degrees(a):.6g}, {math.degrees(b):.6g}]" for a, b in spans) or "none"))
     text = "; ".join(parts) + " deg"
-    if limits:  # the joint limits cut the windows (sampled)
-        step = 0.5
-        grid = np.radians(np.arange(-180.0, 180.0, step))
-        inside = [any(b.shoulder in shoulders for b in _members(robot, target, float(phi), np.zeros(robot.model.nq),
-                                                                True)) for phi in grid]
-        runs, start = [], None
-        for k, ok in enumerate([*inside, False]):
-            if ok and start is None:
-                start = k
-            elif not ok and start is not None:
-                runs.append(f"[{-180.0 + start * step:g}, {-180.0 + (k - 1) * step:g}]")
-                start = None
-        text += f" (ignoring the joint limits); inside them about {', '.join(runs) or 'none'} deg " \
-                f"(sampled every {step:g} deg)"
+    if limits:  # the joint limits cut the windows: the in-limit set, computed
+        family = robot.family
+        spans = family.intervals(family.to_base(target))
+        runs = [f"[{math.degrees(wrap(lo)):.6g}, {math.degrees(wrap(lo) + hi - lo):.6g}] ({b})"
+                for b, pieces in spans.items() if b.shoulder in shoulders for lo, hi in pieces if hi > lo]
+        text += f" (ignoring the joint limits); inside them {', '.join(runs) or 'none'} deg"
     return text
 
 
@@ -265,24 +294,13 @@ def at_pitch_on(robot: Robot, target: np.ndarray, pitch: float, seed: np.ndarray
 
 
 def _on_branch_in_limits(robot: Robot, target, origin, branch: Branch) -> ClosedForm | None:
-    """The in-limit member of ``branch`` nearest ``origin``: a pitch grid, then Brent on the best cell."""
-    from scipy.optimize import minimize_scalar
-
-    def cost(phi: float) -> float:
-        q = _members(robot, target, phi, origin, True).get(branch)
-        return math.inf if q is None else _distance(robot, q, origin, True)
-
-    grid = np.linspace(-math.pi, math.pi, 721)
-    values = np.array([cost(float(phi)) for phi in grid])
-    k = int(np.argmin(values))
-    if not math.isfinite(values[k]):
+    """The in-limit member of ``branch`` nearest ``origin`` (nq,) [rad] (None: there is none)."""
+    family = robot.family
+    found = family.best(family.to_base(target), family.arm_q(origin), branch=branch)
+    if found is None:
         return None
-    h = grid[1] - grid[0]
-    best = minimize_scalar(lambda p: min(cost(p), 1e300), bounds=(grid[k] - h, grid[k] + h), method="bounded",
-                           options={"xatol": 1e-12})
-    phi = float(best.x) if best.fun < values[k] else float(grid[k])
-    q = _members(robot, target, phi, origin, True)[branch]
-    return ClosedForm(q, branch, float(wrap(phi)), _distance(robot, q, origin, True), None)
+    q4, found_branch, pitch, distance = found
+    return ClosedForm(family.robot_q(q4), found_branch, pitch, distance, None)
 
 
 def on_branch_on(robot: Robot, target: np.ndarray, seed: np.ndarray, branch: Branch, *, limits: bool,
