@@ -37,34 +37,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..angles import TAU, wrap
-from .planar import (
-    BRANCHES,
-    ArmGeometry,
-    Branch,
-    base_solve,
-    base_solve_array,
-    solve_both_array,
-    solve_pair,
-    windows_array,
-)
+from ..jit import compiled as _compiled
+from .family_kernel import _FIXED, _SLOT, _TRIES, _WORTH, LIMIT_SLACK, member_at, refine_member
+from .family_stage import bracket, local_minima, minima_only, refine_many, stage
+from .planar import BRANCHES, ArmGeometry, Branch, base_solve, solve_pair
 
-__all__ = ["ArmFamily", "Member", "SearchResult", "LIMIT_SLACK"]
+__all__ = ["ArmFamily", "Member", "SearchResult", "LIMIT_SLACK", "COMPILE_ROWS", "use_compiled"]
 
-LIMIT_SLACK = 1e-9
-"""rad: a joint this far past its limit still counts as inside (a joint exactly on its limit is inside)."""
-_GRID = 12
-"""Fixed cuts over the circle of pitches (besides the computed ones): the samples' spacing is at most 2 pi / 36."""
-_PER_PIECE = 3
-"""Samples per piece between consecutive cuts (its start and two inner points)."""
-_EDGE = 1e-12
-"""rad: slack on the pitch windows' ends when telling a sample inside a window."""
-# (shoulder, elbow index) -> index in BRANCHES; elbow index 0 is the elbow of sin(t3) < 0.
-_SLOT = ((0, 1), (3, 2))
-_TRIES = 4
-"""Local minima of the samples refined per target (the best first)."""
-_WORTH = 1.25
-"""A further local minimum is refined when its sampled objective is within this factor of the best refined one."""
-
+COMPILE_ROWS = 256
+"""Rows from which :meth:`ArmFamily.best_many` loads the compiled kernel by default (numba; ~0.3 s once per process)."""
+_ELBOW_SHOULDER = ((0, 0), (1, 0), (1, 1), (0, 1))
+"""Branch index -> (elbow index, shoulder index), the inverse of the kernel's _SLOT."""
 
 @dataclass(frozen=True)
 class Member:
@@ -91,19 +74,6 @@ class SearchResult:
     distance: np.ndarray
 
 
-def _circle_hits(cx, cz, r1, px, pz, r2):
-    """The two intersections of circle (c, r1) with circle (p, r2) (arrays): (x1, z1, x2, z2, ok)."""
-    dx, dz = px - cx, pz - cz
-    d2 = dx * dx + dz * dz
-    with np.errstate(divide="ignore", invalid="ignore"):
-        a = (r1 * r1 - r2 * r2 + d2) / (2.0 * d2)
-        h2 = r1 * r1 / d2 - a * a
-        ok = (d2 > 0.0) & (h2 >= -1e-15)
-        h = np.sqrt(np.maximum(h2, 0.0))
-    mx, mz = cx + a * dx, cz + a * dz
-    return mx - h * dz, mz + h * dx, mx + h * dz, mz - h * dx, ok
-
-
 @dataclass(frozen=True, eq=False)
 class ArmFamily:
     """The closed form of one arm: geometry, base frame, joint limits and where its joints are in ``q``.
@@ -126,6 +96,8 @@ class ArmFamily:
     neutral: np.ndarray = field(default_factory=lambda: np.zeros(4))
     _cuts: tuple = field(init=False, repr=False)
     _limits: tuple = field(init=False, repr=False)
+    _arrays: tuple = field(init=False, repr=False)
+    _floats: tuple = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -143,6 +115,16 @@ class ArmFamily:
             cuts.append(tuple(g.signs[j] * v + g.offsets[j] for v in dict.fromkeys(values)))
         set_(self, "_limits", tuple(limits))
         set_(self, "_cuts", tuple(cuts))
+        a2, a3, a4, hi2, lo2, i4, i2, w2_max, w2_min = g.constants
+        consts = np.array([a2, a3, a4, g.r0, g.h0, g.lateral, *g.signs, *g.offsets, w2_max, w2_min, hi2, lo2, i4, i2])
+        lim = np.array([[1.0 if b else 0.0, lo, hi] for b, lo, hi in limits])
+        cutv = np.full((3, 3), np.nan)
+        for j in range(3):
+            cutv[j, :len(cuts[j + 1])] = cuts[j + 1]
+        for value in (consts, lim, cutv):
+            value.flags.writeable = False
+        set_(self, "_arrays", (consts, lim, cutv, _FIXED))
+        set_(self, "_floats", (tuple(consts.tolist()), tuple(tuple(row) for row in lim.tolist())))
 
     # ------------------------------------------------------------------------- frames and joints
 
@@ -249,7 +231,7 @@ class ArmFamily:
         full circle, +-pi themselves).
         """
         seeds = np.zeros((1, 4)) if seed4 is None else np.asarray(seed4, dtype=float).reshape(1, 4)
-        st = _stage(self, np.asarray(point, dtype=float).reshape(1, 3), seeds)
+        st = stage(self, np.asarray(point, dtype=float).reshape(1, 3), seeds)
         out = {}
         for s in (0, 1):
             u, cuts = st.u[s, 0], st.cuts[s, 0]
@@ -272,52 +254,110 @@ class ArmFamily:
 
     # ------------------------------------------------------------------------- the best member
 
-    def best(self, point, seed4, *, branch: Branch | None = None):
+    def _seed_answer(self, point, seed4):
+        """``(seed4, branch, pitch, 0.0)`` when the seed itself reaches ``point`` [m] inside the limits, else None.
+
+        Near a straight or folded elbow the kernel resolves the elbow to ~sqrt(rounding) only; a
+        seed that is already an answer is returned as it is, exactly.
+        """
+        g = self.geometry
+        if not bool(self.within_limits(seed4, slack=0.0)):
+            return None
+        miss = float(np.linalg.norm(g.fk(seed4) - np.asarray(point, dtype=float)))
+        if not miss <= 1e-12 * max(1.0, g.reach):
+            return None
+        t1, t2, t3, t4 = g.planar_angles(seed4)
+        front = base_solve(g, float(point[0]), float(point[1]), float(point[2]), False, t1)
+        shoulder = 0 if front is None or abs(math.remainder(t1 - front[0], TAU)) <= 1e-6 else 1
+        if front is not None and shoulder == 1:
+            back = base_solve(g, float(point[0]), float(point[1]), float(point[2]), True, t1)
+            if back is None or abs(math.remainder(t1 - back[0], TAU)) > 1e-6:
+                return None
+        elbow = 0 if math.sin(t3) <= 0.0 else 1
+        return seed4.copy(), BRANCHES[_SLOT[shoulder][elbow]], wrap(t2 + t3 + t4), 0.0
+
+    def best(self, point, seed4, *, branch: Branch | None = None, compiled: bool | None = None):
         """The in-limit member nearest ``seed4`` (4,) [rad] for a base-frame ``point`` [m], or None.
 
         Returns ``(q4 (4,) [rad], Branch, pitch [rad] in (-pi, pi], distance [rad])``; with
         ``branch``, that branch's best member only. None when no member is inside the limits.
+        ``compiled``: run the compiled kernel (:func:`best_member`, numba) or its numpy twin;
+        None (the default): the compiled one once it is loaded in this process
+        (:func:`use_compiled`), the numpy one before (no compiler at start-up).
         """
         seed4 = np.asarray(seed4, dtype=float)
-        st = _stage(self, np.asarray(point, dtype=float).reshape(1, 3), seed4.reshape(1, 4))
+        itself = self._seed_answer(point, seed4)
+        if itself is not None and (branch is None or itself[1] == branch):
+            return itself
+        only = -1 if branch is None else BRANCHES.index(branch)
+        kernels = _kernels(compiled)
+        if kernels is not None:
+            out = np.empty(8)
+            c, lim, cutv, fixed = self._arrays
+            kernels.best_member(c, lim, cutv, fixed, float(point[0]), float(point[1]), float(point[2]),
+                                float(seed4[0]), float(seed4[1]), float(seed4[2]), float(seed4[3]), only, out)
+            if not out[7]:
+                return None
+            return out[:4].copy(), BRANCHES[int(out[4])], wrap(float(out[5])), math.sqrt(out[6])
+        st = stage(self, np.asarray(point, dtype=float).reshape(1, 3), seed4.reshape(1, 4))
         f = st.f[:, :, 0]  # (2 elbows, 2 shoulders, S)
-        if branch is not None:
-            b = BRANCHES.index(branch)
-            s, e = (0, 0 if b == 0 else 1) if b < 2 else (1, 1 if b == 2 else 0)
+        if only >= 0:
             keep = np.full(f.shape, np.inf)
-            keep[e, s] = f[e, s]
+            e, sh = _ELBOW_SHOULDER[only]
+            keep[e, sh] = f[e, sh]
             f = keep
-        order = _local_minima(f)[:_TRIES]
+        order = local_minima(f)
         if not order:
             return None
         e, sh, k = (np.array(v) for v in zip(*order))
-        lo, hi = _bracket(st, e, sh, np.zeros(len(order), dtype=int), k)
-        seed = seed4.tolist()
+        lo, hi = bracket(st, e, sh, np.zeros(len(order), dtype=int), k)
+        c, lim = self._floats
+        s0, s1, s2, s3 = seed4.tolist()
         best = None
         for i, (ei, si, ki) in enumerate(order):
-            if best is not None and f[ei, si, ki] > _WORTH * best[0] + 1e-6:
+            fk = float(f[ei, si, ki])
+            if best is not None and fk > _WORTH * best[0] + 1e-6:
                 break
-            found = _refine_scalar(self, st, ei, si, ki, float(lo[i]), float(hi[i]), seed)
-            if best is None or found[0] < best[0]:
-                best = found
-        value, q4, b, phi = best
-        return np.array(q4), BRANCHES[b], wrap(phi), math.sqrt(value)
+            X, Z, r1, psi = float(st.X[si, 0]), float(st.Z[si, 0]), float(st.r1[si, 0]), float(st.psi[si, 0])
+            sg = -1.0 if ei == 0 else 1.0
+            value, u = refine_member(c, lim, X, Z, r1, psi, sg, float(st.u[si, 0, ki]), fk,
+                                     float(st.df[ei, si, 0, ki]), float(lo[i]), float(hi[i]), s0, s1, s2, s3)
+            if best is None or value < best[0]:
+                best = (value, ei, si, u, X, Z, r1, psi)
+        value, ei, si, u, X, Z, r1, psi = best
+        found = member_at(c, lim, X, Z, psi + u, -1.0 if ei == 0 else 1.0, r1, s0, s1, s2, s3)
+        return np.array([r1, *found[3:]]), BRANCHES[_SLOT[si][ei]], wrap(psi + u), math.sqrt(value)
 
-    def best_many(self, points, seeds) -> SearchResult:
-        """:meth:`best` for many base-frame points (N, 3) [m] and seeds (N, 4) [rad], vectorised."""
+    def best_many(self, points, seeds, *, compiled: bool | None = None) -> SearchResult:
+        """:meth:`best` for many base-frame points (N, 3) [m] and seeds (N, 4) [rad].
+
+        ``compiled``: the compiled kernel over the rows (:func:`best_members`), or the numpy
+        twin (vectorised over the rows); None: compiled where numba is installed and the batch
+        is large enough to repay loading it (:data:`COMPILE_ROWS` rows).
+        """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
-        seeds = np.broadcast_to(np.asarray(seeds, dtype=float), (len(points), 4))
+        seeds = np.ascontiguousarray(np.broadcast_to(np.asarray(seeds, dtype=float), (len(points), 4)))
         n = len(points)
+        kernels = _kernels(compiled if compiled is not None or n < COMPILE_ROWS else True)
+        if kernels is not None:
+            out = np.empty((n, 8))
+            c, lim, cutv, fixed = self._arrays
+            kernels.best_members(c, lim, cutv, fixed, np.ascontiguousarray(points), seeds, -1, out)
+            found = out[:, 7] > 0.0
+            q = np.where(found[:, None], out[:, :4], np.nan)
+            pitch = np.where(found, np.arctan2(np.sin(out[:, 5]), np.cos(out[:, 5])), np.nan)
+            return self._seeds_kept(points, seeds, SearchResult(
+                q, np.where(found, out[:, 4], -1).astype(int), pitch, np.where(found, np.sqrt(out[:, 6]), np.inf)))
         q = np.full((n, 4), np.nan)
         branch = np.full(n, -1)
         pitch = np.full(n, np.nan)
         dist = np.full(n, np.inf)
         for start in range(0, n, 4096):
             sl = slice(start, min(start + 4096, n))
-            st = _stage(self, points[sl], seeds[sl])
+            st = stage(self, points[sl], seeds[sl])
             f = st.f  # (2, 2, N, S)
             m, width = f.shape[2], f.shape[-1]
-            flat = np.moveaxis(_minima_only(f), 2, 0).reshape(m, -1)
+            flat = np.moveaxis(minima_only(f), 2, 0).reshape(m, -1)
             ranks = np.argsort(flat, axis=1, kind="stable")[:, :_TRIES]
             rows = np.arange(m)
             found = np.isfinite(flat[rows, ranks[:, 0]])
@@ -333,7 +373,7 @@ class ArmFamily:
                     break
                 idx = np.flatnonzero(go)
                 er, sr, kr = np.unravel_index(ranks[idx, r], (2, 2, width))
-                v, qv, pv = _refine_array(self, st, er, sr, idx, kr, seeds[sl][idx])
+                v, qv, pv = refine_many(self, st, er, sr, idx, kr, seeds[sl][idx])
                 better = v < val[idx]
                 take = idx[better]
                 val[take], qq[take], phi[take] = v[better], qv[better], pv[better]
@@ -343,328 +383,51 @@ class ArmFamily:
             branch[sl] = np.where(found, slot, -1)
             pitch[sl] = np.where(found, np.arctan2(np.sin(phi), np.cos(phi)), np.nan)
             dist[sl] = np.where(found, np.sqrt(val), np.inf)
-        return SearchResult(q, branch, pitch, dist)
+        return self._seeds_kept(points, seeds, SearchResult(q, branch, pitch, dist))
+
+    def _seeds_kept(self, points, seeds, found: SearchResult) -> SearchResult:
+        """``found`` with every row whose seed itself reaches its point inside the limits replaced by the seed."""
+        g = self.geometry
+        close = np.linalg.norm(g.fk(seeds) - points, axis=-1) <= 1e-12 * max(1.0, g.reach)
+        rows = np.flatnonzero(close & self.within_limits(seeds, slack=0.0) & (found.distance > 0.0))
+        for i in rows:
+            itself = self._seed_answer(points[i], seeds[i])
+            if itself is not None:
+                found.q[i], found.branch[i] = itself[0], BRANCHES.index(itself[1])
+                found.pitch[i], found.distance[i] = itself[2], 0.0
+        return found
 
 
-def _minima_only(f: np.ndarray) -> np.ndarray:
-    """The sampled objective (..., S) with every sample that is not a local minimum set to inf."""
-    left = np.concatenate([np.full(f.shape[:-1] + (1,), np.inf), f[..., :-1]], axis=-1)
-    right = np.concatenate([f[..., 1:], np.full(f.shape[:-1] + (1,), np.inf)], axis=-1)
-    return np.where((f <= left) & (f <= right), f, np.inf)
+# ----------------------------------------------------------------------------- compiled or not
 
 
-def _local_minima(f: np.ndarray) -> list[tuple[int, int, int]]:
-    """(elbow, shoulder, sample) of the finite local minima of one target's sampled objective (2, 2, S), best first.
+def use_compiled(on: bool = True, *, load: bool = True) -> bool:
+    """Whether :meth:`ArmFamily.best` runs the compiled kernel (``on``, the default) or its numpy twin; True if it will.
 
-    The order is :func:`_minima_only`'s flattened stable sort, as :meth:`ArmFamily.best_many` ranks them.
+    The compiled kernel (numba) is compiled once per machine (cached on disk) and loads in
+    ~0.3-0.5 s once per process, at the first search, or now with ``load`` (a servo loop calls
+    this before its first cycle). A one-shot command sets ``on=False``: the numpy twin needs
+    no compiler. Without numba installed the numpy twin is used and this returns False.
     """
-    flat = _minima_only(f).ravel()
-    idx = np.argsort(flat, kind="stable")[:_TRIES]
-    idx = idx[np.isfinite(flat[idx])]
-    return [tuple(int(v) for v in np.unravel_index(i, f.shape)) for i in idx]
+    _STATE["wanted"] = bool(on)
+    if on and load:
+        kernels = _compiled()
+        if kernels is None:
+            return False
+        c, lim, cutv, fixed = _PROBE._arrays
+        kernels.best_member(c, lim, cutv, fixed, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1, np.empty(8))
+    return bool(on) and _compiled() is not None
 
 
-# ----------------------------------------------------------------------------- the vectorised stage
+_STATE: dict[str, bool] = {"wanted": True}
 
 
-@dataclass(frozen=True)
-class _Stage:
-    """One target set's cut circle: per shoulder (2, N) and per elbow, shoulder, target, sample (2, 2, N, S)."""
-
-    t1: np.ndarray
-    X: np.ndarray
-    Z: np.ndarray
-    r1: np.ndarray
-    psi: np.ndarray
-    cuts: np.ndarray  # (2, N, M) u of the cuts, sorted
-    u: np.ndarray  # (2, N, S) the samples' u = phi - psi
-    piece_in: np.ndarray  # (2, 2, N, M - 1): pieces of positive length inside the limits
-    run_in: np.ndarray  # (2, 2, N, M - 1): the same, zero-length pieces counted in (a run goes on through them)
-    f: np.ndarray  # (2, 2, N, S) the objective at the samples (inf outside)
-    df: np.ndarray  # (2, 2, N, S) its pitch derivative (NaN at the windows' ends)
-    wraps: np.ndarray  # (2, N): the window covers u = +-pi (the circle closes there)
+def _kernels(asked: bool | None):
+    """The compiled kernels to run with: ``asked`` True/False, or None for the process's choice (use_compiled)."""
+    if asked is None:
+        asked = _STATE["wanted"]
+    return _compiled() if asked else None
 
 
-def _cut_points(fam: ArmFamily, X, Z, psi, A, B, seed_phi):
-    """(..., M) the pitch cuts about psi, u = phi - psi in [-pi, pi], sorted (see the module docstring)."""
-    g = fam.geometry
-    a2, a3, a4 = g.a2, g.a3, g.a4
-    shape = X.shape
-    fixed = np.broadcast_to(np.linspace(-math.pi, math.pi, _GRID + 1)[:, None, None], (_GRID + 1,) + shape)
-    d2 = X * X + Z * Z
-    t2, t3, t4 = (np.array(c).reshape(-1, 1, 1) for c in fam._cuts[1:])
-    w2 = a2 * a2 + a3 * a3 + 2.0 * a2 * a3 * np.cos(t3)  # joint 3: the wrist distance
-    with np.errstate(divide="ignore", invalid="ignore"):
-        c = (d2 + a4 * a4 - w2) / (2.0 * a4 * np.sqrt(d2))
-    u3 = np.where(np.abs(c) <= 1.0, np.arccos(np.clip(c, -1.0, 1.0)), np.nan)
-    # joint 2: the elbow fixed, the wrist on two circles; joint 4: links 3 and 4 one rigid link, the elbow on two
-    vx, vz = a3 + a4 * np.cos(t4), a4 * np.sin(t4)
-    k2, k4 = len(t2), len(t4)
-    cx = np.concatenate([np.broadcast_to(a2 * np.cos(t2), (k2, 1, 1)), np.zeros((k4, 1, 1))])
-    cz = np.concatenate([np.broadcast_to(a2 * np.sin(t2), (k2, 1, 1)), np.zeros((k4, 1, 1))])
-    r1 = np.concatenate([np.full((k2, 1, 1), a3), np.full((k4, 1, 1), a2)])
-    r2 = np.concatenate([np.full((k2, 1, 1), a4), np.hypot(vx, vz)])
-    x1, z1, x2, z2, ok = _circle_hits(cx, cz, r1, X, Z, r2)
-    shift = np.concatenate([np.zeros((k2, 1, 1)), t4 - np.arctan2(vz, vx)])  # joint 4: phi = angle(P - E) - delta + T
-    hits = np.concatenate([np.arctan2(Z - z1, X - x1), np.arctan2(Z - z2, X - x2)]) + np.concatenate([shift, shift])
-    hits = np.where(np.concatenate([ok, ok]), np.mod(hits - psi + math.pi, TAU) - math.pi, np.nan)
-    seed_u = np.mod(seed_phi - psi + math.pi, TAU) - math.pi
-    cuts = np.concatenate([fixed, np.stack([-A, -B, B, A, seed_u + 0.0 * A]), u3, -u3, hits])
-    cuts.sort(axis=0)  # NaN (no such cut) last
-    return np.moveaxis(np.where(np.isnan(cuts), math.pi, cuts), 0, -1)
-
-
-def _stage(fam: ArmFamily, points: np.ndarray, seeds: np.ndarray) -> _Stage:
-    """Cut, sample and classify the circle of pitches of both shoulders for ``points`` (N, 3) [m]."""
-    g = fam.geometry
-    x, y, z = points[:, 0], points[:, 1], points[:, 2]
-    t1_axis = np.arctan2(np.sin(g.signs[0] * seeds[:, 0] + g.offsets[0]), np.cos(g.signs[0] * seeds[:, 0]
-                                                                               + g.offsets[0]))
-    front = base_solve_array(g, x, y, z, False, t1_axis)
-    back = base_solve_array(g, x, y, z, True, t1_axis)
-    t1 = np.stack([front[0], back[0]])
-    X = np.stack([front[1], back[1]])
-    Z = np.stack([front[2], back[2]])
-    ok = np.stack([front[3], back[3]])
-    r1, in1 = fam._rep_array(0, g.signs[0] * (t1 - g.offsets[0]))
-    psi, A, B = windows_array(g, X, Z)
-    seed_phi = sum(g.signs[j] * seeds[:, j] + g.offsets[j] for j in (1, 2, 3))
-    cuts = _cut_points(fam, X, Z, psi, A, B, seed_phi)
-    a, b = cuts[..., :-1], cuts[..., 1:]
-    frac = np.arange(_PER_PIECE) / _PER_PIECE
-    u = (a[..., None] + (b - a)[..., None] * frac).reshape(a.shape[:-1] + (-1,))
-    u = np.concatenate([u, cuts[..., -1:]], axis=-1)
-    phi = psi[..., None] + u
-    t2, t3, t4, dt2, dt3 = solve_both_array(g, X[..., None], Z[..., None], phi)
-    wx, wz = X[..., None] - g.a4 * np.cos(phi), Z[..., None] - g.a4 * np.sin(phi)
-    w2 = wx * wx + wz * wz
-    w2_max, w2_min = g.constants[7], g.constants[8]
-    inside = (w2 <= w2_max) & (w2 >= w2_min) & (ok & in1)[..., None]
-    s2, s3, s4 = g.signs[1:]
-    o2, o3, o4 = g.offsets[1:]
-    r2, i2 = fam._rep_array(1, s2 * (t2 - o2))
-    r3, i3 = fam._rep_array(2, s3 * (t3 - o3))
-    r4, i4 = fam._rep_array(3, s4 * (t4 - o4))
-    member = inside & i2 & i3 & i4
-    sd = seeds.T[:, None, :, None]  # (4, 1, N, 1)
-    f = (r1[..., None] - sd[0]) ** 2 + (r2 - sd[1]) ** 2 + (r3 - sd[2]) ** 2 + (r4 - sd[3]) ** 2
-    f = np.where(member, f, np.inf)
-    with np.errstate(invalid="ignore"):
-        df = 2.0 * ((r2 - sd[1]) * s2 * dt2 + (r3 - sd[2]) * s3 * dt3 + (r4 - sd[3]) * s4 * (1.0 - dt2 - dt3))
-    classified = member[..., 1:-1:_PER_PIECE]
-    wraps = A >= math.pi - _EDGE
-    return _Stage(t1, X, Z, r1, psi, cuts, u, classified & (b > a), classified | (b <= a), f, df, wraps)
-
-
-# ----------------------------------------------------------------------------- refinement (scalar and array twins)
-
-
-def _bracket(st: _Stage, e, s, n, k):
-    """The u [rad] of the nearest distinct samples on each side of sample k that the in-limit set reaches: (lo, hi).
-
-    Arrays (one entry per target ``n``). A side that leaves the set stays at sample k; where the
-    window covers the whole circle the samples run on through u = +-pi.
-    """
-    u = st.u[s, n]
-    last = u.shape[-1] - 1
-    run = st.run_in[e, s, n]
-    rows = np.arange(len(n))
-    uk = u[rows, k]
-    closes = st.wraps[s, n]
-    nxt = np.sum(u <= uk[:, None], axis=1)  # the first sample beyond u_k
-    prv = np.sum(u < uk[:, None], axis=1) - 1  # the last sample before it
-    wrap_r = (nxt > last) & closes
-    nxt_w = np.where(wrap_r, np.sum(u <= u[:, :1], axis=1), nxt)
-    hi_ok = (nxt <= last) | wrap_r
-    seg_r = np.where(wrap_r, nxt_w - 1, np.minimum(nxt, last) - 1)
-    hi_ok &= run[rows, np.clip(seg_r, 0, last - 1) // _PER_PIECE]
-    hi = np.where(hi_ok, u[rows, np.clip(nxt_w, 0, last)] + np.where(wrap_r, TAU, 0.0), uk)
-    wrap_l = (prv < 0) & closes
-    prv_w = np.where(wrap_l, np.sum(u < u[:, -1:], axis=1) - 1, prv)
-    lo_ok = (prv >= 0) | wrap_l
-    lo_ok &= run[rows, np.clip(prv_w, 0, last - 1) // _PER_PIECE]
-    lo = np.where(lo_ok, u[rows, np.clip(prv_w, 0, last)] - np.where(wrap_l, TAU, 0.0), uk)
-    return lo, hi
-
-
-def _scalar_eval(fam: ArmFamily, X: float, Z: float, phi: float, e: int, r1: float, seed):
-    """(objective, d objective / d phi, q4) of elbow ``e`` at pitch ``phi`` [rad], or None outside the limits."""
-    g = fam.geometry
-    inside, minus, plus, _ = solve_pair(g, X, Z, phi)
-    if not inside:
-        return None
-    t2, t3, t4, dt2, dt3 = plus if e else minus
-    q, f, df = [r1], (r1 - seed[0]) ** 2, 0.0
-    for j, t, dt in ((1, t2, dt2), (2, t3, dt3), (3, t4, 1.0 - dt2 - dt3)):
-        r, ok = fam._rep(j, g.signs[j] * (t - g.offsets[j]))
-        if not ok:
-            return None
-        q.append(r)
-        f += (r - seed[j]) ** 2
-        df += 2.0 * (r - seed[j]) * g.signs[j] * dt
-    return f, df, q
-
-
-_PITCH_TOL = 1e-11
-"""rad: the refinement stops when its bracket is this narrow (the objective is then exact to ~1e-22 rad^2)."""
-
-
-def _refine_scalar(fam: ArmFamily, st: _Stage, e: int, s: int, k: int, lo: float, hi: float, seed):
-    """(objective, q4, branch index, phi [rad]) of the best member between samples lo..hi about sample k (u [rad]).
-
-    From the sample's derivative (the stage's), the side where the objective falls; there,
-    where the derivative changes sign, Illinois regula falsi on it. One target.
-    """
-    X, Z, r1, psi = float(st.X[s, 0]), float(st.Z[s, 0]), float(st.r1[s, 0]), float(st.psi[s, 0])
-    uk, fk, gk = float(st.u[s, 0, k]), float(st.f[e, s, 0, k]), float(st.df[e, s, 0, k])
-
-    def at(u):
-        return _scalar_eval(fam, X, Z, psi + u, e, r1, seed)
-
-    def slope(u, towards):
-        found = at(u)
-        if found is None or not math.isfinite(found[1]):  # a window end: a hair inside
-            u = u + 1e-9 * (towards - u)
-            found = at(u)
-        return u, (found[1] if found is not None and math.isfinite(found[1]) else math.nan)
-
-    best_f, best_u = fk, uk
-    sides = ((uk, hi),) if gk < 0.0 else ((lo, uk),) if gk > 0.0 else () if gk == 0.0 else ((lo, uk), (uk, hi))
-    for a, b in sides:
-        if not b > a:
-            continue
-        a, ga = (a, gk) if a == uk and math.isfinite(gk) else slope(a, b)
-        b, gb = (b, gk) if b == uk and math.isfinite(gk) else slope(b, a)
-        if not ga < 0.0 < gb:
-            continue
-        side = 0
-        x = a
-        for _ in range(80):
-            x = b - gb * (b - a) / (gb - ga)
-            if not a < x < b:
-                x = 0.5 * (a + b)
-            gx = at(x)
-            gx = gx[1] if gx is not None else math.nan
-            if not math.isfinite(gx):
-                x = 0.5 * (a + b)
-                gx = at(x)
-                gx = gx[1] if gx is not None else math.nan
-                if not math.isfinite(gx):
-                    break
-            if gx == 0.0:
-                break
-            if gx < 0.0:
-                a, ga = x, gx
-                if side == -1:
-                    gb *= 0.5
-                side = -1
-            else:
-                b, gb = x, gx
-                if side == 1:
-                    ga *= 0.5
-                side = 1
-            if b - a <= _PITCH_TOL:
-                break
-        found = at(x)
-        if found is not None and found[0] < best_f:
-            best_f, best_u = found[0], x
-    found = at(best_u)
-    q = found[2] if found is not None else [r1, *_staged_q(fam, st, e, s, k)]
-    return best_f, q, _SLOT[s][e], psi + best_u
-
-
-def _staged_q(fam: ArmFamily, st: _Stage, e: int, s: int, k: int):
-    """Joints 2-4 [rad] of sample k as the stage computed them (a boundary sample the scalar kernel rounds out)."""
-    g = fam.geometry
-    phi = float(st.psi[s, 0] + st.u[s, 0, k])
-    t2, t3, t4, _, _ = solve_both_array(g, st.X[s, 0], st.Z[s, 0], phi)
-    return [float(fam._rep_array(j, g.signs[j] * (float(t[e]) - g.offsets[j]))[0])
-            for j, t in ((1, t2), (2, t3), (3, t4))]
-
-
-def _array_eval(fam: ArmFamily, X, Z, phi, sign, r1, seeds):
-    """(objective, derivative, q (N, 4), inside) of the elbows of ``sign`` at pitches ``phi`` (N,) [rad]."""
-    g = fam.geometry
-    t2, t3, t4, dt2, dt3 = solve_both_array(g, X, Z, phi, sign)
-    wx, wz = X - g.a4 * np.cos(phi), Z - g.a4 * np.sin(phi)
-    w2 = wx * wx + wz * wz
-    ok = (w2 <= g.constants[7]) & (w2 >= g.constants[8])
-    q, f, df = [r1], (r1 - seeds[:, 0]) ** 2, 0.0
-    for j, t, dt in ((1, t2, dt2), (2, t3, dt3), (3, t4, 1.0 - dt2 - dt3)):
-        r, inj = fam._rep_array(j, g.signs[j] * (t - g.offsets[j]))
-        ok &= inj
-        q.append(r)
-        f = f + (r - seeds[:, j]) ** 2
-        with np.errstate(invalid="ignore"):
-            df = df + 2.0 * (r - seeds[:, j]) * g.signs[j] * dt
-    return f, np.where(ok, df, np.nan), np.stack(q, axis=-1), ok
-
-
-def _refine_array(fam: ArmFamily, st: _Stage, e, s, n, k, seeds):
-    """:func:`_refine_scalar` for many targets ``n`` at once: (objective, q4 (len, 4), phi [rad]); the same steps."""
-    X, Z, r1, psi = st.X[s, n], st.Z[s, n], st.r1[s, n], st.psi[s, n]
-    sign = np.where(e == 0, -1.0, 1.0)
-    uk, fk, gk = st.u[s, n, k], st.f[e, s, n, k], st.df[e, s, n, k]
-    lo, hi = _bracket(st, e, s, n, k)
-
-    def at(u):
-        return _array_eval(fam, X, Z, psi + u, sign, r1, seeds)
-
-    def slope(u, towards):
-        _, g, _, _ = at(u)
-        bad = ~np.isfinite(g)
-        if bad.any():
-            u2 = u + 1e-9 * (towards - u)
-            _, g2, _, _ = at(u2)
-            u, g = np.where(bad, u2, u), np.where(bad, g2, g)
-        return u, g
-
-    best_f, best_u = fk.copy(), uk.copy()
-    finite = np.isfinite(gk)
-    right = (gk < 0.0) | ~finite
-    left = (gk > 0.0) | ~finite
-    for a, b, use in ((lo, uk, left), (uk, hi, right)):
-        use = use & (b > a)
-        if not use.any():
-            continue
-        sa, ga = slope(a, b)
-        sb, gb = slope(b, a)
-        at_k_a, at_k_b = (a == uk) & finite, (b == uk) & finite
-        a, ga = np.where(at_k_a, a, sa), np.where(at_k_a, gk, ga)
-        b, gb = np.where(at_k_b, b, sb), np.where(at_k_b, gk, gb)
-        live = use & (ga < 0.0) & (gb > 0.0)
-        run = live.copy()
-        x = a.copy()
-        side = np.zeros(len(n), dtype=int)
-        for _ in range(80):
-            if not live.any():
-                break
-            with np.errstate(divide="ignore", invalid="ignore"):
-                cand = b - gb * (b - a) / (gb - ga)
-            cand = np.where((cand > a) & (cand < b), cand, 0.5 * (a + b))
-            _, gx, _, _ = at(cand)
-            bad = ~np.isfinite(gx)
-            if bad.any():
-                mid = 0.5 * (a + b)
-                _, gm, _, _ = at(mid)
-                cand, gx = np.where(bad, mid, cand), np.where(bad, gm, gx)
-                live = live & np.isfinite(gx)
-            x = np.where(live, cand, x)
-            neg, pos = live & (gx < 0.0), live & (gx > 0.0)
-            gb = np.where(neg & (side == -1), 0.5 * gb, gb)
-            ga = np.where(pos & (side == 1), 0.5 * ga, ga)
-            a, ga = np.where(neg, cand, a), np.where(neg, gx, ga)
-            b, gb = np.where(pos, cand, b), np.where(pos, gx, gb)
-            side = np.where(neg, -1, np.where(pos, 1, side))
-            live = live & (gx != 0.0) & (b - a > _PITCH_TOL)
-        f, _, _, ok = at(x)
-        better = run & ok & (f < best_f)
-        best_f, best_u = np.where(better, f, best_f), np.where(better, x, best_u)
-    _, _, q, ok = at(best_u)
-    if not ok.all():  # a boundary sample the kernel's twin rounds outside: the staged values (as the scalar twin)
-        g = fam.geometry
-        t2, t3, t4, _, _ = solve_both_array(g, X, Z, psi + best_u, sign)
-        staged = np.stack([r1] + [fam._rep_array(j, g.signs[j] * (t - g.offsets[j]))[0]
-                                  for j, t in ((1, t2), (2, t3), (3, t4))], axis=-1)
-        q = np.where(ok[:, None], q, staged)
-    return best_f, q, psi + best_u
+_PROBE = ArmFamily(ArmGeometry(1.0, 1.0, 0.5, 0.0, 2.0, 0.0))
+"""An arm to load the compiled kernel with (use_compiled)."""

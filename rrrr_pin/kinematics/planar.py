@@ -40,6 +40,7 @@ import numpy as np
 from ..angles import wrap, wrap_array
 from ..errors import InvalidInput
 from .dh import LinkLengths
+from .plane import base_plane, elbow_at, window_of
 
 __all__ = [
     "Branch",
@@ -53,11 +54,14 @@ __all__ = [
     "geometry_of",
     "fk_point",
     "base_solve",
+    "base_plane",
     "base_solve_array",
     "solve_pair",
     "solve_array",
     "solve_both_array",
+    "elbow_at",
     "windows",
+    "window_of",
     "windows_array",
 ]
 
@@ -214,20 +218,8 @@ def base_solve(arm: ArmGeometry, x: float, y: float, z: float, back: bool, t1_ax
     shoulder. ``t1_axis`` is used where t1 is free (a target on the base axis, lateral = 0).
     None when the target is nearer the base axis than the lateral offset.
     """
-    e = arm.lateral
-    rho2 = x * x + y * y
-    if e == 0.0:
-        if rho2 == 0.0:
-            return t1_axis, (-0.0 if back else 0.0) - arm.r0, z - arm.h0
-        rho = math.sqrt(rho2)
-        if back:
-            return math.atan2(-y, -x), -rho - arm.r0, z - arm.h0
-        return math.atan2(y, x), rho - arm.r0, z - arm.h0
-    r2 = rho2 - e * e
-    if r2 < 0.0:
-        return None
-    r = -math.sqrt(r2) if back else math.sqrt(r2)
-    return math.atan2(y * r - x * e, x * r + y * e), r - arm.r0, z - arm.h0
+    ok, t1, X, Z = base_plane(arm.r0, arm.h0, arm.lateral, x, y, z, back, t1_axis)
+    return (t1, X, Z) if ok else None
 
 
 def base_solve_array(arm: ArmGeometry, x, y, z, back: bool, t1_axis):
@@ -372,18 +364,7 @@ def windows(arm: ArmGeometry, X: float, Z: float) -> tuple[float, float, float]:
 
     (X, Z) [m] is the target about the shoulder; ``A = pi`` and ``B = 0`` mean no bound.
     """
-    a2, a3, a4 = arm.a2, arm.a3, arm.a4
-    hi, lo = a2 + a3, abs(a2 - a3)
-    d = math.hypot(X, Z)
-    psi = math.atan2(Z, X)
-    if d == 0.0:
-        return psi, math.pi, 0.0
-    den = 4.0 * a4 * d  # (1 - cos A)/2 and (1 - cos B)/2, factored against cancellation
-    outer = (hi - d + a4) * (hi + d - a4) / den
-    inner = (lo - d + a4) * (lo + d - a4) / den
-    big = 2.0 * math.asin(math.sqrt(min(max(outer, 0.0), 1.0)))
-    small = 2.0 * math.asin(math.sqrt(min(max(inner, 0.0), 1.0)))
-    return psi, big, small
+    return window_of(arm.a2, arm.a3, arm.a4, X, Z)
 
 
 def windows_array(arm: ArmGeometry, X, Z):

@@ -31,7 +31,8 @@ from .search import closest, min_norm
 from .validate import angle_distance, certify_batch, validate, validate_checked
 
 __all__ = ["ClosedForm", "reachable_target", "to_robot_q", "closest_on", "min_norm_on", "in_limits_many_on",
-           "validate_on", "validate_answer", "certify_batch_on", "as_branch", "at_pitch_on", "on_branch_on", "lies_on_branch",
+           "validate_on", "validate_answer", "certify_batch_on", "as_branch", "at_pitch_on", "on_branch_on",
+           "lies_on_branch",
            "reported_branch", "task_space_on",
            "TASK_SPACE_METHODS", "POLISH_BOUND"]
 
