@@ -130,7 +130,13 @@ def _default_options(spec: Method, tol, max_iter, respect_limits, limits_default
 
 
 def _run_newton(robot, target, seed, seed_deg, options, record) -> IKResult:
-    return newton_kernel(robot.model, robot.thread_data(), robot.frame_id, target, seed, options, record=record)
+    chain = robot.solver  # held joints (a wrist roll) stay at neutral: solved on the chain without them
+    if chain is None:
+        return newton_kernel(robot.model, robot.thread_data(), robot.frame_id, target, seed, options, record=record)
+    found = newton_kernel(chain.model, chain.thread_data(), chain.frame_id, target, chain.restrict(seed), options,
+                          record=record)
+    iterates = None if found.iterates is None else chain.expand(found.iterates)
+    return found.evolve(q=chain.expand(found.q), iterates=iterates)
 
 
 def _paper_arm_only(robot: Robot, method: str) -> None:

@@ -62,7 +62,7 @@ def test_an_unlocked_wrist_roll_is_held_and_the_output_says_so(capsys):
     _, target = _target(LATERAL_ARM, "tool", [0.2, 0.3, -0.4, 0.1, 0.0])
     code, out, err = run(capsys, "solve", *target, *LATERAL, "--method", "closest")
     assert code == 0, err
-    assert "held at neutral for the closed forms: wrist_roll" in err
+    assert "held at neutral by every method: wrist_roll" in err
 
 
 def test_urdf_prints_the_detected_geometry(capsys):

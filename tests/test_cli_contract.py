@@ -338,17 +338,17 @@ def test_xacro_input_gets_the_hint_to_expand_it(tmp_path, capsys, name, text):
     assert code == 2 and "expand it with xacro first" in _one_error_line(err)
 
 
-def test_mimic_joints_are_named_in_a_note(capsys):
+def test_mimic_joints_off_the_tool_chain_get_no_note(capsys):
     from rrrr_pin.cli.robot_args import mimic_joints, robot_notes
     from rrrr_pin.robot.model import load
 
     robot = load(OPEN_MANIPULATOR_X, frame="end_effector_link")
-    assert mimic_joints(robot.xml) == ["gripper_sub"]
-    assert "mimic joints are treated as independent joints: gripper_sub" in robot_notes(robot)
+    assert mimic_joints(robot.xml) == ["gripper_sub"]  # the gripper, beside the tool: not solved, no note
+    assert not any("mimic" in note for note in robot_notes(robot))
     assert not any("mimic" in note for note in robot_notes(load()))
     code, _, err = _cli(capsys, "solve", "0.2", "0", "0.2", "--urdf", str(OPEN_MANIPULATOR_X),
                         "--frame", "end_effector_link")
-    assert "note: mimic joints are treated as independent joints: gripper_sub" in err.splitlines()
+    assert "mimic" not in err  # tests/test_real_arms.py: a mimic joint on the chain gets the note
 
 
 @pytest.mark.parametrize("text", ["\uff11", "\u0661", "\u22121", "1_0", "\uff11e3", "1\u00a0"])

@@ -114,23 +114,40 @@ def robot_notes(robot) -> list[str]:
     if robot.locked:
         notes.append("locked: " + ", ".join(f"{name}={value:g}" for name, value in robot.locked.items()))
     if robot.held:
-        notes.append("held at neutral for the closed forms: " + ", ".join(robot.held))
+        notes.append("held at neutral by every method: " + ", ".join(robot.held))
     if robot.geometry_note:
         notes.append(robot.geometry_note)
-    mimic = mimic_joints(getattr(robot, "xml", None))
+    root = _urdf_root(getattr(robot, "xml", None))
+    solved = set(getattr(robot, "joint_names", ()))
+    mimic = [name for name in mimic_joints(root) if name in solved]  # the solved chain's only: a gripper's need none
     if mimic:
         notes.append("mimic joints are treated as independent joints: " + ", ".join(mimic))
+    if root is not None and robot.links is None:
+        name = robot.frame_name
+        if any(el.get("name") == name for el in root.iter("link")) and any(
+                el.get("name") == name for el in root.iter("joint")):
+            notes.append(f"--frame {name} is the link {name!r}; the joint of that name is another frame")
     return notes
 
 
-def mimic_joints(xml: str | None) -> list[str]:
-    """The names of the URDF's joints that have a ``<mimic>`` child (Pinocchio moves them independently)."""
-    if not xml or "mimic" not in xml:
-        return []
+def _urdf_root(xml):
+    """The parsed URDF text (an lxml element), or None."""
+    if not xml:
+        return None
     from lxml import etree
 
     try:
-        root = etree.fromstring(xml.encode("utf-8"), etree.XMLParser(resolve_entities=False, no_network=True))
+        return etree.fromstring(xml.encode("utf-8"), etree.XMLParser(resolve_entities=False, no_network=True))
     except etree.XMLSyntaxError:
+        return None
+
+
+def mimic_joints(xml) -> list[str]:
+    """The names of the URDF's joints that have a ``<mimic>`` child (Pinocchio moves them independently).
+
+    ``xml``: the URDF text, or its parsed root element.
+    """
+    root = _urdf_root(xml) if isinstance(xml, str) or xml is None else xml
+    if root is None:
         return []
     return [joint.get("name", "?") for joint in root.iter("joint") if joint.find("mimic") is not None]

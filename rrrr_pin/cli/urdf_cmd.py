@@ -92,7 +92,7 @@ def geometry_table(robot) -> str:
         lines.append(f"{name:16s} {g.signs[k]:+5.0f} {math.degrees(g.offsets[k]):11.4f} {length:>10s} "
                      f"{math.degrees(arm.lower[k]):12.4f} {math.degrees(arm.upper[k]):12.4f}")
     for name in robot.held:
-        lines.append(f"{name:16s} held at neutral for the closed forms")
+        lines.append(f"{name:16s} held at neutral by every method")
     for name, value in robot.locked.items():
         lines.append(f"{name:16s} locked at {value:g}")
     return "\n".join(lines) + "\n"

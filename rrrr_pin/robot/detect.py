@@ -24,6 +24,7 @@ Radians and metres throughout.
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +33,8 @@ import pinocchio as pin
 from ..errors import OutsideArmClass
 from ..kinematics.planar import ArmGeometry
 
-__all__ = ["ANGLE_TOL", "DetectedArm", "detect_arm", "chain_joints", "reduce_chain", "arm_chain"]
+__all__ = ["ANGLE_TOL", "DetectedArm", "SolverChain", "detect_arm", "chain_joints", "find_frame", "reduced_model",
+           "reduce_chain", "arm_chain"]
 
 ANGLE_TOL = 1e-3
 """rad: how far from parallel (or perpendicular) detected axes may be (URDFs write pi/2 as 1.5708)."""
@@ -89,6 +91,71 @@ def chain_joints(model: pin.Model, frame: int) -> list[int]:
     return joints[::-1]
 
 
+def find_frame(model: pin.Model, name: str) -> int:
+    """Index of the frame ``name``: the link's (BODY frame) where a link and a joint share the name, else the first."""
+    if model.existFrame(name, pin.FrameType.BODY):
+        return int(model.getFrameId(name, pin.FrameType.BODY))
+    return int(model.getFrameId(name))
+
+
+_RENAMED = " ({kind})"
+"""What is appended to a joint or fixed-joint frame's name that a link (or an earlier frame) also has."""
+
+
+def _unique_copy(model: pin.Model) -> tuple[pin.Model, dict[int, str]]:
+    """A copy of ``model`` whose frame names are unique: (copy, joint index -> its original name).
+
+    URDFs such as the SO-100's name a link and a joint alike ("gripper"); Pinocchio's
+    ``buildReducedModel`` then refuses the model ("Several frames match the filter"). The
+    link keeps its name; the other frames of that name (and the joints they belong to, whose
+    names Pinocchio looks frames up by) get `` (joint)`` / `` (fixed_joint)`` appended.
+    """
+    copy = model.copy()
+    taken = {frame.name for frame in model.frames}
+    keep: dict[str, int] = {}  # name -> the frame that keeps it: the first link of that name, else the first
+    for i, frame in enumerate(model.frames):
+        first = keep.get(frame.name)
+        if first is None or (frame.type == pin.FrameType.BODY and model.frames[first].type != pin.FrameType.BODY):
+            keep[frame.name] = i
+    for i, frame in enumerate(model.frames):
+        if keep[frame.name] != i:
+            new = base = frame.name + _RENAMED.format(kind=str(frame.type).rsplit(".", 1)[-1].lower())
+            count = 2
+            while new in taken:
+                new, count = f"{base} {count}", count + 1
+            taken.add(new)
+            changed = copy.frames[i]
+            changed.name = new
+            copy.frames[i] = changed
+    renamed: dict[int, str] = {}
+    for frame in copy.frames:  # a joint is named as its joint frame (Pinocchio looks it up so)
+        j = frame.parentJoint
+        if frame.type == pin.FrameType.JOINT and j > 0 and copy.names[j] != frame.name:
+            renamed[j] = copy.names[j]
+            copy.names[j] = frame.name
+    return copy, renamed
+
+
+def reduced_model(model: pin.Model, locked, q_ref: np.ndarray, geometries=None):
+    """``pinocchio.buildReducedModel`` that also takes models where a link and a joint share a name.
+
+    The reduction runs on a copy with unique frame names (see :func:`_unique_copy`); the free
+    joints get their own names back, the frames keep the unique ones (the link keeps its
+    name, so a tool frame named after it is the link). Returns what ``buildReducedModel``
+    does: the model, or (model, geometry models) when ``geometries`` (a list) is given.
+    """
+    work, renamed = _unique_copy(model)
+    out = (pin.buildReducedModel(work, list(locked), q_ref) if geometries is None
+           else pin.buildReducedModel(work, list(geometries), list(locked), q_ref))
+    reduced = out if geometries is None else out[0]
+    if renamed:
+        original = {work.names[j]: name for j, name in renamed.items()}
+        for j in range(1, reduced.njoints):
+            if reduced.names[j] in original:
+                reduced.names[j] = original[reduced.names[j]]
+    return out
+
+
 def reduce_chain(model: pin.Model, frame_name: str, lock: dict[int, float] | None = None, *, keep: int | None = None):
     """The model reduced to the chain to ``frame_name``: (model, locked joint indices of the input model).
 
@@ -97,7 +164,7 @@ def reduce_chain(model: pin.Model, frame_name: str, lock: dict[int, float] | Non
     revolute joints of the chain stay free (the rest at neutral).
     """
     lock = dict(lock or {})
-    frame = model.getFrameId(frame_name)
+    frame = find_frame(model, frame_name)
     chain = chain_joints(model, frame)
     q_ref = pin.neutral(model)
     for j, value in lock.items():
@@ -106,7 +173,7 @@ def reduce_chain(model: pin.Model, frame_name: str, lock: dict[int, float] | Non
     if keep is not None:
         free = free[:keep]
     locked = [j for j in range(1, model.njoints) if j not in free]
-    return pin.buildReducedModel(model, locked, q_ref), locked
+    return reduced_model(model, locked, q_ref), locked
 
 
 def arm_chain(model: pin.Model, frame_name: str, lock: dict[int, float] | None = None):
@@ -119,7 +186,7 @@ def arm_chain(model: pin.Model, frame_name: str, lock: dict[int, float] | None =
     names it (lock it to use the closed form).
     """
     lock = dict(lock or {})
-    frame = model.getFrameId(frame_name)
+    frame = find_frame(model, frame_name)
     free = [j for j in chain_joints(model, frame) if j not in lock]
     held = free[4:]
     if held:
@@ -140,6 +207,59 @@ def arm_chain(model: pin.Model, frame_name: str, lock: dict[int, float] | None =
                                       f"joints: lock it (--lock {model.names[j]}=VALUE)")
     reduced, _ = reduce_chain(model, frame_name, lock, keep=4)
     return reduced, tuple(model.names[j] for j in held)
+
+
+@dataclass(frozen=True, repr=False)
+class SolverChain:
+    """A model without its held joints: what the iterative solvers run on, so those joints never move.
+
+    Attributes:
+        model: the chain with the held joints locked at their neutral value.
+        frame_id: the tool frame in ``model``.
+        q_index: where ``model``'s coordinates are in the full model's q, shape (model.nq,).
+        q_fixed: a full q with the held joints at neutral (the other entries are overwritten).
+
+    """
+
+    model: pin.Model
+    frame_id: int
+    q_index: np.ndarray
+    q_fixed: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_local", threading.local())
+
+    def thread_data(self) -> pin.Data:
+        """The calling thread's own ``pinocchio.Data`` of ``model`` (made on first use)."""
+        data = getattr(self._local, "data", None)
+        if data is None:
+            data = self._local.data = self.model.createData()
+        return data
+
+    def restrict(self, q) -> np.ndarray:
+        """The chain's coordinates of full configurations ``q`` (..., nq_full)."""
+        return np.asarray(q, dtype=float)[..., self.q_index]
+
+    def expand(self, q) -> np.ndarray:
+        """Full configurations (..., nq_full) from the chain's ``q`` (..., model.nq): held joints at neutral."""
+        q = np.asarray(q, dtype=float)
+        out = np.broadcast_to(self.q_fixed, q.shape[:-1] + self.q_fixed.shape).copy()
+        out[..., self.q_index] = q
+        return out
+
+    @classmethod
+    def without(cls, model: pin.Model, frame: int, held) -> SolverChain | None:
+        """``model`` with the joints ``held`` (indices) locked at neutral, mapped to ``model``'s q; None if none."""
+        held = sorted(int(j) for j in held)
+        if not held:
+            return None
+        q_fixed = pin.neutral(model)
+        reduced = reduced_model(model, held, q_fixed)
+        index = []
+        for j in range(1, reduced.njoints):
+            joint = model.joints[model.getJointId(reduced.names[j])]
+            index.extend(range(joint.idx_q, joint.idx_q + joint.nq))
+        return cls(reduced, find_frame(reduced, model.frames[frame].name), np.array(index, dtype=int), q_fixed)
 
 
 def _axis(model: pin.Model, data: pin.Data, j: int) -> np.ndarray:

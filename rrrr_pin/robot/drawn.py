@@ -2,16 +2,21 @@
 
 Each joint gets a sphere at its origin and a cylinder to the origin of the next joint on
 its chain (or to the frames that hang from it, the tool among them), in one colour per
-link; so the arm can be viewed from its kinematics alone. Metres.
+link; so the arm can be viewed from its kinematics alone. Metres. :func:`mesh_dirs` says where the
+``package://`` meshes are looked up first.
 """
 
 from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
 
 import coal
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["drawn_geometry"]
+__all__ = ["drawn_geometry", "mesh_dirs"]
 
 _COLOURS = ((0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56), (0.93, 0.69, 0.13),
             (0.30, 0.75, 0.93))
@@ -54,3 +59,17 @@ def drawn_geometry(model: pin.Model, frame: int) -> pin.GeometryModel:
     tip.meshColor = np.array([0.90, 0.10, 0.10, 1.0])
     geometry.addGeometryObject(tip)
     return geometry
+
+
+def mesh_dirs(xml: str, dirs: list[str]) -> list[str]:
+    """``dirs``, then the parent of each of them (or of their two nearest ancestors) named as a package the URDF uses.
+
+    Pinocchio looks ``package://NAME/x.stl`` up as ``DIR/NAME/x.stl``: a user who names the
+    package's own folder (``--package-dir .../NAME``) means its parent, and a URDF in
+    ``NAME/urdf/`` (the ROS layout) finds its meshes in ``NAME/meshes/``.
+    """
+    packages = set(re.findall(r"package://([^/\s\"'<>]+)/", xml))
+    found = []
+    for folder in (Path(os.path.abspath(d)) for d in dirs if d):
+        found += [str(up.parent) for up in (folder, *folder.parents)[:3] if up.name in packages]
+    return [*dirs, *(d for d in dict.fromkeys(found) if d not in dirs)]

@@ -19,9 +19,9 @@ from ..checks import as_vector
 from ..errors import InvalidInput, InvalidLinkLengths, InvalidURDF, OutsideArmClass, UnknownFrame
 from ..kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
 from ..kinematics.planar import geometry_of
-from .detect import DetectedArm, arm_chain, detect_arm, reduce_chain
-from .drawn import drawn_geometry
-from .parse import build_model, captured_stderr, read_urdf, reason
+from .detect import DetectedArm, SolverChain, arm_chain, detect_arm, find_frame, reduce_chain, reduced_model
+from .drawn import drawn_geometry, mesh_dirs
+from .parse import build_model, captured_stderr, read_urdf, reason, refused_by_pinocchio
 from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
 
 __all__ = [
@@ -56,7 +56,8 @@ class Robot:
         arm_q_index: where the arm's four joints are in ``q``.
         joint_names: the solved joints, in the order of ``q``.
         locked: joints held at a given value (name -> rad or m).
-        held: joints of the chain held at neutral for the closed forms (e.g. a wrist roll).
+        held: joints of the chain held at neutral (e.g. a wrist roll): by the closed forms, and by the
+            iterative solvers, which run on ``solver`` (the chain without them; None when none are held).
         geometry_note: one line when meshes could not be loaded (links are then drawn).
         respect_limits: whether solvers keep to the joint limits by default.
 
@@ -76,6 +77,7 @@ class Robot:
     joint_names: tuple[str, ...] = ()
     locked: Mapping[str, float] = field(default_factory=dict)
     held: tuple[str, ...] = ()
+    solver: SolverChain | None = None
     geometry_note: str | None = None
     respect_limits: bool = False
 
@@ -112,10 +114,10 @@ class Robot:
 
 
 def frame_id(model: pin.Model, name: str) -> int:
-    """Index of frame ``name`` in ``model``; :class:`UnknownFrame` if it has none."""
+    """Index of frame ``name`` in ``model`` (the link's where a link and a joint share it); UnknownFrame if none."""
     if not model.existFrame(name):
         raise UnknownFrame(name, [frame.name for frame in model.frames])
-    return int(model.getFrameId(name))
+    return find_frame(model, name)
 
 
 def check_rrrr(model: pin.Model, source: str) -> None:
@@ -247,7 +249,7 @@ def _arm_of(full: pin.Model, reduced: pin.Model, frame_name: str, lock: dict[int
     """(arm, error, q index in ``reduced``, held names): the structure of the chain, mapped into ``reduced``."""
     try:
         chain, held = arm_chain(full, frame_name, lock)
-        arm = detect_arm(chain, chain.getFrameId(frame_name))
+        arm = detect_arm(chain, find_frame(chain, frame_name))
     except OutsideArmClass as exc:
         return None, exc, (), ()
     index = tuple(reduced.joints[reduced.getJointId(name)].idx_q for name in arm.names)
@@ -261,7 +263,13 @@ def _narrower_than_a_turn(model: pin.Model) -> bool:
 
 
 def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, lock) -> Robot:
-    """Any URDF: the chain to ``frame_name`` (default: ``endpoint``; locks applied), its structure detected."""
+    """Any URDF: the chain to ``frame_name`` (the link where a link and a joint share it; default ``endpoint``)."""
+    with refused_by_pinocchio(source):
+        return _general_robot(xml, source, dirs, frame_name, lock)
+
+
+def _general_robot(xml: str, source: str, dirs: list[str], frame_name: str | None, lock) -> Robot:
+    """:func:`_general`: locks applied, the structure detected, Pinocchio's refusals not yet translated."""
     full = build_model(xml, source)
     _check_limits(full, source)
     if frame_name is None:
@@ -272,13 +280,13 @@ def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, loc
     if not full.existFrame(frame_name):
         raise UnknownFrame(frame_name, [f.name for f in full.frames])
     locks = _locks(full, lock, source)
-    visual, collision, note = _geometry(full, xml, source, dirs, strict=False)
+    visual, collision, note = _geometry(full, xml, source, mesh_dirs(xml, dirs), strict=False)
     reduced, locked = reduce_chain(full, frame_name, locks)
     q_ref = pin.neutral(full)
     for j, value in locks.items():
         q_ref[full.joints[j].idx_q] = value
-    _, (visual, collision) = pin.buildReducedModel(full, [visual, collision], locked, q_ref)
-    frame = int(reduced.getFrameId(frame_name))
+    _, (visual, collision) = reduced_model(full, locked, q_ref, [visual, collision])
+    frame = find_frame(reduced, frame_name)
     if note is not None:
         visual = drawn_geometry(reduced, frame)
     names = tuple(reduced.names[1:])
@@ -294,7 +302,8 @@ def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, loc
     arm, error, index, held = _arm_of(full, reduced, frame_name, locks)
     return Robot(reduced, reduced.createData(), visual, collision, frame, None, source, xml, arm=arm,
                  arm_error=error, arm_q_index=index or (0, 1, 2, 3), joint_names=names, locked=locked_names,
-                 held=held, geometry_note=note, respect_limits=True)
+                 held=held, solver=SolverChain.without(reduced, frame, [reduced.getJointId(name) for name in held]),
+                 geometry_note=note, respect_limits=True)
 
 
 def _build(xml: str, source: str, directory: str | None) -> Robot:

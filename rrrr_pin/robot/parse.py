@@ -19,9 +19,10 @@ from pathlib import Path
 import pinocchio as pin
 from lxml import etree
 
-from ..errors import InvalidURDF
+from ..errors import InvalidURDF, RrrrPinError
 
-__all__ = ["MAX_URDF_BYTES", "read_urdf", "check_xml", "captured_stderr", "reason", "build_model"]
+__all__ = ["MAX_URDF_BYTES", "read_urdf", "check_xml", "captured_stderr", "reason", "build_model",
+           "refused_by_pinocchio"]
 
 MAX_URDF_BYTES = 16 * 1024 * 1024
 """The largest URDF file read [bytes] (the largest published robot descriptions are under 2 MB)."""
@@ -137,5 +138,19 @@ def build_model(xml: str, source: str) -> pin.Model:
     try:
         with captured_stderr(log):
             return pin.buildModelFromXML(xml)
-    except (RuntimeError, ValueError) as exc:
+    except (RuntimeError, ValueError, IndexError) as exc:
         raise InvalidURDF(source, f"is not a valid URDF ({reason(exc, log)}){_hint(xml, source)}") from None
+
+
+@contextlib.contextmanager
+def refused_by_pinocchio(source: str):
+    """What Pinocchio raises on a model it parsed (RuntimeError, ValueError, IndexError) as :class:`InvalidURDF`.
+
+    rrrr-pin's own errors (some of which are ValueErrors) pass unchanged.
+    """
+    try:
+        yield
+    except RrrrPinError:
+        raise
+    except (RuntimeError, ValueError, IndexError) as exc:
+        raise InvalidURDF(source, f"cannot be loaded by Pinocchio ({reason(exc, [])})") from None
