@@ -290,3 +290,23 @@ def test_the_tool_link_of_a_held_arm_reaches_what_pinocchio_says():
     assert np.ptp(np.array(points), axis=0).max() < 1e-12
     found = solve(robot, points[0], method="closest")
     assert found.q[4] == 0.0 and found.residual < 1e-9
+
+
+def test_the_closed_forms_polish_without_moving_the_held_roll():
+    """robots/lateral_arm: axes parallel to 1e-5 rad, the closed-form answers polished by Newton; the roll stays."""
+    from arms import LATERAL_ARM
+
+    robot = load(LATERAL_ARM, frame="tool")
+    assert robot.held == ("wrist_roll",)
+    roll = robot.joint_names.index("wrist_roll")
+    rng = np.random.default_rng(8)
+    data = robot.model.createData()
+    polished = 0
+    for _ in range(40):
+        pin.framesForwardKinematics(robot.model, data, in_limit_q(robot, rng))
+        target = data.oMf[robot.frame_id].translation.copy()
+        for method in ("closest", "min-norm"):
+            found = solve(robot, target, method=method)
+            assert found.q[roll] == 0.0 and found.residual < 1e-9
+            polished += found.details is not None and found.details["polish_moved_rad"] > 0.0
+    assert polished > 0  # the polish ran (and moved the other joints)

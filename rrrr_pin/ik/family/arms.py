@@ -74,7 +74,12 @@ def _polish(robot: Robot, target: np.ndarray, q: np.ndarray, limits: bool):
     if arm.fk_error <= POLISH_BOUND * max(1.0, arm.geometry.reach):
         return q, None
     options = NewtonOptions(restarts=0, respect_limits=limits)
-    polished = newton_kernel(robot.model, robot.thread_data(), robot.frame_id, target, q, options)
+    chain = robot.solver  # without the held joints (a wrist roll): they stay exactly at neutral
+    if chain is None:
+        polished = newton_kernel(robot.model, robot.thread_data(), robot.frame_id, target, q, options)
+    else:
+        polished = newton_kernel(chain.model, chain.thread_data(), chain.frame_id, target, chain.restrict(q), options)
+        polished = polished.evolve(q=chain.expand(polished.q))
     moved = float(np.linalg.norm(polished.q - q))
     return polished.q, {"polish_moved_rad": moved, "polish_status": str(polished.status)}
 
