@@ -195,7 +195,6 @@ BAD_URDFS = {
 
 OUTSIDE_THE_CLASS = {
     "prismatic": (lambda r: _joint(r, "j2").set("type", "prismatic"), "four revolute joints"),
-    "continuous": (lambda r: _joint(r, "j3").set("type", "continuous"), "four revolute joints"),
     "three-joints": (_three_joints, "four revolute joints"),
     "endpoint-early": (_endpoint_on_link2, "four revolute joints"),
     "branched": (_branch, "four revolute joints"),
@@ -234,6 +233,15 @@ def test_arms_outside_the_class_load_for_newton_and_refuse_the_closed_forms(case
             solve(robot, target, method=method)
     result = solve(robot, target, method="newton", guess=np.zeros(robot.model.nq))
     assert result.converged and result.residual < 1e-10 and result.validation is None
+
+
+def test_a_continuous_joint_is_one_angle_of_one_turn(tmp_path):
+    """Once outside the class (Pinocchio's cos, sin); now a revolute joint limited to [-pi, pi] rad: the paper's arm."""
+    path = tmp_path / "continuous.urdf"
+    path.write_text(_edited(lambda r: _joint(r, "j3").set("type", "continuous")), encoding="utf-8")
+    robot = load(path)
+    assert robot.model.nq == 4 and robot.links == PAPER_LINKS and robot.arm is not None
+    assert (robot.model.lowerPositionLimit[2], robot.model.upperPositionLimit[2]) == (-math.pi, math.pi)
 
 
 def test_missing_meshes_load_for_kinematics_with_a_note(tmp_path):

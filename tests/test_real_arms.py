@@ -3,7 +3,8 @@
 * tests/data/so100_old_calibration.urdf: the SO-100 "old calibration" pattern, a link and a joint both named
   ``gripper``, rpy values rounded, meshes missing;
 * tests/data/wx250_like.urdf: an Interbotix WidowX-250 pattern, five joints (a wrist roll after the four arm
-  joints), a continuous gripper joint and a mimic finger off the chain.
+  joints), a continuous gripper joint and a mimic finger off the chain;
+* tests/data/koch_v1_like.urdf: a Koch v1.0 pattern, every arm joint continuous (Pinocchio: cos, sin).
 
 The truth is Pinocchio's FK on the file itself (the link frame of the tool's name), never rrrr-pin's own model.
 """
@@ -29,6 +30,8 @@ WX250 = DATA / "wx250_like.urdf"
 WX250_TOOL = "wx250/ee_gripper_link"
 SO100_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex", "wrist_roll")
 WX250_JOINTS = ("waist", "shoulder", "elbow", "wrist_angle", "wrist_rotate")
+KOCH = DATA / "koch_v1_like.urdf"
+KOCH_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex", "wrist_roll")
 
 
 def run(capsys, *argv):
@@ -42,7 +45,11 @@ def file_fk(path, values: dict[str, float], frame: str) -> np.ndarray:
     model = pin.buildModelFromUrdf(str(path))
     q = pin.neutral(model)
     for name, value in values.items():
-        q[model.joints[model.getJointId(name)].idx_q] = value
+        joint = model.joints[model.getJointId(name)]
+        if joint.nq == 2:  # a continuous joint: (cos, sin)
+            q[joint.idx_q : joint.idx_q + 2] = math.cos(value), math.sin(value)
+        else:
+            q[joint.idx_q] = value
     kind = pin.FrameType.BODY if model.existFrame(frame, pin.FrameType.BODY) else pin.FrameType.JOINT
     data = model.createData()
     pin.framesForwardKinematics(model, data, q)
@@ -310,3 +317,73 @@ def test_the_closed_forms_polish_without_moving_the_held_roll():
             assert found.q[roll] == 0.0 and found.residual < 1e-9
             polished += found.details is not None and found.details["polish_moved_rad"] > 0.0
     assert polished > 0  # the polish ran (and moved the other joints)
+
+
+# --- 4. continuous joints: one angle each ----------------------------------------------------------------------
+
+def test_continuous_joints_are_one_angle_and_the_arm_is_of_the_class():
+    robot = load(KOCH, frame="ee_link")
+    assert robot.model.nq == 5 and robot.joint_names == KOCH_JOINTS and robot.held == ("wrist_roll",)
+    assert robot.arm is not None and robot.arm_error is None
+    assert np.all(robot.model.lowerPositionLimit == -math.pi) and np.all(robot.model.upperPositionLimit == math.pi)
+    rng = np.random.default_rng(4)
+    data = robot.model.createData()
+    for _ in range(20):
+        q = rng.uniform(-math.pi, math.pi, 5)
+        pin.framesForwardKinematics(robot.model, data, q)
+        truth = file_fk(KOCH, dict(zip(KOCH_JOINTS, q, strict=True)), "ee_link")
+        assert np.linalg.norm(data.oMf[robot.frame_id].translation - truth) < 1e-12
+
+
+@pytest.mark.parametrize("method", ["newton", "closest", "min-norm"])
+def test_continuous_arm_every_method_on_the_command_line(capsys, method):
+    q_true = [2.5, 0.4, -1.9, 0.8, 0.0]  # a base yaw past 90 deg, the elbow folded
+    target = file_fk(KOCH, dict(zip(KOCH_JOINTS, q_true, strict=True)), "ee_link")
+    code, out, err = run(capsys, "solve", *target, "--urdf", KOCH, "--frame", "ee_link", "--method", method, "--json")
+    assert code == 0, err
+    assert "note: continuous joints are one angle each, in [-180, 180] deg: shoulder_pan, shoulder_lift, " \
+           "elbow_flex, wrist_flex" in err
+    q = np.array(json.loads(out)["q_rad"])
+    assert q.shape == (5,) and np.all(np.abs(q) <= math.pi) and q[4] == 0.0
+    assert np.linalg.norm(file_fk(KOCH, dict(zip(KOCH_JOINTS, q, strict=True)), "ee_link") - target) < 1e-9
+
+
+def test_continuous_arm_fk_takes_one_angle_per_joint(capsys):
+    angles = [120.0, 30.0, -70.0, 45.0, 200.0 - 360.0]
+    code, out, err = run(capsys, "fk", *angles, "--urdf", KOCH, "--frame", "ee_link", "--json")
+    assert code == 0, err
+    truth = file_fk(KOCH, dict(zip(KOCH_JOINTS, np.radians(angles), strict=True)), "ee_link")
+    obj = json.loads(out)
+    assert obj["joint_names"] == list(KOCH_JOINTS)
+    assert np.linalg.norm(np.array(obj["position"]) - truth) < 1e-12
+    code, _, err = run(capsys, "fk", *angles, "0", "0", "0", "--urdf", KOCH, "--frame", "ee_link")
+    assert code == 2 and "internal error" not in err  # 8 values (cos/sin pairs) are not asked for
+
+
+def test_a_continuous_joint_locks_at_an_angle(capsys):
+    q_true = [-0.7, 0.5, -1.2, 0.3]
+    roll = 30.0
+    target = file_fk(KOCH, dict(zip(KOCH_JOINTS, [*q_true, math.radians(roll)], strict=True)), "ee_link")
+    code, out, err = run(capsys, "solve", *target, "--urdf", KOCH, "--frame", "ee_link", "--lock", f"wrist_roll={roll}",
+                         "--method", "min-norm", "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    assert obj["locked"] == {"wrist_roll": pytest.approx(math.radians(roll))} and len(obj["q_rad"]) == 4
+    values = dict(zip(KOCH_JOINTS[:4], obj["q_rad"], strict=True)) | {"wrist_roll": math.radians(roll)}
+    assert np.linalg.norm(file_fk(KOCH, values, "ee_link") - target) < 1e-9
+    robot = load(KOCH, frame="ee_link", lock={"shoulder_pan": 2.0})  # an arm joint locked: newton solves the rest
+    assert robot.arm is None and robot.locked == {"shoulder_pan": 2.0}
+
+
+def test_the_class_verdict_names_a_two_coordinate_joint():
+    from rrrr_pin.errors import OutsideArmClass
+    from rrrr_pin.robot.detect import detect_arm
+
+    model = pin.buildModelFromUrdf(str(KOCH))  # Pinocchio's own reading: continuous joints with (cos, sin)
+    chain = pin.buildReducedModel(model, [model.getJointId("wrist_roll"), model.getJointId("gripper")],
+                                  pin.neutral(model))
+    with pytest.raises(OutsideArmClass) as caught:
+        detect_arm(chain, chain.getFrameId("ee_link"))
+    assert caught.value.test == "four revolute joints"
+    assert "shoulder_pan is continuous (cos, sin) with 2 coordinates" in caught.value.why
+    assert "has four joints, not all revolute" in caught.value.why

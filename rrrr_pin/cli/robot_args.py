@@ -122,6 +122,10 @@ def robot_notes(robot) -> list[str]:
     mimic = [name for name in mimic_joints(root) if name in solved]  # the solved chain's only: a gripper's need none
     if mimic:
         notes.append("mimic joints are treated as independent joints: " + ", ".join(mimic))
+    continuous = [] if root is None else [el.get("name") for el in root.iter("joint")
+                                          if el.get("type") == "continuous" and el.get("name") in solved]
+    if continuous:
+        notes.append("continuous joints are one angle each, in [-180, 180] deg: " + ", ".join(continuous))
     if root is not None and robot.links is None:
         name = robot.frame_name
         if any(el.get("name") == name for el in root.iter("link")) and any(

@@ -40,6 +40,9 @@ ANGLE_TOL = 1e-3
 """rad: how far from parallel (or perpendicular) detected axes may be (URDFs write pi/2 as 1.5708)."""
 
 _REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
+_KINDS = (("RUB", "continuous (cos, sin)"), ("RevoluteUnbounded", "continuous (cos, sin)"), ("Planar", "planar"),
+          ("P", "prismatic"), ("FreeFlyer", "free-floating"), ("Spherical", "spherical"))
+"""What a URDF calls the Pinocchio joint kinds outside the class (by the prefix after ``JointModel``)."""
 
 
 @dataclass(frozen=True)
@@ -262,6 +265,11 @@ class SolverChain:
         return cls(reduced, find_frame(reduced, model.frames[frame].name), np.array(index, dtype=int), q_fixed)
 
 
+def _kind(shortname: str) -> str:
+    short = shortname.removeprefix("JointModel")
+    return next((kind for prefix, kind in _KINDS if short.startswith(prefix)), short)
+
+
 def _axis(model: pin.Model, data: pin.Data, j: int) -> np.ndarray:
     """Joint ``j``'s axis (unit, world) at the configuration of ``data``."""
     jac = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.LOCAL)
@@ -285,8 +293,12 @@ def detect_arm(model: pin.Model, frame: int, *, angle_tol: float = ANGLE_TOL) ->
     names = tuple(model.names[j] for j in joints)
     if len(joints) != 4 or model.nq != 4 or any(k not in _REVOLUTE for k in kinds):
         described = ", ".join(f"{n} ({k.removeprefix('JointModel')})" for n, k in zip(names, kinds, strict=True))
-        raise OutsideArmClass("four revolute joints", f"the chain to the tool frame has {len(joints)} joints "
-                              f"({described or 'none'}); the closed form needs four revolute ones")
+        odd = [f"{n} is {_kind(k)} with {model.joints[j].nq} coordinates"
+               for j, n, k in zip(joints, names, kinds, strict=True) if k not in _REVOLUTE]
+        found = f"{len(joints)} joints" if len(joints) != 4 or not odd else "four joints, not all revolute"
+        raise OutsideArmClass("four revolute joints", f"the chain to the tool frame has {found} ({described or 'none'})"
+                              f"{'; ' + ', '.join(odd) if odd else ''}; the closed form needs four revolute "
+                              f"(one-angle) joints")
     data = model.createData()
     q0 = pin.neutral(model)
     pin.computeJointJacobians(model, data, q0)

@@ -21,7 +21,7 @@ from ..kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
 from ..kinematics.planar import geometry_of
 from .detect import DetectedArm, SolverChain, arm_chain, detect_arm, find_frame, reduce_chain, reduced_model
 from .drawn import drawn_geometry, mesh_dirs
-from .parse import build_model, captured_stderr, read_urdf, reason, refused_by_pinocchio
+from .parse import build_model, captured_stderr, continuous_as_revolute, read_urdf, reason, refused_by_pinocchio
 from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
 
 __all__ = [
@@ -269,8 +269,8 @@ def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, loc
 
 
 def _general_robot(xml: str, source: str, dirs: list[str], frame_name: str | None, lock) -> Robot:
-    """:func:`_general`: locks applied, the structure detected, Pinocchio's refusals not yet translated."""
-    full = build_model(xml, source)
+    """:func:`_general` (continuous joints as revolute ones of one turn) before Pinocchio's refusals are translated."""
+    full = build_model(continuous_as_revolute(xml), source)
     _check_limits(full, source)
     if frame_name is None:
         if not full.existFrame(ENDPOINT_FRAME):

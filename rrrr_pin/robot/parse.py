@@ -9,6 +9,7 @@ urdfdom writes to stderr is captured and its first error put in the exception's 
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import re
 import stat
@@ -22,7 +23,7 @@ from lxml import etree
 from ..errors import InvalidURDF, RrrrPinError
 
 __all__ = ["MAX_URDF_BYTES", "read_urdf", "check_xml", "captured_stderr", "reason", "build_model",
-           "refused_by_pinocchio"]
+           "refused_by_pinocchio", "continuous_as_revolute"]
 
 MAX_URDF_BYTES = 16 * 1024 * 1024
 """The largest URDF file read [bytes] (the largest published robot descriptions are under 2 MB)."""
@@ -154,3 +155,34 @@ def refused_by_pinocchio(source: str):
         raise
     except (RuntimeError, ValueError, IndexError) as exc:
         raise InvalidURDF(source, f"cannot be loaded by Pinocchio ({reason(exc, [])})") from None
+
+
+def continuous_as_revolute(xml: str) -> str:
+    """URDF text whose ``continuous`` joints are ``revolute`` ones limited to [-pi, pi] rad (one turn).
+
+    Pinocchio gives a continuous joint two coordinates (cos, sin); as a revolute joint of one
+    full turn it has one angle [rad], like every other joint: it is printed, given to ``fk``,
+    locked and detected as one angle, and every configuration of the joint is still reachable.
+    Text that is not well-formed is returned unchanged (:func:`build_model` says why).
+    """
+    if "continuous" not in xml:
+        return xml
+    try:
+        root = etree.fromstring(xml.encode("utf-8"), etree.XMLParser(resolve_entities=False, no_network=True))
+    except (etree.XMLSyntaxError, ValueError):
+        return xml
+    changed = False
+    for joint in root.iter("joint"):
+        if joint.get("type") != "continuous" or joint.getparent() is not root:
+            continue
+        joint.set("type", "revolute")
+        limit = joint.find("limit")
+        if limit is None:
+            limit = etree.SubElement(joint, "limit")
+        limit.set("lower", repr(-math.pi))
+        limit.set("upper", repr(math.pi))
+        for needed in ("effort", "velocity"):
+            if limit.get(needed) is None:
+                limit.set(needed, "0")
+        changed = True
+    return etree.tostring(root, encoding="unicode") if changed else xml
