@@ -385,5 +385,5 @@ def test_the_class_verdict_names_a_two_coordinate_joint():
     with pytest.raises(OutsideArmClass) as caught:
         detect_arm(chain, chain.getFrameId("ee_link"))
     assert caught.value.test == "four revolute joints"
-    assert "shoulder_pan is continuous (cos, sin) with 2 coordinates" in caught.value.why
+    assert "shoulder_pan is continuous, as cos and sin (2 coordinates)" in caught.value.why
     assert "has four joints, not all revolute" in caught.value.why

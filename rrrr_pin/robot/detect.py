@@ -40,8 +40,8 @@ ANGLE_TOL = 1e-3
 """rad: how far from parallel (or perpendicular) detected axes may be (URDFs write pi/2 as 1.5708)."""
 
 _REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
-_KINDS = (("RUB", "continuous (cos, sin)"), ("RevoluteUnbounded", "continuous (cos, sin)"), ("Planar", "planar"),
-          ("P", "prismatic"), ("FreeFlyer", "free-floating"), ("Spherical", "spherical"))
+_KINDS = (("RUB", "continuous, as cos and sin"), ("RevoluteUnbounded", "continuous, as cos and sin"),
+          ("Planar", "planar"), ("P", "prismatic"), ("FreeFlyer", "free-floating"), ("Spherical", "spherical"))
 """What a URDF calls the Pinocchio joint kinds outside the class (by the prefix after ``JointModel``)."""
 
 
@@ -293,7 +293,7 @@ def detect_arm(model: pin.Model, frame: int, *, angle_tol: float = ANGLE_TOL) ->
     names = tuple(model.names[j] for j in joints)
     if len(joints) != 4 or model.nq != 4 or any(k not in _REVOLUTE for k in kinds):
         described = ", ".join(f"{n} ({k.removeprefix('JointModel')})" for n, k in zip(names, kinds, strict=True))
-        odd = [f"{n} is {_kind(k)} with {model.joints[j].nq} coordinates"
+        odd = [f"{n} is {_kind(k)} ({model.joints[j].nq} coordinate{'s' * (model.joints[j].nq != 1)})"
                for j, n, k in zip(joints, names, kinds, strict=True) if k not in _REVOLUTE]
         found = f"{len(joints)} joints" if len(joints) != 4 or not odd else "four joints, not all revolute"
         raise OutsideArmClass("four revolute joints", f"the chain to the tool frame has {found} ({described or 'none'})"
