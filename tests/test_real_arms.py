@@ -387,3 +387,40 @@ def test_the_class_verdict_names_a_two_coordinate_joint():
     assert caught.value.test == "four revolute joints"
     assert "shoulder_pan is continuous, as cos and sin (2 coordinates)" in caught.value.why
     assert "has four joints, not all revolute" in caught.value.why
+
+
+# --- frames that nothing or one joint moves: errors or answers, never an internal error -------------------------
+
+def test_a_frame_that_no_joint_moves_is_a_bad_input(capsys, tmp_path):
+    from rrrr_pin.errors import InvalidInput
+
+    with pytest.raises(InvalidInput, match="nothing moves it"):
+        load(SO100, frame="base")
+    _, urdf = _mesh_package(tmp_path, "elsewhere")
+    with pytest.raises(InvalidInput, match="nothing moves it"):
+        load(urdf, frame="tool", lock={"yaw": 0.0, "pitch": 0.0})
+    code, out, err = run(capsys, "solve", "0.1", "0", "0.1", "--urdf", SO100, "--frame", "base")
+    assert code == 2 and out == "" and err.strip().splitlines()[-1].startswith("error: frame 'base'")
+
+
+def test_newton_solves_a_one_joint_chain(capsys, tmp_path):
+    _, urdf = _mesh_package(tmp_path, "elsewhere")
+    target = file_fk(urdf, {"yaw": 0.5}, "tool")
+    code, out, err = run(capsys, "solve", *target, "--urdf", urdf, "--frame", "tool", "--lock", "pitch=0", "--json")
+    assert code == 0, err
+    q = json.loads(out)["q_rad"]
+    assert len(q) == 1 and np.linalg.norm(file_fk(urdf, {"yaw": q[0]}, "tool") - target) < 1e-9
+    code, out, err = run(capsys, "solve", "0.5", "0.5", "0.5", "--urdf", urdf, "--frame", "tool", "--lock", "pitch=0")
+    assert code == 1 and "internal error" not in err  # off its circle: no solution, said so
+
+
+def test_a_root_link_named_universe_loads(tmp_path):
+    """Pinocchio's own root frame is "universe": a URDF root link of that name shares it, and still loads."""
+    path = tmp_path / "so100_universe.urdf"
+    path.write_text(SO100.read_text().replace('link name="base"', 'link name="universe"')
+                    .replace('parent link="base"', 'parent link="universe"'))
+    robot = load(path, frame="gripper")
+    assert robot.joint_names == SO100_JOINTS
+    target = file_fk(path, dict(zip(SO100_JOINTS, [0.3, 0.5, -0.4, 0.6, 0.0], strict=True)), "gripper")
+    found = solve(robot, target, method="closest")
+    assert np.linalg.norm(file_fk(path, dict(zip(SO100_JOINTS, found.q, strict=True)), "gripper") - target) < 1e-9

@@ -119,6 +119,8 @@ def lm_generic(model, data, frame, target, q, tol, max_iter, damping, lower, upp
     det, tr = 1.0, 0.0  # of the last step's normal matrix: _ill tells a near-singular one
     for it in range(max_iter + 1):
         jac = compute(model, data, q, frame, _LWA)
+        if jac.ndim == 1:  # one degree of freedom: eigenpy gives the (6, 1) Jacobian as a (6,) vector
+            jac = jac.reshape(6, 1)
         x, y, z = placement.translation.tolist()
         ex, ey, ez = tx - x, ty - y, tz - z
         err2 = ex * ex + ey * ey + ez * ez

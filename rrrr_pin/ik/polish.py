@@ -55,7 +55,7 @@ def polish_shell(model, data, frame, target, q, tol2, noise2, lower, upper, step
         return e, float(e @ e)
 
     def jacobian(q):
-        return compute(model, data, q, frame, _LWA)[:3].copy()
+        return compute(model, data, q, frame, _LWA).reshape(6, nv)[:3].copy()  # (6,) when nv = 1 (eigenpy)
 
     q = np.array(q, dtype=float)
     e, err2 = error(q)
@@ -75,7 +75,7 @@ def polish_shell(model, data, frame, target, q, tol2, noise2, lower, upper, step
         for k in range(nv):
             dk = np.zeros(nv)
             dk[k] = _FD_STEP
-            jk = compute(model, data, q + dk if simple else pin.integrate(model, q, dk), frame, _LWA)[:3]
+            jk = compute(model, data, q + dk if simple else pin.integrate(model, q, dk), frame, _LWA).reshape(6, nv)[:3]
             second_e[:, k] = (jk.T @ e - g) / _FD_STEP
             if singular:
                 second_u[:, k] = (jk.T @ u - ju) / _FD_STEP

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..errors import OutsideArmClass
+from ..errors import InvalidInput, OutsideArmClass
 from ..kinematics.planar import ArmGeometry
 
 __all__ = ["ANGLE_TOL", "DetectedArm", "SolverChain", "detect_arm", "chain_joints", "find_frame", "reduced_model",
@@ -115,10 +115,11 @@ def _unique_copy(model: pin.Model) -> tuple[pin.Model, dict[int, str]]:
     """
     copy = model.copy()
     taken = {frame.name for frame in model.frames}
-    keep: dict[str, int] = {}  # name -> the frame that keeps it: the first link of that name, else the first
+    keep: dict[str, int] = {}  # name -> the frame that keeps it: the universe, else the first link, else the first
     for i, frame in enumerate(model.frames):
         first = keep.get(frame.name)
-        if first is None or (frame.type == pin.FrameType.BODY and model.frames[first].type != pin.FrameType.BODY):
+        if first is None or (frame.type == pin.FrameType.BODY and model.frames[first].type != pin.FrameType.BODY
+                             and first != 0):
             keep[frame.name] = i
     for i, frame in enumerate(model.frames):
         if keep[frame.name] != i:
@@ -173,6 +174,9 @@ def reduce_chain(model: pin.Model, frame_name: str, lock: dict[int, float] | Non
     for j, value in lock.items():
         q_ref[model.joints[j].idx_q] = value
     free = [j for j in chain if j not in lock]
+    if not free:
+        raise InvalidInput("frame", frame_name, "has no joint between it and the root that is not locked: nothing "
+                           "moves it; name a frame further along the arm")
     if keep is not None:
         free = free[:keep]
     locked = [j for j in range(1, model.njoints) if j not in free]
