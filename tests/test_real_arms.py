@@ -188,6 +188,10 @@ def test_every_method_and_every_entry_point_keeps_the_held_roll():
     assert recorded.iterates is not None and np.all(recorded.iterates[:, 4] == 0.0)
     for found in solve_all(robot, np.array(targets), method="newton"):
         assert found.q[4] == 0.0
+    for method in ("newton", "closest", "min-norm"):  # the redundancy fixed: a pitch, a branch
+        for fixed in ({"pitch": 0.3}, {"branch": "front,up"}):
+            found = solve(robot, [0.3, 0.1, 0.2], method=method, **fixed)
+            assert found.q[4] == 0.0 and found.residual < 1e-9, (method, fixed)
 
 
 def test_the_cli_says_the_roll_is_held_and_holds_it(capsys):
