@@ -428,3 +428,22 @@ def test_a_root_link_named_universe_loads(tmp_path):
     target = file_fk(path, dict(zip(SO100_JOINTS, [0.3, 0.5, -0.4, 0.6, 0.0], strict=True)), "gripper")
     found = solve(robot, target, method="closest")
     assert np.linalg.norm(file_fk(path, dict(zip(SO100_JOINTS, found.q, strict=True)), "gripper") - target) < 1e-9
+
+
+def test_reduced_model_keeps_the_link_name_and_the_joint_names():
+    from rrrr_pin.robot.detect import reduced_model
+
+    model = pin.buildModelFromUrdf(str(SO100))
+    for locked in ([], [model.getJointId("gripper")], [model.getJointId("wrist_roll"), model.getJointId("gripper")]):
+        reduced = reduced_model(model, locked, pin.neutral(model))
+        names = [frame.name for frame in reduced.frames]
+        assert len(set(names)) == len(names)  # unique, so Pinocchio can reduce it again
+        assert reduced.frames[reduced.getFrameId("gripper")].type == pin.FrameType.BODY
+        assert list(reduced.names) == [n for j, n in enumerate(model.names) if j not in locked]
+        data, full = reduced.createData(), model.createData()
+        pin.framesForwardKinematics(reduced, data, pin.neutral(reduced))
+        pin.framesForwardKinematics(model, full, pin.neutral(model))
+        for name in ("gripper", "jaw"):
+            one = data.oMf[reduced.getFrameId(name, pin.FrameType.BODY)]
+            assert np.allclose(one.homogeneous, full.oMf[model.getFrameId(name, pin.FrameType.BODY)].homogeneous)
+    assert reduced_model(reduced, [], pin.neutral(reduced)).nq == reduced.nq  # and again

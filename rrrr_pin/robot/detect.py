@@ -106,15 +106,18 @@ _RENAMED = " ({kind})"
 
 
 def _unique_copy(model: pin.Model) -> tuple[pin.Model, dict[int, str]]:
-    """A copy of ``model`` whose frame names are unique: (copy, joint index -> its original name).
+    """A copy of ``model`` whose frame names are unique: (copy, joint index -> its original name); or ``model``.
 
     URDFs such as the SO-100's name a link and a joint alike ("gripper"); Pinocchio's
     ``buildReducedModel`` then refuses the model ("Several frames match the filter"). The
     link keeps its name; the other frames of that name (and the joints they belong to, whose
     names Pinocchio looks frames up by) get `` (joint)`` / `` (fixed_joint)`` appended.
     """
-    copy = model.copy()
     taken = {frame.name for frame in model.frames}
+    if len(taken) == model.nframes and all(model.names[f.parentJoint] == f.name for f in model.frames
+                                           if f.type == pin.FrameType.JOINT and f.parentJoint > 0):
+        return model, {}  # nothing to rename (the common case): no copy
+    copy = model.copy()
     keep: dict[str, int] = {}  # name -> the frame that keeps it: the universe, else the first link, else the first
     for i, frame in enumerate(model.frames):
         first = keep.get(frame.name)
