@@ -109,7 +109,7 @@ class Unreachable(RrrrPinError):
     """
 
     def __init__(self, target, distance: float, r_min: float, r_max: float) -> None:
-        self.target = tuple(float(v) for v in target)
+        self.target = tuple(float(v) + 0.0 for v in target)  # + 0.0: no -0.0 in the message
         self.distance = float(distance)
         self.r_min = float(r_min)
         self.r_max = float(r_max)

@@ -19,6 +19,9 @@ import sys
 __all__ = ["main", "build_parser", "COMMANDS", "exit_code"]
 
 COMMANDS = ("urdf", "solve", "fk", "view", "reproduce", "bench", "path")
+DESCRIPTION = ("Position inverse kinematics of 4-DOF RRRR arms on Pinocchio: the paper's arm or any URDF arm. "
+               "Angles on the command line are degrees, lengths metres.")
+"""What ``rrrr-pin --help`` says first (plain text: argparse prints it as it is)."""
 EXIT_INTERRUPTED = 130
 """Exit code of Ctrl-C (SIGINT), as :data:`rrrr_pin.cli.common.EXIT_INTERRUPTED` (here without importing it)."""
 
@@ -30,7 +33,7 @@ def build_parser():
     from .. import __version__
     from . import common
 
-    parser = common.Parser(prog="rrrr-pin", description=__doc__.splitlines()[0])
+    parser = common.Parser(prog="rrrr-pin", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
                         help="print the version (rrrr-pin X.Y.Z) and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=common.Parser)
@@ -113,23 +116,57 @@ def _json_error(wants_json: bool, kind: str, message: str) -> None:
         sys.stdout.flush()
 
 
+def _overview(parser) -> str:
+    """The usage line, the commands with their one-line help, and where to read more (for a bare ``rrrr-pin``)."""
+    import argparse
+
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    rows = [(choice.dest, choice.help or "") for choice in commands._choices_actions]
+    width = max(len(name) for name, _ in rows)
+    lines = [parser.format_usage().rstrip(), "", "commands:"]
+    lines += [f"  {name:<{width}}  {text}" for name, text in rows]
+    lines += ["", "Run 'rrrr-pin COMMAND --help' for a command's options, 'rrrr-pin --help' for this list."]
+    return "\n".join(lines)
+
+
+HEAVY_IMPORTS = {
+    None: ("pinocchio", "rrrr_pin.methods"),
+    "path": ("pinocchio", "rrrr_pin.methods", "rrrr_pin.path"),
+    "reproduce": ("pinocchio", "rrrr_pin.methods", "rrrr_pin.paper.report"),
+}
+"""Modules a command imports before it runs (under :func:`~rrrr_pin.cli.common.exit_at_once_on_sigint`).
+
+A Ctrl-C inside them may be swallowed or turned into another error (numpy's C extension reports
+it as an ImportError), so they are imported where it ends the process at once with 130.
+"""
+
+
 def _run(argv: list[str]) -> int:
+    import importlib
     import warnings
 
+    from . import common
     from .common import exit_at_once_on_sigint
 
-    # A Ctrl-C inside the heavy imports may be swallowed or turned into another error
-    # (numpy's C extension reports it as an ImportError): exit at once there instead.
-    # Nothing has been written yet, so nothing is left half-done.
+    # The parser is standard library only: --version, --help and usage errors never import numpy.
+    parser = build_parser()
+    if not argv:  # a bare `rrrr-pin`: the usage and one line per command on stdout, then the one error line
+        print(_overview(parser))
+        raise common.UsageError("rrrr-pin: a COMMAND is required (the commands are listed above)")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        args = parser.parse_args(argv)
+    # A Ctrl-C inside the heavy imports may be swallowed or turned into another error: exit at once
+    # there instead (HEAVY_IMPORTS). Nothing has been written yet, so nothing is left half-done.
     with exit_at_once_on_sigint():
         import numpy as np
 
-        parser = build_parser()
+        for module in HEAVY_IMPORTS.get(args.command, HEAVY_IMPORTS[None]):
+            importlib.import_module(module)
     # Every answer is checked by FK and validated: numpy's overflow/invalid warnings for
     # absurd inputs (1e308) would only add lines to the one-line error contract.
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        args = parser.parse_args(argv)
         code = int(args.func(args) or 0)
     sys.stdout.flush()  # a stdout that cannot be written fails here, inside the error handling
     return code

@@ -22,6 +22,7 @@ import sys
 
 from ..errors import InvalidInput, RrrrPinError
 from .batch_read import BatchFile
+from .common import no_negative_zero, num
 
 __all__ = ["result_json", "run_stream", "PIECE"]
 
@@ -71,8 +72,8 @@ class _Writer:
 
         q_deg = np.degrees(q)
         if not self.as_json:
-            return map("%d: %g %g %g -> %.6f %.6f %.6f %.6f deg (ok, err %.1e m)".__mod__,
-                       zip(lines, *targets.T.tolist(), *q_deg.T.tolist(), residual.tolist()))
+            return map(no_negative_zero, map("%d: %g %g %g -> %.6f %.6f %.6f %.6f deg (ok, err %.1e m)".__mod__,
+                       zip(lines, *targets.T.tolist(), *q_deg.T.tolist(), residual.tolist())))
         name = json.dumps(method)
         shoulder = [BRANCHES[b].shoulder for b in range(4)]
         elbow = [BRANCHES[b].elbow for b in range(4)]
@@ -90,8 +91,8 @@ class _Writer:
             obj["line"] = line
             out.append(json.dumps(obj, allow_nan=False))
         else:
-            q = " ".join(f"{v:.6f}" for v in result.q_deg)
-            out.append(f"{line}: {' '.join(f'{v:g}' for v in result.target)} -> {q} deg "
+            q = " ".join(num(v, ".6f") for v in result.q_deg)
+            out.append(f"{line}: {' '.join(num(v, 'g') for v in result.target)} -> {q} deg "
                        f"({'ok' if ok else result.status.value}, err {result.position_error:.1e} m)")
         if not ok:
             err.append(f"error: line {line}: {result.method} did not solve the target ({result.status.value})")

@@ -49,6 +49,10 @@ __all__ = [
     "MAX_PATH_STEPS",
     "MAX_SAMPLES",
     "MAX_BATCH_ROWS",
+    "METHOD_NAMES",
+    "ITERATIVE_METHODS",
+    "num",
+    "no_negative_zero",
 ]
 
 EXIT_OK = 0
@@ -70,6 +74,38 @@ MAX_SAMPLES = 10_000_000
 """The most workspace samples ``reproduce --samples`` takes."""
 MAX_BATCH_ROWS = 10_000_000
 """The most data rows ``solve --batch FILE`` reads; a longer file is refused (exit 2)."""
+
+
+METHOD_NAMES = ("newton", "paper", "geometric", "closest", "min-norm")
+"""The ``--method`` choices: :data:`rrrr_pin.methods.METHODS`, spelled here so that the parser (and
+``--help``) needs neither numpy nor Pinocchio (a test holds the two equal)."""
+ITERATIVE_METHODS = ("newton", "paper")
+"""The methods with iterates (``view --animate``): those of :data:`rrrr_pin.methods.REGISTRY` marked iterative."""
+
+_NEGATIVE_ZERO = re.compile(r"(?<![\w.+-])-(?=0(?:\.0*)?(?:e[-+]?\d+)?(?![\w.]))", re.IGNORECASE)
+"""The sign of a printed number whose digits are all 0 (``-0``, ``-0.0000``, ``-0.0e+00``): not an exponent's sign."""
+
+
+def no_negative_zero(text: str) -> str:
+    """``text`` with the minus sign dropped from every number that printed as zero (``-0.0000`` -> ``0.0000``).
+
+    A value that rounds to zero at the printed precision is zero to the reader; ``-1e-05`` keeps its sign.
+    """
+    return _NEGATIVE_ZERO.sub("", text) if "-0" in text else text
+
+
+def num(value, spec: str = "") -> str:
+    """``format(value, spec)`` without the sign of a value that rounds to zero (the width is kept)."""
+    text = format(value, spec)
+    cleaned = no_negative_zero(text)
+    if cleaned == text:
+        return text
+    width = _WIDTH.match(spec).group(1)
+    return cleaned.rjust(int(width)) if width else cleaned
+
+
+_WIDTH = re.compile(r"(?:.?[<>=^])?[-+ ]?z?#?0?(\d*)")
+"""The width of a format spec (``10`` of ``10.4f``), or ''."""
 
 
 class Terminated(BaseException):  # noqa: N818 - like KeyboardInterrupt, not an error

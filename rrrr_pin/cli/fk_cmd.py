@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from .common import finite_float, print_json
+from .common import finite_float, num, print_json
 from .robot_args import add_robot_options, robot_from_args
 
 __all__ = ["register", "run"]
@@ -51,9 +51,10 @@ def run(args) -> int:
                     "position": tool.tolist(), "joints": [{"name": n, "position": p.tolist()} for n, p in joints],
                     "eq1_position": None if closed is None else closed.tolist(), "eq1_difference": difference})
         return 0
-    lines = [f"{'tool [m]':16s}{' '.join(f'{v:12.6f}' for v in tool)}   (frame {robot.frame_name!r})"]
-    lines += [f"{name:16s}{' '.join(f'{v:12.6f}' for v in p)}" for name, p in joints]
+    lines = [f"{'tool [m]':16s}{' '.join(num(v, '12.6f') for v in tool)}   (frame {robot.frame_name!r})"]
+    lines += [f"{name:16s}{' '.join(num(v, '12.6f') for v in p)}" for name, p in joints]
     if closed is not None:
-        lines.append(f"{'eq. 1 [m]':16s}{' '.join(f'{v:12.6f}' for v in closed)}   (|difference| {difference:.2e} m)")
+        values = " ".join(num(v, "12.6f") for v in closed)
+        lines.append(f"{'eq. 1 [m]':16s}{values}   (|difference| {difference:.2e} m)")
     print("\n".join(lines))
     return 0

@@ -31,6 +31,7 @@ from .common import (
     ascii_float,
     check_distinct_outputs,
     finite_float,
+    no_negative_zero,
     output_file,
     positive_float,
     tcp_port,
@@ -48,14 +49,26 @@ DEFAULT_STEPS = 100
 _steps = whole_number(2, meaning="points on the path", maximum=MAX_PATH_STEPS)
 
 
-def _common_options() -> Parser:
-    from ..path.result import DEFAULT_MAX_JOINT_STEP, DEFAULT_PITCH_POLICY, PITCH_POLICIES
-    from ..path.timing import DEFAULT_ACCEL_TIME, DEFAULT_VMAX
+# Spelled here so that the parser and --help need neither numpy nor Pinocchio; tests hold them equal to
+# rrrr_pin.path.result (PITCH_POLICIES, DEFAULT_PITCH_POLICY, DEFAULT_MAX_JOINT_STEP) and rrrr_pin.path.timing.
+PITCH_POLICIES = ("smooth", "min-motion", "constant")
+"""The ``--pitch-policy`` choices (:data:`rrrr_pin.path.result.PITCH_POLICIES`)."""
+DEFAULT_PITCH_POLICY = "smooth"
+"""The default ``--pitch-policy`` (:data:`rrrr_pin.path.result.DEFAULT_PITCH_POLICY`)."""
+DEFAULT_MAX_JOINT_STEP_DEG = 10.0
+"""[deg] the default ``--max-joint-step`` (:data:`rrrr_pin.path.result.DEFAULT_MAX_JOINT_STEP` in degrees)."""
+DEFAULT_VMAX_DEG = 90.0
+"""[deg/s] a joint's velocity limit where none is given (:data:`rrrr_pin.path.timing.DEFAULT_VMAX`)."""
+DEFAULT_ACCEL_TIME = 0.5
+"""[s] the default ``--amax`` reaches vmax in this time (:data:`rrrr_pin.path.timing.DEFAULT_ACCEL_TIME`)."""
 
+
+def _common_options() -> Parser:
     common = Parser(add_help=False)
     add_robot_options(common)
     common.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
-                        help="guess for the first point, degrees (default: the paper's -30 0 -30 60)")
+                        help="guess for the first point, degrees (default: the paper's -30 0 -30 60; a URDF "
+                             "arm: its neutral configuration inside the limits)")
     common.add_argument("--pitch-policy", choices=PITCH_POLICIES, default=DEFAULT_PITCH_POLICY,
                         help="smooth: one pitch profile optimised over the whole path, away from the straight "
                              "or folded elbow (a singular passage the path forces is a 'singular' break); "
@@ -66,8 +79,9 @@ def _common_options() -> Parser:
     common.add_argument("--pitch", type=finite_float, metavar="DEG",
                         help="constant policy: the pitch to hold, degrees (default: the first point's)")
     common.add_argument("--max-joint-step", type=positive_float, metavar="DEG",
-                        default=math.degrees(DEFAULT_MAX_JOINT_STEP),
-                        help="a joint step above this many degrees is reported as a jump (default 10)")
+                        default=DEFAULT_MAX_JOINT_STEP_DEG,
+                        help=f"a joint step above this many degrees is reported as a jump "
+                             f"(default {DEFAULT_MAX_JOINT_STEP_DEG:g})")
     common.add_argument("--no-check", action="store_true", help="skip the Newton cross-check of every point")
     common.add_argument("--time", action="store_true",
                         help="time-parametrise the joint path (toppra, time-optimal, from rest to rest) within "
@@ -75,7 +89,7 @@ def _common_options() -> Parser:
     common.add_argument("--vmax", nargs="+", type=positive_float, metavar="DEG_PER_S",
                         help="with --time: joint velocity limit, deg/s, one for all joints or one per joint "
                              f"(default: the URDF's velocity limits, 360 for a generated arm; where none, "
-                             f"{math.degrees(DEFAULT_VMAX):g})")
+                             f"{DEFAULT_VMAX_DEG:g})")
     common.add_argument("--amax", nargs="+", type=positive_float, metavar="DEG_PER_S2",
                         help="with --time: joint acceleration limit, deg/s^2, one for all joints or one per joint "
                              f"(default: vmax / {DEFAULT_ACCEL_TIME:g} s, full speed in {DEFAULT_ACCEL_TIME:g} s)")
@@ -300,7 +314,7 @@ def _human(solution, check, breaks, timed=None) -> str:
                          "(the joint path has kinks): not time-optimal")
     lines.append(f"breaks          {len(breaks) or 'none'}")
     lines += [f"  [{b.kind}] {b.message}" for b in breaks]
-    return "\n".join(lines)
+    return no_negative_zero("\n".join(lines))
 
 
 def _check_outputs(args) -> None:

@@ -26,12 +26,12 @@ from .common import MAX_SAMPLES, output_file, positive_int, same_file, seed_int,
 __all__ = ["register", "run", "DEFAULT_OUT"]
 
 DEFAULT_OUT = "reproduction"
+MARKERS = ("<!-- reproduce:begin -->", "<!-- reproduce:end -->")
+""":data:`rrrr_pin.paper.report.MARKERS`, spelled here so that the parser needs no numpy (a test holds them equal)."""
 
 
 def register(sub) -> None:
     """Add the ``reproduce`` sub-command."""
-    from ..paper.report import MARKERS
-
     parser = sub.add_parser(
         "reproduce", help="reproduce the paper's Tables 2-3, show what it got wrong, draw figures"
     )

@@ -12,15 +12,24 @@ from __future__ import annotations
 
 import math
 import sys
+from typing import TYPE_CHECKING
 
 from ..errors import InvalidInput
-from ..ik.result import IKResult
-from ..methods import METHODS, solve
 from .batch_stream import result_json, run_stream
-from .common import MAX_BATCH_ROWS, finite_float, positive_float, positive_int, print_json
+from .common import MAX_BATCH_ROWS, METHOD_NAMES, finite_float, num, positive_float, positive_int, print_json
 from .robot_args import add_robot_options, limits_from_args, robot_from_args, robot_notes
 
+if TYPE_CHECKING:
+    from ..ik.result import IKResult
+
 __all__ = ["register", "run"]
+
+
+def solve(robot, target, **options) -> IKResult:
+    """:func:`rrrr_pin.methods.solve`, imported on first use (the parser and ``--help`` need no numpy)."""
+    from ..methods import solve as solve_target
+
+    return solve_target(robot, target, **options)
 
 
 def register(sub) -> None:
@@ -29,7 +38,7 @@ def register(sub) -> None:
     parser.add_argument("xyz", nargs="*", type=finite_float, metavar="X Y Z", help="target position [m]")
     parser.add_argument("--batch", metavar="FILE",
                         help="CSV with header x,y,z (and optionally q1,q2,q3,q4 guesses in degrees); '-' = stdin")
-    parser.add_argument("--method", choices=METHODS, default="newton", help="IK method (default: newton)")
+    parser.add_argument("--method", choices=METHOD_NAMES, default="newton", help="IK method (default: newton)")
     parser.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
                         help="initial guess in degrees (default: the paper's -30 0 -30 60; a URDF arm: "
                              "its neutral configuration inside the limits)")
@@ -47,7 +56,8 @@ def register(sub) -> None:
                              "it is on the branch, else starts from the branch's member nearest the guess")
     add_robot_options(parser)
     parser.add_argument("--tol", type=positive_float,
-                        help="newton: position tolerance in metres (default 1e-10); "
+                        help="newton: position tolerance in metres (default 1e-10 for an arm of 1-10 m such as the "
+                             "paper's, else scaled with the arm's size); "
                              "paper: step tolerance in degrees (default 1e-6)")
     parser.add_argument("--max-iter", type=positive_int,
                         help="iteration cap (paper: 100000; newton: 100 per attempt, with up to 4 restarts "
@@ -79,10 +89,10 @@ def _solve_one(robot, args, target, guess_deg) -> IKResult:
 
 
 def _human(result: IKResult) -> str:
-    q = " ".join(f"{v:10.4f}" for v in result.q_deg)
+    q = " ".join(num(v, "10.4f") for v in result.q_deg)
     lines = [
         f"method          {result.method}",
-        f"target [m]      {' '.join(f'{v:g}' for v in result.target)}",
+        f"target [m]      {' '.join(num(v, 'g') for v in result.target)}",
         f"q [deg]         {q}",
         f"|q| [deg]       {math.sqrt(sum(v * v for v in result.q_deg)):.2f}",
         f"converged       {result.converged} ({result.status.value})",
@@ -94,7 +104,7 @@ def _human(result: IKResult) -> str:
         lines.append(f"abs_err         {result.abs_err:.4e} deg (last step norm)")
     if result.branch is not None:
         lines.append(f"branch          shoulder {result.branch.shoulder}, elbow {result.branch.elbow}; "
-                     f"pitch {math.degrees(result.pitch):.4f} deg")
+                     f"pitch {num(math.degrees(result.pitch), '.4f')} deg")
         lines.append(f"validated       {result.validated} (closed-form family at that branch and pitch)")
     return "\n".join(lines)
 

@@ -18,7 +18,7 @@ import sys
 
 from ..errors import InvalidInput
 from ..io import check_output_path, write_atomic
-from .common import UsageError, finite_float, guarded_import, output_file
+from .common import UsageError, finite_float, guarded_import, num, output_file
 from .robot_args import add_robot_options, links_from_args, robot_from_args
 
 MAX_VELOCITY = 1e6
@@ -89,12 +89,12 @@ def geometry_table(robot) -> str:
     lengths = (None, g.a2, g.a3, g.a4)
     for k, name in enumerate(arm.names):
         length = "-" if lengths[k] is None else f"{lengths[k]:.6g}"
-        lines.append(f"{name:16s} {g.signs[k]:+5.0f} {math.degrees(g.offsets[k]):11.4f} {length:>10s} "
-                     f"{math.degrees(arm.lower[k]):12.4f} {math.degrees(arm.upper[k]):12.4f}")
+        lines.append(f"{name:16s} {g.signs[k]:+5.0f} {num(math.degrees(g.offsets[k]), '11.4f')} {length:>10s} "
+                     f"{num(math.degrees(arm.lower[k]), '12.4f')} {num(math.degrees(arm.upper[k]), '12.4f')}")
     for name in robot.held:
         lines.append(f"{name:16s} held at neutral for the closed forms")
     for name, value in robot.locked.items():
-        lines.append(f"{name:16s} locked at {value:g}")
+        lines.append(f"{name:16s} locked at {num(value, 'g')}")
     return "\n".join(lines) + "\n"
 
 

@@ -10,20 +10,27 @@ from __future__ import annotations
 
 import math
 import sys
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..errors import InvalidInput, NoSolution
-from ..ik.result import IKResult
 from ..io import check_output_path, write_atomic
-from ..methods import METHODS, REGISTRY, solve
-from .common import UsageError, finite_float, output_file, tcp_port, wait_for_stop
+from .common import ITERATIVE_METHODS, METHOD_NAMES, UsageError, finite_float, num, output_file, tcp_port, wait_for_stop
 from .robot_args import add_robot_options, limits_from_args, robot_from_args, robot_notes
+
+if TYPE_CHECKING:
+    from ..ik.result import IKResult
 
 __all__ = ["register", "run", "scene_for", "panel_rows"]
 
 DEFAULT_PORT = 7000
-ITERATIVE = tuple(name for name, method in REGISTRY.items() if method.iterative)
+ITERATIVE = ITERATIVE_METHODS
+
+
+def solve(robot, target, **options) -> IKResult:
+    """:func:`rrrr_pin.methods.solve`, imported on first use (the parser and ``--help`` need no numpy)."""
+    from ..methods import solve as solve_target
+
+    return solve_target(robot, target, **options)
 
 
 def register(sub) -> None:
@@ -31,9 +38,10 @@ def register(sub) -> None:
     parser = sub.add_parser("view", help="show a solve in meshcat (live on 127.0.0.1, or --html FILE)")
     for axis in "xyz":
         parser.add_argument(axis, type=finite_float, metavar=axis.upper(), help=f"target {axis} [m]")
-    parser.add_argument("--method", choices=METHODS, default="newton", help="IK method (default: newton)")
+    parser.add_argument("--method", choices=METHOD_NAMES, default="newton", help="IK method (default: newton)")
     parser.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
-                        help="initial guess in degrees (default: the paper's -30 0 -30 60)")
+                        help="initial guess in degrees (default: the paper's -30 0 -30 60; a URDF arm: "
+                             "its neutral configuration inside the limits)")
     add_robot_options(parser)
     parser.add_argument("--all-branches", action="store_true",
                         help="also show the closest solution on each of the four branches, as ghosts")
@@ -60,12 +68,14 @@ def _label(result: IKResult) -> str:
 
 def panel_rows(result: IKResult) -> tuple[tuple[str, str], ...]:
     """The viewer panel's rows for a solve: method, target [m], q [deg], position error [m], branch, pitch [deg]."""
-    target = ", ".join(f"{v:.4g}" for v in result.target)
+    import numpy as np
+
+    target = ", ".join(num(v, ".4g") for v in result.target)
     rows = [("method", result.method), ("target", f"({target}) m"),
-            ("q", " ".join(f"{v:.3f}" for v in np.degrees(result.q)) + " deg"),
+            ("q", " ".join(num(v, ".3f") for v in np.degrees(result.q)) + " deg"),
             ("position error", f"{result.position_error:.3g} m"),
             ("branch", "-" if result.branch is None else str(result.branch)),
-            ("pitch", "-" if result.pitch is None else f"{math.degrees(result.pitch):.3f} deg"),
+            ("pitch", "-" if result.pitch is None else f"{num(math.degrees(result.pitch), '.3f')} deg"),
             ("status", _why(result))]
     if result.iterations is not None:
         rows.append(("iterations", str(result.iterations)))
@@ -74,6 +84,8 @@ def panel_rows(result: IKResult) -> tuple[tuple[str, str], ...]:
 
 def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: bool = False, loop: bool = True):
     """The :class:`~rrrr_pin.viz.Scene` of a solve: the answer, the target, ghosts, iterates, the panel's rows."""
+    import numpy as np
+
     from ..ik import family
     from ..ik.family.arms import to_robot_q
     from ..viz.spec import Arm, Scene
@@ -104,6 +116,8 @@ def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: b
 
 def run(args) -> int:
     """Solve, then export or serve the scene; 0 on success."""
+    import numpy as np
+
     from ..viz.scene import export_html, serve
 
     if args.once and not args.animate:
@@ -121,7 +135,7 @@ def run(args) -> int:
         result = solve(robot, (args.x, args.y, args.z), method=args.method, guess=guess, record=args.animate,
                        respect_limits=limits if args.method in ("newton", "closest", "min-norm") else None)
     scene = scene_for(robot, result, all_branches=args.all_branches, animate=args.animate, loop=not args.once)
-    q_deg = " ".join(f"{v:.6g}" for v in np.degrees(result.q))
+    q_deg = " ".join(num(v, ".6g") for v in np.degrees(result.q))
     summary = f"{_label(result)}: q = [{q_deg}] deg, position error {result.position_error:.3g} m"
     if args.html:
         write_atomic(args.html, export_html(robot, scene))

@@ -1,0 +1,178 @@
+"""First impressions and the contract (issue 24): cheap --help/--version, a bare command, plain help texts,
+no negative zeros, picklable errors and robots, read-only results, typed load() errors, batch streams.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import subprocess
+import sys
+
+import pytest
+
+from rrrr_pin.cli import main
+
+HEAVY = ("numpy", "pinocchio")
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _imported_after(argv: list[str]) -> dict:
+    """Run ``main(argv)`` in a fresh interpreter: its exit code and which of numpy/pinocchio it imported."""
+    code = (
+        "import contextlib, io, json, sys\n"
+        "from rrrr_pin.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):\n"
+        f"    code = main({argv!r})\n"
+        f"print(json.dumps({{'code': code, 'heavy': sorted(m for m in {HEAVY!r} if m in sys.modules)}}))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+# ------------------------------------------------------------------------------------------- A1 start-up
+
+
+@pytest.mark.parametrize("argv, code", [
+    (["--version"], 0), (["--help"], 0), ([], 2), (["solve", "--help"], 0), (["path", "line", "--help"], 0),
+    (["view", "--help"], 0), (["reproduce", "--help"], 0), (["fly"], 2), (["solve", "1", "2", "3", "--tol", "-1"], 2),
+])
+def test_help_version_and_usage_errors_import_neither_numpy_nor_pinocchio(argv, code):
+    assert _imported_after(argv) == {"code": code, "heavy": []}
+
+
+def test_the_program_itself_starts_without_numpy():
+    done = subprocess.run([sys.executable, "-X", "importtime", "-m", "rrrr_pin", "--version"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.startswith("rrrr-pin ")
+    imported = {line.split("|")[-1].strip().split(".")[0] for line in done.stderr.splitlines() if "|" in line}
+    assert "rrrr_pin" in imported  # the import log is the one of this program
+    assert not imported & set(HEAVY)
+
+
+def test_a_command_still_imports_what_it_needs():
+    assert _imported_after(["solve", "1.5", "-1", "2.5"]) == {"code": 0, "heavy": list(HEAVY)}
+
+
+def test_the_cli_spellings_of_library_constants_are_the_library_s():
+    from rrrr_pin.cli import common, path_cmd, reproduce_cmd
+    from rrrr_pin.methods import METHODS, REGISTRY
+    from rrrr_pin.paper.report import MARKERS
+    from rrrr_pin.path import result, timing
+
+    assert common.METHOD_NAMES == METHODS
+    assert common.ITERATIVE_METHODS == tuple(name for name, m in REGISTRY.items() if m.iterative)
+    assert reproduce_cmd.MARKERS == MARKERS
+    assert path_cmd.PITCH_POLICIES == result.PITCH_POLICIES
+    assert path_cmd.DEFAULT_PITCH_POLICY == result.DEFAULT_PITCH_POLICY
+    assert math.radians(path_cmd.DEFAULT_MAX_JOINT_STEP_DEG) == result.DEFAULT_MAX_JOINT_STEP
+    assert math.radians(path_cmd.DEFAULT_VMAX_DEG) == timing.DEFAULT_VMAX
+    assert path_cmd.DEFAULT_ACCEL_TIME == timing.DEFAULT_ACCEL_TIME
+
+
+# ------------------------------------------------------------------------------------------- A2 bare command
+
+
+def test_a_bare_command_lists_every_command_with_its_line(capsys):
+    from rrrr_pin.cli import COMMANDS
+
+    code, out, err = run(capsys)
+    assert code == 2
+    assert out.startswith("usage: rrrr-pin")
+    listed = {m.group(1): m.group(2) for m in re.finditer(r"^  (\S+) +(\S.*)$", out, re.MULTILINE)}
+    assert set(listed) == set(COMMANDS)
+    assert "forward kinematics" in listed["fk"] and "Cartesian path" in listed["path"]
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "COMMAND" in lines[0]
+
+
+# ------------------------------------------------------------------------------------------- A3 help texts
+
+
+def _every_help(capsys) -> dict[str, str]:
+    texts = {}
+    for argv in ([], ["solve"], ["fk"], ["urdf"], ["view"], ["reproduce"], ["bench"], ["path"],
+                 ["path", "line"], ["path", "circle"], ["path", "csv"]):
+        code, out, err = run(capsys, *argv, "--help")
+        assert code == 0, err
+        texts[" ".join(argv) or "rrrr-pin"] = out
+    return texts
+
+
+def test_help_has_no_rest_markup(capsys):
+    for name, text in _every_help(capsys).items():
+        assert "``" not in text, name
+        assert not re.search(r":(func|class|data|mod|meth|attr):", text), name
+
+
+def test_help_states_the_urdf_arm_s_default_guess(capsys):
+    for name, text in _every_help(capsys).items():
+        flat = " ".join(text.split())
+        if "the paper's -30 0 -30 60" in flat:
+            assert "a URDF arm: its neutral configuration inside the limits" in flat, name
+
+
+def test_the_default_guess_of_a_urdf_arm_is_its_neutral_configuration_inside_the_limits(capsys):
+    """What the help says of the default --guess is what the CLI does on a URDF arm."""
+    import numpy as np
+    import pinocchio as pin
+    from arms import OPEN_MANIPULATOR_X
+
+    from rrrr_pin.robot.model import load
+
+    urdf, frame = str(OPEN_MANIPULATOR_X), "end_effector_link"
+    robot = load(urdf=urdf, frame=frame)
+    assert robot.links is None and robot.model.nq == 4  # a URDF arm, not the paper's
+    model = robot.model
+    neutral = np.clip(pin.neutral(model), model.lowerPositionLimit, model.upperPositionLimit)
+    q = neutral + 0.3 * (model.upperPositionLimit - neutral)
+    pin.framesForwardKinematics(model, robot.data, q)
+    target = [f"{v:.12g}" for v in robot.data.oMf[robot.frame_id].translation]
+    code, default, err = run(capsys, "solve", "--urdf", urdf, "--frame", frame, *target, "--json")
+    assert code == 0, err
+    code, given, err = run(capsys, "solve", "--urdf", urdf, "--frame", frame, *target, "--json",
+                           "--guess", *(repr(v) for v in np.degrees(neutral).tolist()))
+    assert code == 0, err
+    assert json.loads(default)["q_rad"] == json.loads(given)["q_rad"]
+
+
+# ------------------------------------------------------------------------------------------- A4 no -0
+
+
+NEGATIVE_ZERO = re.compile(r"(?<![\w.])-0(\.0+)?(?![\d.])")
+
+
+@pytest.mark.parametrize("argv", [
+    ("solve", "1.5", "-0", "2.5"),
+    ("solve", "1.5", "-1e-12", "2.5", "--method", "closest"),
+    ("fk", "--", "-1e-9", "0", "0", "0"),
+])
+def test_no_negative_zero_is_printed(capsys, argv):
+    code, out, err = run(capsys, *argv)
+    assert code == 0, err
+    assert not NEGATIVE_ZERO.search(out), out
+
+
+def test_no_negative_zero_in_a_batch(capsys, tmp_path):
+    batch = tmp_path / "b.csv"
+    batch.write_text("x,y,z\n1.5,-1e-12,2.5\n1.5,-0,2.5\n")
+    for method in ("newton", "closest"):
+        code, out, err = run(capsys, "solve", "--batch", str(batch), "--method", method)
+        assert code == 0, err
+        assert out.count("(ok,") == 2 and not NEGATIVE_ZERO.search(out), out
+
+
+def test_num_drops_only_the_sign_of_a_printed_zero():
+    from rrrr_pin.cli.common import no_negative_zero, num
+
+    assert num(-0.0, "10.4f") == "    0.0000" and num(-1e-9, ".6f") == "0.000000" and num(-0.0, "g") == "0"
+    assert num(-1e-5, ".1e") == "-1.0e-05" and num(-0.5, ".4f") == "-0.5000" and num(-1e-5, "g") == "-1e-05"
+    assert num(float("-inf"), "g") == "-inf" and num(-10.0, ".0f") == "-10"
+    assert no_negative_zero("[-0.000, 1e-05, -0.001, -0.0e+00, run-0]") == "[0.000, 1e-05, -0.001, 0.0e+00, run-0]"
