@@ -38,8 +38,23 @@ def shorten(text: str, limit: int = TEXT_LIMIT) -> str:
     return f"{text[:head]}...{text[-8:]} ({len(text)} characters)"
 
 
+def _rebuilt(cls: type, args: tuple, state: dict) -> RrrrPinError:
+    """An error of class ``cls`` with ``args`` and attributes ``state``, without calling its ``__init__``."""
+    exc = cls.__new__(cls, *args)
+    exc.args = args
+    exc.__dict__.update(state)
+    return exc
+
+
 class RrrrPinError(Exception):
-    """Base class of every error raised by rrrr-pin."""
+    """Base class of every error raised by rrrr-pin.
+
+    Every one pickles (to a process pool and back) with its type, message and attributes: the
+    constructors take the data, not the message, so unpickling restores them instead of calling ``__init__``.
+    """
+
+    def __reduce__(self):
+        return _rebuilt, (type(self), self.args, dict(self.__dict__))
 
 
 class InvalidInput(RrrrPinError, ValueError):

@@ -176,3 +176,195 @@ def test_num_drops_only_the_sign_of_a_printed_zero():
     assert num(-1e-5, ".1e") == "-1.0e-05" and num(-0.5, ".4f") == "-0.5000" and num(-1e-5, "g") == "-1e-05"
     assert num(float("-inf"), "g") == "-inf" and num(-10.0, ".0f") == "-10"
     assert no_negative_zero("[-0.000, 1e-05, -0.001, -0.0e+00, run-0]") == "[0.000, 1e-05, -0.001, 0.0e+00, run-0]"
+
+
+# ------------------------------------------------------------------------------------------- B1 errors pickle
+
+
+def _every_error():
+    import numpy as np
+
+    from rrrr_pin import errors
+
+    return [
+        errors.RrrrPinError("plain message"),
+        errors.InvalidInput("target", [float("nan"), 0.0, 1.0], "has NaN or infinite entries"),
+        errors.InvalidLinkLengths("link length a4", 0.0, "must be > 0 m"),
+        errors.InvalidURDF("/tmp/arm.urdf", "is not well-formed XML"),
+        errors.OutsideArmClass("parallel pitch axes", "joint 3's axis (j3) is 0.31 rad from joint 2's"),
+        errors.UnknownFrame("tool", ["universe", "root", "endpoint"]),
+        errors.Unreachable([3.0, -0.0, 2.0], 3.0, 0.0, 2.5),
+        errors.NoSolution("branch back/down has no member", target=np.array([1.0, 2.0, 3.0]), pitch=0.25),
+        errors.NotConverged("did not converge", result={"residual": 1e-3}),
+        errors.ViewerError("port 7000 is busy"),
+    ]
+
+
+def test_the_catalogue_holds_every_error_class():
+    from rrrr_pin import errors
+
+    assert {type(e).__name__ for e in _every_error()} == set(errors.__all__)
+
+
+@pytest.mark.parametrize("exc", _every_error(), ids=lambda e: type(e).__name__)
+def test_every_error_survives_pickling_with_its_message_and_data(exc):
+    import copy
+    import pickle
+
+    for copied in (pickle.loads(pickle.dumps(exc)), copy.deepcopy(exc), copy.copy(exc)):
+        assert type(copied) is type(exc)
+        assert str(copied) == str(exc) and copied.args == exc.args
+        assert copied.__dict__.keys() == exc.__dict__.keys()
+        for name, value in exc.__dict__.items():
+            assert repr(getattr(copied, name)) == repr(value), name
+
+
+def test_a_pickled_error_crosses_a_process_pool():
+    from concurrent.futures import ProcessPoolExecutor
+
+    from rrrr_pin.errors import InvalidInput
+
+    with ProcessPoolExecutor(max_workers=1) as pool:
+        future = pool.submit(_raise_invalid, "target")
+        with pytest.raises(InvalidInput) as info:
+            future.result(timeout=60)
+    assert info.value.what == "target" and info.value.value == [1, 2] and "target [1, 2]" in str(info.value)
+
+
+def _raise_invalid(what):
+    from rrrr_pin.errors import InvalidInput
+
+    raise InvalidInput(what, [1, 2], "must be 3 numbers")
+
+
+# ------------------------------------------------------------------------------------------- B2 read-only q
+
+
+def test_a_result_s_answer_cannot_be_changed():
+    import numpy as np
+
+    from rrrr_pin.methods import solve
+    from rrrr_pin.robot.model import load
+
+    robot = load()
+    for method in ("newton", "paper", "geometric", "closest", "min-norm"):
+        result = solve(robot, [1.5, -1.0, 2.5], method=method)
+        before = result.q.copy()
+        with pytest.raises(ValueError):
+            result.q[0] = 1.0
+        assert np.array_equal(result.q, before), method
+    recorded = solve(robot, [1.5, -1.0, 2.5], record=True)
+    with pytest.raises(ValueError):
+        recorded.iterates[0, 0] = 1.0
+
+
+def test_a_result_does_not_freeze_or_share_the_caller_s_array():
+    import numpy as np
+
+    from rrrr_pin.ik.result import IKBatchResult, IKResult, Status
+
+    mine = np.array([0.1, 0.2, 0.3, 0.4])
+    result = IKResult(q=mine, status=Status.CONVERGED, iterations=1, residual=0.0)
+    mine[0] = 9.0  # still mine to change, and the result keeps its own answer
+    assert result.q[0] == 0.1 and not result.q.flags.writeable
+    evolved = result.evolve(q=mine)
+    mine[1] = 9.0
+    assert evolved.q.tolist() == [9.0, 0.2, 0.3, 0.4] and not evolved.q.flags.writeable
+    rows = np.zeros((2, 4))
+    batch = IKBatchResult(q=rows, status=np.array([Status.CONVERGED] * 2, dtype=object), iterations=np.ones(2, int),
+                          residual=np.zeros(2), branch=np.zeros(2, int), pitch=np.zeros(2), errors=(None, None))
+    rows[0, 0] = 5.0
+    assert batch.q[0, 0] == 0.0
+    for name in ("q", "status", "iterations", "residual", "branch", "pitch"):
+        assert not getattr(batch, name).flags.writeable, name
+
+
+def test_solve_all_rows_are_read_only_and_independent():
+    from rrrr_pin.methods import solve_all
+    from rrrr_pin.robot.model import load
+
+    rows = solve_all(load(), [[1.5, -1.0, 2.5], [1.0, 1.0, 2.0]])
+    assert all(not r.q.flags.writeable for r in rows)
+    assert rows[0].q.base is None  # not a view of a batch array that could change under it
+
+
+# ------------------------------------------------------------------------------------------- B3 load() checks
+
+
+@pytest.mark.parametrize("options, needle", [
+    ({"lock": {"universe": 0.0}}, "'universe'"),
+    ({"lock": {"no_such_joint": 0.0}}, "'no_such_joint'"),
+    ({"lock": "j2=0"}, "'j2=0'"),
+    ({"lock": [("joint1", 0.0)]}, "[('joint1', 0.0)]"),
+    ({"frame": 5}, "frame 5"),
+    ({"package_dirs": 5}, "package_dirs 5"),
+    ({"package_dirs": [5]}, "package dir 5"),
+])
+def test_load_refuses_bad_options_with_a_typed_error_naming_them(options, needle):
+    from arms import OPEN_MANIPULATOR_X
+
+    from rrrr_pin.errors import InvalidInput
+    from rrrr_pin.robot.model import load
+
+    options = {"frame": "end_effector_link", **options}
+    with pytest.raises(InvalidInput) as info:
+        load(urdf=OPEN_MANIPULATOR_X, **options)
+    assert needle in str(info.value)
+
+
+def test_load_takes_one_package_dir_or_several(tmp_path):
+    from arms import OPEN_MANIPULATOR_X
+
+    from rrrr_pin.robot.model import load
+
+    for dirs in (tmp_path, str(tmp_path), [tmp_path, str(tmp_path)], ()):
+        assert load(urdf=OPEN_MANIPULATOR_X, frame="end_effector_link", package_dirs=dirs).model.nq == 4
+
+
+def test_the_cli_refuses_locking_the_universe(capsys):
+    from arms import OPEN_MANIPULATOR_X
+
+    code, out, err = run(capsys, "solve", "0.2", "0", "0.2", "--urdf", str(OPEN_MANIPULATOR_X),
+                         "--frame", "end_effector_link", "--lock", "universe=0")
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and err.startswith("error: ") and "'universe'" in err
+
+
+# ------------------------------------------------------------------------------------------- B4 Robot pickles
+
+
+def test_a_robot_pickles_and_deep_copies_and_solves_alike():
+    import copy
+    import pickle
+
+    import numpy as np
+    from arms import OPEN_MANIPULATOR_X
+
+    from rrrr_pin.methods import solve
+    from rrrr_pin.robot.model import load
+
+    for robot, target in ((load(), [1.5, -1.0, 2.5]),
+                          (load(urdf=OPEN_MANIPULATOR_X, frame="end_effector_link"), [0.2, 0.05, 0.2])):
+        robot.thread_data()  # a per-thread Data exists: it is not carried along
+        want = solve(robot, target)
+        for twin in (pickle.loads(pickle.dumps(robot)), copy.deepcopy(robot)):
+            assert type(twin) is type(robot) and twin is not robot and twin.model is not robot.model
+            assert repr(twin) == repr(robot) and twin.joint_names == robot.joint_names
+            assert twin.thread_data() is not robot.thread_data()
+            got = solve(twin, target)
+            assert got.status == want.status and np.array_equal(got.q, want.q)
+            assert np.array_equal(got.q, solve(robot, target).q)
+
+
+# ------------------------------------------------------------------------------------------- B5 path --json
+
+
+def test_path_json_failure_prints_its_error_line_too(capsys):
+    code, out, err = run(capsys, "path", "line", "1.5", "-1", "2.5", "9", "9", "9", "--steps", "3", "--json")
+    assert code == 1
+    obj = json.loads(out)
+    assert obj["all_reachable"] is False
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "out of reach" in lines[0]
+    code, out, err = run(capsys, "path", "line", "1.5", "-1", "2.5", "9", "9", "9", "--steps", "3")
+    assert code == 1 and lines == err.strip().splitlines()  # the same line as without --json

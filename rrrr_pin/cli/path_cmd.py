@@ -374,7 +374,7 @@ def run(args) -> int:
         print(f"wrote {args.html}")
     if args.view:
         _serve(robot, scene, args)
-    if not ok and not args.json:
+    if not ok:  # with --json too (as solve does): the JSON object above says where, this line says that
         missing = np.nonzero(~solution.reachable)[0]
         why = (f"{len(missing)} point(s) out of reach, the first at index {missing[0]}" if len(missing)
                else "the Newton cross-check disagrees")

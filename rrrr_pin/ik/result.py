@@ -82,9 +82,45 @@ class Validation:
         return new
 
 
+def _read_only(a):
+    """``a`` as a read-only array of its own (a copy, unless it already is one that owns its data); None stays None.
+
+    A result's arrays are frozen like the result: a caller cannot change an answer after it was checked,
+    and the caller's own array (a guess, a row of a batch) is never frozen under its feet.
+    """
+    if a is None:
+        return None
+    if type(a) is np.ndarray and not a.flags.writeable and a.base is None:
+        return a
+    a = np.array(a)
+    a.flags.writeable = False
+    return a
+
+
+def _freeze(a):
+    """``a`` (an array the solver made for this result, or None) made read-only in place (the hot path).
+
+    An array that does not own its data keeps its base writeable, so a view is copied first.
+    """
+    if a is None or (type(a) is np.ndarray and not a.flags.writeable and a.base is None):
+        return a
+    if type(a) is not np.ndarray or a.base is not None:
+        a = np.array(a)
+    a.flags.writeable = False
+    return a
+
+
+_ARRAYS = ("q", "iterates")
+"""The array fields of :class:`IKResult`, read-only after construction (``target`` is the caller's, as given)."""
+
+
 @dataclass(frozen=True, eq=False)
 class IKResult:
     """What every IK method returns (one target). Compared by identity (it holds arrays).
+
+    ``q`` and ``iterates`` are read-only: an answer cannot be changed after it was checked
+    (``result.q.copy()`` gives one to change). The constructor and :meth:`evolve` copy a writeable
+    array given to them; :meth:`trusted` (the solvers' own arrays) freezes it in place.
 
     Attributes:
         q: the answer, shape (nq,) [rad for revolute joints].
@@ -123,6 +159,9 @@ class IKResult:
     def __post_init__(self) -> None:
         if type(self.status) is not Status:  # a bare string: the member of that value (ValueError if none)
             object.__setattr__(self, "status", Status(self.status))
+        state = self.__dict__
+        for name in _ARRAYS:
+            state[name] = _read_only(state[name])
 
     @classmethod
     def trusted(cls, **fields) -> IKResult:
@@ -130,7 +169,8 @@ class IKResult:
 
         The solvers' hot path: like :meth:`evolve`, it does not run ``__init__`` (whose frozen
         field-by-field assignment costs microseconds per result); the fields not given take
-        their defaults. ``q``, ``status``, ``iterations`` and ``residual`` are required.
+        their defaults. ``q`` and ``iterates`` are made read-only in place (give arrays the result may own).
+        ``q``, ``status``, ``iterations`` and ``residual`` are required.
         """
         missing = _REQUIRED.difference(fields)
         if missing:
@@ -142,6 +182,8 @@ class IKResult:
         if len(state) != _N_FIELDS:
             unknown = set(fields).difference(cls.__dataclass_fields__)
             raise TypeError(f"IKResult has no field {sorted(unknown)[0]!r}")
+        for name in _ARRAYS:
+            state[name] = _freeze(state[name])
         return new
 
     def evolve(self, **changes) -> IKResult:
@@ -159,6 +201,9 @@ class IKResult:
             raise TypeError(f"IKResult has no field {sorted(unknown)[0]!r}")
         if "status" in changes and type(new.status) is not Status:
             new.__dict__["status"] = Status(new.status)
+        for name in _ARRAYS:
+            if name in changes:
+                state[name] = _read_only(state[name])
         return new
 
     @property
@@ -213,7 +258,7 @@ _DEFAULTS = {f.name: f.default for f in _FIELDS if f.default is not dataclasses.
 
 @dataclass(frozen=True, eq=False)
 class IKBatchResult:
-    """Per-target results of a batch solve (arrays of length N).
+    """Per-target results of a batch solve (arrays of length N, read-only copies).
 
     Attributes:
         q: (N, nq) answers [rad].
@@ -233,6 +278,11 @@ class IKBatchResult:
     pitch: np.ndarray
     errors: tuple
 
+    def __post_init__(self) -> None:
+        state = self.__dict__
+        for name in _BATCH_ARRAYS:
+            state[name] = _read_only(state[name])
+
     @cached_property
     def success(self) -> np.ndarray:
         """(N,) bool: the row's status is :attr:`Status.CONVERGED`."""
@@ -250,6 +300,10 @@ class IKBatchResult:
 
     def __len__(self) -> int:
         return len(self.status)
+
+
+_BATCH_ARRAYS = ("q", "status", "iterations", "residual", "branch", "pitch")
+"""The array fields of :class:`IKBatchResult`, read-only after construction."""
 
 
 def to_json(result: IKResult) -> dict:

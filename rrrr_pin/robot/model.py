@@ -7,6 +7,7 @@ function; nothing here keeps hidden state. Radians and metres throughout.
 from __future__ import annotations
 
 import math
+import os
 import threading
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -81,6 +82,16 @@ class Robot:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_local", threading.local())
+
+    def __getstate__(self) -> dict:
+        """Everything but the per-thread Data (``pickle`` and ``copy.deepcopy``: Pinocchio 3+ pickles the rest)."""
+        state = dict(self.__dict__)
+        state.pop("_local", None)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        object.__setattr__(self, "_local", threading.local())  # each copy makes its threads' Data afresh
 
     def thread_data(self) -> pin.Data:
         """The calling thread's own ``pinocchio.Data`` of ``model`` (made on first use)."""
@@ -226,7 +237,8 @@ def _locks(model: pin.Model, lock, source: str) -> dict[int, float]:
     """Joint index -> value [rad or m] of ``lock`` (joint name -> value), checked."""
     out = {}
     for name, value in dict(lock or {}).items():
-        if not isinstance(name, str) or not model.existJointName(name):
+        # "universe" is Pinocchio's joint 0 (the world), not a joint of the file: it has nothing to lock
+        if not isinstance(name, str) or not model.existJointName(name) or model.getJointId(name) == 0:
             names = ", ".join(model.names[1:])
             raise InvalidInput("locked joint", name, f"is not a joint of {source}; its joints: {names}")
         j = model.getJointId(name)
@@ -309,6 +321,20 @@ def _build(xml: str, source: str, directory: str | None) -> Robot:
                  arm=_paper_arm(model, links), joint_names=tuple(model.names[1:]))
 
 
+def _package_dirs(package_dirs) -> tuple[str, ...]:
+    """``package_dirs`` (one folder or an iterable of them, each a str or os.PathLike) as a tuple of str."""
+    if isinstance(package_dirs, (str, os.PathLike)):
+        package_dirs = (package_dirs,)
+    try:
+        dirs = tuple(package_dirs)
+    except TypeError:
+        raise InvalidInput("package_dirs", package_dirs, "must be a folder or a list of folders") from None
+    for d in dirs:
+        if not isinstance(d, (str, os.PathLike)):
+            raise InvalidInput("package dir", d, "must be a folder (str or os.PathLike)")
+    return tuple(os.fspath(d) for d in dirs)
+
+
 def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None, frame: str | None = None,
          lock: Mapping[str, float] | None = None, package_dirs=()) -> Robot:
     """Load an arm into Pinocchio.
@@ -323,7 +349,7 @@ def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None, fr
         lock: joints to hold, name -> value [rad for revolute, m for prismatic]. Joints off the
             chain to the frame need no lock (they are held at their neutral value).
         package_dirs: folders where ``package://`` mesh paths are looked up (besides the
-            URDF's own folder).
+            URDF's own folder): one folder or a list of them.
 
     Returns:
         A :class:`Robot`. Arms of the base-yaw + three-parallel-pitch class get ``arm`` (the
@@ -332,13 +358,20 @@ def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None, fr
     Raises:
         InvalidURDF: a missing, unreadable, oversized or malformed file, or a frame-less one.
         UnknownFrame: ``frame`` is not in the URDF.
-        InvalidInput: both ``urdf`` and ``links``, or a bad lock.
+        InvalidInput: both ``urdf`` and ``links``; a bad lock (not a mapping, a joint the file does not
+            have, ``"universe"``, a value outside the joint's limits); a ``frame`` that is not a str; a
+            ``package_dirs`` that is not folders.
 
     """
     if urdf is not None and links is not None:
         raise InvalidInput("urdf", str(urdf), "cannot be given together with links; give one of them")
     if urdf is not None and not isinstance(urdf, (str, Path)):
         raise InvalidInput("urdf", urdf, "must be a path (str or pathlib.Path)")
+    if frame is not None and not isinstance(frame, str):
+        raise InvalidInput("frame", frame, "must be a frame name (str)")
+    if lock is not None and not isinstance(lock, Mapping):
+        raise InvalidInput("lock", lock, "must be a mapping joint name -> value (e.g. {'j2': 0.0}) [rad or m]")
+    package_dirs = _package_dirs(package_dirs)
     if links is not None or urdf is None:
         if lock:
             raise InvalidInput("lock", dict(lock), "applies to a URDF given as urdf=")
