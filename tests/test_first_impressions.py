@@ -9,12 +9,14 @@ import math
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from rrrr_pin.cli import main
 
 HEAVY = ("numpy", "pinocchio")
+RRRR_PIN = Path(sys.executable).parent / "rrrr-pin"
 
 
 def run(capsys, *argv):
@@ -368,3 +370,50 @@ def test_path_json_failure_prints_its_error_line_too(capsys):
     assert len(lines) == 1 and lines[0].startswith("error: ") and "out of reach" in lines[0]
     code, out, err = run(capsys, "path", "line", "1.5", "-1", "2.5", "9", "9", "9", "--steps", "3")
     assert code == 1 and lines == err.strip().splitlines()  # the same line as without --json
+
+
+# ------------------------------------------------------------------------------------------- B6 batch rows, pipes
+
+
+def test_an_empty_row_is_a_bad_row_and_a_blank_line_is_skipped(capsys, tmp_path):
+    batch = tmp_path / "b.csv"
+    batch.write_text("x,y,z\n1.5,-1,2.5\n,,\n\n  \n1,1,2\n , ,\n")
+    code, out, err = run(capsys, "solve", "--batch", str(batch))
+    assert code == 1
+    assert [line.split(":")[0] for line in out.splitlines()] == ["2", "6"]
+    assert err.splitlines() == ["error: line 3: an empty row (3 empty cells, no values)",
+                                "error: line 7: an empty row (3 empty cells, no values)"]
+    code, out, err = run(capsys, "solve", "--batch", str(batch), "--json")
+    objects = [json.loads(line) for line in out.splitlines()]
+    assert [o["line"] for o in objects] == [2, 3, 6, 7] and "error" in objects[1] and "error" in objects[3]
+
+
+def _cli_process(*argv, **kwargs):
+    return subprocess.run([str(RRRR_PIN), *argv], capture_output=True, text=True, timeout=120, **kwargs)
+
+
+def test_batch_from_process_substitution_and_a_fifo(tmp_path):
+    import os
+    import threading
+
+    rows = "x,y,z\n1.5,-1,2.5\n1,1,2\n"
+    want = _cli_process("solve", "--batch", "-", input=rows)
+    assert want.returncode == 0 and want.stdout.count("(ok,") == 2, want.stderr
+    done = subprocess.run(["bash", "-c", f"{RRRR_PIN} solve --batch <(printf '{rows}')"], capture_output=True,
+                          text=True, timeout=120)
+    assert (done.returncode, done.stdout, done.stderr) == (0, want.stdout, "")
+    fifo = tmp_path / "rows.fifo"
+    os.mkfifo(fifo)
+
+    def feed():
+        with open(fifo, "w") as handle:
+            handle.write(rows)
+
+    writer = threading.Thread(target=feed)
+    writer.start()
+    try:
+        done = _cli_process("solve", "--batch", str(fifo))
+    finally:
+        writer.join(timeout=60)
+    assert (done.returncode, done.stdout, done.stderr) == (0, want.stdout, "")
+

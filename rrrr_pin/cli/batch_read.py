@@ -15,20 +15,25 @@ from __future__ import annotations
 
 import csv
 import math
-import shutil
+import os
+import stat
 import sys
 import tempfile
 
 from ..errors import InvalidInput, shorten
 from .common import ascii_float
 
-__all__ = ["BLOCK", "MAX_ROW", "BatchFile"]
+__all__ = ["BLOCK", "MAX_ROW", "MAX_BATCH_BYTES", "BatchFile"]
 
 BLOCK = 1 << 20
 """Bytes read at a time (cut at the last line end): about 16,000 rows of three numbers."""
 
 MAX_ROW = 131_072
 """Characters in one CSV row above which the row is refused (the csv module's own field limit)."""
+
+MAX_BATCH_BYTES = 2 << 30
+"""Bytes of a batch file (or of stdin, a pipe or a FIFO) above which it is refused (2 GiB: 10,000,000 rows
+of seven full-precision numbers fit)."""
 
 _PLAIN = str.maketrans("", "", "0123456789+-.eE, \t\r\n")
 """Deletes every character a plain block may hold: what is left over sends the block the row-by-row way."""
@@ -61,37 +66,85 @@ class BatchFile:
 
     # ------------------------------------------------------------------ bytes
 
+    def _too_large(self) -> InvalidInput:
+        return InvalidInput("batch file", self.source, f"is over the cap of {MAX_BATCH_BYTES:,} bytes; "
+                            "split it into several files")
+
     def _open(self):
+        """A seekable byte handle of the file: a regular file itself; stdin, a pipe or a FIFO copied first."""
         try:
-            if self.name != "-":
-                return open(self.name, "rb")  # noqa: SIM115 - closed by close()
-            spool = tempfile.TemporaryFile()  # noqa: SIM115
-            buffer = getattr(sys.stdin, "buffer", None)
-            if buffer is not None:
-                shutil.copyfileobj(buffer, spool, BLOCK)
-            else:  # a text stdin without a byte buffer (captured in tests)
-                spool.write(sys.stdin.read().encode("utf-8", "surrogatepass"))
-            spool.seek(0)
-            return spool
+            if self.name == "-":
+                buffer = getattr(sys.stdin, "buffer", None)
+                if buffer is not None:
+                    return self._spooled(buffer)
+                # a text stdin without a byte buffer (captured in tests)
+                return self._spooled_bytes(sys.stdin.read(MAX_BATCH_BYTES + 1).encode("utf-8", "surrogatepass"))
+            info = os.stat(self.name)
+            if stat.S_ISDIR(info.st_mode):
+                raise InvalidInput("batch file", self.source, "is a directory")
+            if not (stat.S_ISREG(info.st_mode) or stat.S_ISFIFO(info.st_mode)):
+                # a device such as /dev/zero would never end: refused before anything is read
+                raise InvalidInput("batch file", self.source, "is not a regular file, a pipe or a FIFO (a device?)")
+            if info.st_size > MAX_BATCH_BYTES:
+                raise self._too_large()
+            handle = open(self.name, "rb")  # noqa: SIM115 - closed by close()
+            if stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+                return handle
+            with handle:  # a pipe (`--batch <(cmd)`) or a FIFO: read once, so copied to be read twice
+                return self._spooled(handle)
         except OSError as exc:
             raise InvalidInput("batch file", self.source, f"cannot be read ({exc.strerror})") from None
+
+    def _spooled(self, source):
+        """A temporary file holding what ``source`` (a byte stream) gives, at most MAX_BATCH_BYTES."""
+        spool = tempfile.TemporaryFile()  # noqa: SIM115 - closed by close()
+        try:
+            total = 0
+            while chunk := source.read(BLOCK):
+                total += len(chunk)
+                if total > MAX_BATCH_BYTES:
+                    raise self._too_large()
+                spool.write(chunk)
+            spool.seek(0)
+        except BaseException:
+            spool.close()
+            raise
+        return spool
+
+    def _spooled_bytes(self, data: bytes):
+        if len(data) > MAX_BATCH_BYTES:
+            raise self._too_large()
+        spool = tempfile.TemporaryFile()  # noqa: SIM115 - closed by close()
+        spool.write(data)
+        spool.seek(0)
+        return spool
 
     def _texts(self):
         """Yield (first line number, text) of quote-balanced blocks of whole lines, decoded (UTF-8, BOM dropped)."""
         handle = self._handle
         handle.seek(0)
-        carry, offset, line, pending, odd, first = b"", 0, 1, [], False, True
+        # carry: the bytes after the last line end, as a list of blocks (a row with no line end for
+        # megabytes is gathered in linear time, never copied again per block)
+        carry, carried, offset, line, pending, odd, first = [], 0, 0, 1, [], False, True
         while True:
             try:
                 raw = handle.read(BLOCK)
             except OSError as exc:
                 raise InvalidInput("batch file", self.source, f"cannot be read ({exc.strerror})") from None
-            data = carry + raw
-            cut = data.rfind(b"\n") + 1 if raw else len(data)
-            if raw and cut == 0:
-                carry = data
-                continue
-            piece, carry = data[:cut], data[cut:]
+            if offset + carried + len(raw) > MAX_BATCH_BYTES:  # a file that grew while it was read
+                raise self._too_large()
+            if raw:
+                end = raw.rfind(b"\n") + 1
+                if end == 0:
+                    carry.append(raw)
+                    carried += len(raw)
+                    continue
+                piece = b"".join([*carry, raw[:end]]) if carry else raw[:end]
+                carry = [raw[end:]] if end < len(raw) else []
+                carried = len(raw) - end
+            else:
+                piece, carry, carried = b"".join(carry), [], 0
+            cut = len(piece)
             try:
                 text = piece.decode("utf-8")
             except UnicodeDecodeError as exc:
@@ -207,8 +260,10 @@ class BatchFile:
             row = next(csv.reader([record]), [])
         except csv.Error as exc:
             return None, f"line {line}: not a CSV row ({exc})"
-        if not row or all(not cell.strip() for cell in row):
-            return None
+        if not row or (len(row) == 1 and not row[0].strip()):
+            return None  # a blank line: skipped
+        if all(not cell.strip() for cell in row):
+            return None, f"line {line}: an empty row ({len(row)} empty cells, no values)"
         if len(row) != self.width:
             return None, f"line {line}: expected {self.width} values, got {len(row)}"
         try:

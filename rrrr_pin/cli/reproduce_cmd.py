@@ -26,6 +26,8 @@ from .common import MAX_SAMPLES, output_file, positive_int, same_file, seed_int,
 __all__ = ["register", "run", "DEFAULT_OUT"]
 
 DEFAULT_OUT = "reproduction"
+MAX_MARKDOWN_BYTES = 16 << 20
+"""Bytes of an existing ``--markdown`` file above which it is refused, before it is read (16 MiB)."""
 MARKERS = ("<!-- reproduce:begin -->", "<!-- reproduce:end -->")
 """:data:`rrrr_pin.paper.report.MARKERS`, spelled here so that the parser needs no numpy (a test holds them equal)."""
 
@@ -75,7 +77,15 @@ def _existing_markdown(name: str) -> str | None:
     if not path.is_file():
         return None
     try:
-        text = path.read_bytes().decode("utf-8")
+        if path.stat().st_size > MAX_MARKDOWN_BYTES:  # before anything is read
+            raise InvalidInput("markdown file", name, f"is over the cap of {MAX_MARKDOWN_BYTES:,} bytes; "
+                               "refusing to read and overwrite it")
+        with open(path, "rb") as handle:
+            data = handle.read(MAX_MARKDOWN_BYTES + 1)
+        if len(data) > MAX_MARKDOWN_BYTES:  # it grew meanwhile
+            raise InvalidInput("markdown file", name, f"is over the cap of {MAX_MARKDOWN_BYTES:,} bytes; "
+                               "refusing to read and overwrite it")
+        text = data.decode("utf-8")
     except OSError as exc:
         why = f"cannot be read ({exc.strerror}); refusing to overwrite it"
         raise InvalidInput("markdown file", name, why) from None

@@ -2,8 +2,9 @@
 
 A library must not print, and a bad file must give one clear error: the text is read only
 from a regular file of at most :data:`MAX_URDF_BYTES`, checked to be well-formed XML with a
-``<robot>`` root (entities not resolved, no network) before urdfdom sees it, and what
-urdfdom writes to stderr is captured and its first error put in the exception's message.
+``<robot>`` root (entities not resolved, no network) and at most :data:`MAX_URDF_JOINTS` joints
+before urdfdom sees it, and what urdfdom writes to stderr is captured and its first error put in
+the exception's message.
 """
 
 from __future__ import annotations
@@ -21,10 +22,14 @@ from lxml import etree
 
 from ..errors import InvalidURDF
 
-__all__ = ["MAX_URDF_BYTES", "read_urdf", "check_xml", "captured_stderr", "reason", "build_model"]
+__all__ = ["MAX_URDF_BYTES", "MAX_URDF_JOINTS", "read_urdf", "check_xml", "captured_stderr", "reason", "build_model"]
 
 MAX_URDF_BYTES = 16 * 1024 * 1024
 """The largest URDF file read [bytes] (the largest published robot descriptions are under 2 MB)."""
+
+MAX_URDF_JOINTS = 256
+"""The most ``<joint>`` elements a URDF may have (humanoids have under 100). Counted in the XML before
+Pinocchio parses it: its parser recurses once per joint of a chain and overflows the stack on a long one."""
 
 
 def read_urdf(path: Path) -> str:
@@ -90,6 +95,9 @@ def check_xml(xml: str, source: str) -> None:
     if xacro:
         shown = ", ".join(f"<xacro:{name}>" for name in xacro[:3])
         raise InvalidURDF(source, f"is a xacro file, not URDF (it has {shown} elements): {XACRO_HINT}")
+    joints = sum(1 for _ in root.iterchildren("joint"))
+    if joints > MAX_URDF_JOINTS:
+        raise InvalidURDF(source, f"has {joints:,} joints, over the cap of {MAX_URDF_JOINTS}")
 
 
 _STDERR_LOCK = threading.Lock()
