@@ -258,6 +258,10 @@ def test_a_result_s_answer_cannot_be_changed():
     recorded = solve(robot, [1.5, -1.0, 2.5], record=True)
     with pytest.raises(ValueError):
         recorded.iterates[0, 0] = 1.0
+    paper = solve(robot, [1.5, -1.0, 2.5], method="paper", record=True)
+    for degrees in (paper.q_deg, paper.details["iterates_deg"], paper.iterates):
+        with pytest.raises(ValueError):
+            degrees[0] = 1.0
 
 
 def test_a_result_does_not_freeze_or_share_the_caller_s_array():

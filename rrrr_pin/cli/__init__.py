@@ -9,7 +9,10 @@ internal error.
 
 Importing this package and :func:`build_parser` are cheap: the standard library here and in
 the sub-command modules, whose heavy imports (numpy, Pinocchio, meshcat, matplotlib,
-yourdfpy) happen inside their ``run``. :func:`main` catches Ctrl-C from its first line on.
+yourdfpy) happen inside their ``run``. So ``--version``, ``--help`` (of every command) and a
+command line the parser refuses import neither numpy nor Pinocchio; a command that runs imports
+them (:data:`HEAVY_IMPORTS`) after its command line was parsed. :func:`main` catches Ctrl-C from
+its first line on.
 """
 
 from __future__ import annotations

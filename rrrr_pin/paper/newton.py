@@ -127,6 +127,9 @@ def paper_kernel(
     pin.forwardKinematics(model, data, q_rad)
     error = float(np.linalg.norm(pin.updateFramePlacement(model, data, frame).translation - target))
     iterates_deg = None if iterates is None else np.array(iterates)
+    for frozen in (q_final, iterates_deg):  # the answer in degrees is read-only, as q is
+        if frozen is not None:
+            frozen.flags.writeable = False
     return IKResult(
         q=q_rad,
         status=Status.CONVERGED if converged else Status.MAX_ITER,
