@@ -18,11 +18,14 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import io
 import json
 import math
+import os
+import stat
 import sys
 
-from ..errors import InvalidInput
+from ..errors import InvalidInput, shorten
 from ..io import check_output_path, write_all_atomic
 from .common import (
     MAX_PATH_STEPS,
@@ -31,6 +34,7 @@ from .common import (
     ascii_float,
     check_distinct_outputs,
     finite_float,
+    no_negative_zero,
     output_file,
     positive_float,
     tcp_port,
@@ -48,14 +52,26 @@ DEFAULT_STEPS = 100
 _steps = whole_number(2, meaning="points on the path", maximum=MAX_PATH_STEPS)
 
 
-def _common_options() -> Parser:
-    from ..path.result import DEFAULT_MAX_JOINT_STEP, DEFAULT_PITCH_POLICY, PITCH_POLICIES
-    from ..path.timing import DEFAULT_ACCEL_TIME, DEFAULT_VMAX
+# Spelled here so that the parser and --help need neither numpy nor Pinocchio; tests hold them equal to
+# rrrr_pin.path.result (PITCH_POLICIES, DEFAULT_PITCH_POLICY, DEFAULT_MAX_JOINT_STEP) and rrrr_pin.path.timing.
+PITCH_POLICIES = ("smooth", "min-motion", "constant")
+"""The ``--pitch-policy`` choices (:data:`rrrr_pin.path.result.PITCH_POLICIES`)."""
+DEFAULT_PITCH_POLICY = "smooth"
+"""The default ``--pitch-policy`` (:data:`rrrr_pin.path.result.DEFAULT_PITCH_POLICY`)."""
+DEFAULT_MAX_JOINT_STEP_DEG = 10.0
+"""[deg] the default ``--max-joint-step`` (:data:`rrrr_pin.path.result.DEFAULT_MAX_JOINT_STEP` in degrees)."""
+DEFAULT_VMAX_DEG = 90.0
+"""[deg/s] a joint's velocity limit where none is given (:data:`rrrr_pin.path.timing.DEFAULT_VMAX`)."""
+DEFAULT_ACCEL_TIME = 0.5
+"""[s] the default ``--amax`` reaches vmax in this time (:data:`rrrr_pin.path.timing.DEFAULT_ACCEL_TIME`)."""
 
+
+def _common_options() -> Parser:
     common = Parser(add_help=False)
     add_robot_options(common)
     common.add_argument("--guess", nargs=4, type=finite_float, metavar=("Q1", "Q2", "Q3", "Q4"),
-                        help="guess for the first point, degrees (default: the paper's -30 0 -30 60)")
+                        help="guess for the first point, degrees (default: the paper's -30 0 -30 60; a URDF "
+                             "arm: its neutral configuration inside the limits)")
     common.add_argument("--pitch-policy", choices=PITCH_POLICIES, default=DEFAULT_PITCH_POLICY,
                         help="smooth: one pitch profile optimised over the whole path, away from the straight "
                              "or folded elbow (a singular passage the path forces is a 'singular' break); "
@@ -66,8 +82,9 @@ def _common_options() -> Parser:
     common.add_argument("--pitch", type=finite_float, metavar="DEG",
                         help="constant policy: the pitch to hold, degrees (default: the first point's)")
     common.add_argument("--max-joint-step", type=positive_float, metavar="DEG",
-                        default=math.degrees(DEFAULT_MAX_JOINT_STEP),
-                        help="a joint step above this many degrees is reported as a jump (default 10)")
+                        default=DEFAULT_MAX_JOINT_STEP_DEG,
+                        help=f"a joint step above this many degrees is reported as a jump "
+                             f"(default {DEFAULT_MAX_JOINT_STEP_DEG:g})")
     common.add_argument("--no-check", action="store_true", help="skip the Newton cross-check of every point")
     common.add_argument("--time", action="store_true",
                         help="time-parametrise the joint path (toppra, time-optimal, from rest to rest) within "
@@ -75,7 +92,7 @@ def _common_options() -> Parser:
     common.add_argument("--vmax", nargs="+", type=positive_float, metavar="DEG_PER_S",
                         help="with --time: joint velocity limit, deg/s, one for all joints or one per joint "
                              f"(default: the URDF's velocity limits, 360 for a generated arm; where none, "
-                             f"{math.degrees(DEFAULT_VMAX):g})")
+                             f"{DEFAULT_VMAX_DEG:g})")
     common.add_argument("--amax", nargs="+", type=positive_float, metavar="DEG_PER_S2",
                         help="with --time: joint acceleration limit, deg/s^2, one for all joints or one per joint "
                              f"(default: vmax / {DEFAULT_ACCEL_TIME:g} s, full speed in {DEFAULT_ACCEL_TIME:g} s)")
@@ -154,16 +171,27 @@ def read_points_csv(handle, source: str = "points file"):
     for an empty file, a missing header, a row that is not 3 finite numbers, or no rows.
     """
     reader = csv.reader(handle)
-    header = next(reader, None)
+    try:
+        header = next(reader, None)
+    except csv.Error as exc:
+        raise InvalidInput("points file", source, f"has an unreadable header ({exc})") from None
     if header is None:
         raise InvalidInput("points file", source, "is empty (it needs a header x,y,z)")
     if [h.strip().lower() for h in header] != ["x", "y", "z"]:
-        raise InvalidInput("points file", source, f"must start with the header x,y,z, got {header}")
+        raise InvalidInput("points file", source, f"must start with the header x,y,z, got {shorten(header)}")
     rows = []
-    for row in reader:
+    while True:
+        try:
+            row = next(reader, None)
+        except csv.Error as exc:  # a field over the csv module's limit (131,072 characters), a bad quote
+            raise InvalidInput("points file", source, f"has a bad row at line {reader.line_num} ({exc})") from None
+        if row is None:
+            break
         if not any(cell.strip() for cell in row):
             continue
         where = f"{source} line {reader.line_num}"
+        if len(rows) >= MAX_PATH_STEPS:
+            raise InvalidInput("points file", source, f"has more than {MAX_PATH_STEPS:,} points (the cap)")
         if len(row) != 3:
             raise InvalidInput(where, row, f"must have 3 values x,y,z, got {len(row)}")
         try:
@@ -188,15 +216,42 @@ def _targets(args):
     if args.shape == "circle":
         return paths.circle_path(_gathered(args, "circle")[:3], _gathered(args, "circle")[3], normal=args.normal,
                                  steps=args.steps)
-    if args.file == "-":
-        return read_points_csv(sys.stdin, "stdin")
+    source = "stdin" if args.file == "-" else args.file
+    return read_points_csv(io.StringIO(_points_text(args.file), newline=""), source)
+
+
+MAX_POINTS_BYTES = 1 << 29
+"""Bytes of a ``path csv`` points file (or of stdin) above which it is refused (512 MiB)."""
+
+
+def _points_text(name: str) -> str:
+    """The text of the points file ``name`` (``-``: stdin): a regular file, pipe or FIFO of at most MAX_POINTS_BYTES."""
+    source = "stdin" if name == "-" else name
+    too_large = f"is over the cap of {MAX_POINTS_BYTES:,} bytes"
     try:
-        with open(args.file, newline="", encoding="utf-8") as handle:
-            return read_points_csv(handle, args.file)
+        if name == "-":
+            stream = getattr(sys.stdin, "buffer", None)
+            data = (sys.stdin.read(MAX_POINTS_BYTES + 1).encode("utf-8", "surrogatepass") if stream is None
+                    else stream.read(MAX_POINTS_BYTES + 1))
+        else:
+            info = os.stat(name)
+            if stat.S_ISDIR(info.st_mode):
+                raise InvalidInput("points file", name, "is a directory")
+            if not (stat.S_ISREG(info.st_mode) or stat.S_ISFIFO(info.st_mode)):
+                raise InvalidInput("points file", name, "is not a regular file, a pipe or a FIFO (a device?)")
+            if info.st_size > MAX_POINTS_BYTES:
+                raise InvalidInput("points file", name, too_large)
+            with open(name, "rb") as handle:
+                data = handle.read(MAX_POINTS_BYTES + 1)
     except OSError as exc:
-        raise InvalidInput("points file", args.file, f"cannot be read ({exc.strerror})") from None
-    except UnicodeDecodeError:
-        raise InvalidInput("points file", args.file, "is not UTF-8 text") from None
+        raise InvalidInput("points file", source, f"cannot be read ({exc.strerror})") from None
+    if len(data) > MAX_POINTS_BYTES:
+        raise InvalidInput("points file", source, too_large)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InvalidInput("points file", source, f"is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+                           f"{exc.start})") from None
 
 
 def _deg(values) -> list[float]:
@@ -300,7 +355,7 @@ def _human(solution, check, breaks, timed=None) -> str:
                          "(the joint path has kinks): not time-optimal")
     lines.append(f"breaks          {len(breaks) or 'none'}")
     lines += [f"  [{b.kind}] {b.message}" for b in breaks]
-    return "\n".join(lines)
+    return no_negative_zero("\n".join(lines))
 
 
 def _check_outputs(args) -> None:
@@ -360,7 +415,7 @@ def run(args) -> int:
         print(f"wrote {args.html}")
     if args.view:
         _serve(robot, scene, args)
-    if not ok and not args.json:
+    if not ok:  # with --json too (as solve does): the JSON object above says where, this line says that
         missing = np.nonzero(~solution.reachable)[0]
         why = (f"{len(missing)} point(s) out of reach, the first at index {missing[0]}" if len(missing)
                else "the Newton cross-check disagrees")
