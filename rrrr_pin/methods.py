@@ -126,8 +126,7 @@ class Method:
         return dataclasses.replace(options, **changes) if changes else options
 
 
-_PLAIN: dict = {}
-"""(method name, options type, limits_default) -> its default options (frozen: shared by every thread)."""
+_PLAIN: dict = {}  # (method name, options type, limits_default) -> its default options (frozen: shared by threads)
 
 
 @lru_cache(maxsize=256)
@@ -159,18 +158,11 @@ def _run_paper(robot, target, seed, seed_deg, options, record) -> IKResult:
 
 
 def _closed_form(method: str, q, target, solution=None) -> IKResult:
-    return IKResult(
-        q=np.asarray(q, dtype=float),
-        status=Status.CONVERGED,
-        iterations=None,
-        residual=float("nan"),  # set by _finish
-        method=method,
-        target=target,
-        branch=None if solution is None else solution.branch,
-        pitch=None if solution is None else solution.pitch,
-        distance=None if solution is None else solution.distance,
-        details=None if solution is None else getattr(solution, "details", None),
-    )
+    """An unvalidated closed-form answer (``residual`` NaN: :func:`_finish` measures it) from a family member."""
+    facts = {} if solution is None else dict(branch=solution.branch, pitch=solution.pitch, distance=solution.distance,
+                                             details=getattr(solution, "details", None))
+    return IKResult(q=np.asarray(q, dtype=float), status=Status.CONVERGED, iterations=None, residual=float("nan"),
+                    method=method, target=target, **facts)
 
 
 def _run_geometric(robot, target, seed, seed_deg, options, record) -> IKResult:
@@ -314,7 +306,7 @@ def solve(
     return _finish(robot, spec, spec.run(robot, target, seed, seed_deg, opts, record), check)
 
 
-def _robot(robot) -> Robot:
+def _robot(robot) -> Robot:  # the one check of the robot argument
     if not isinstance(robot, Robot):
         raise InvalidInput("robot", type(robot).__name__, "must be a rrrr_pin.Robot (from rrrr_pin.load)")
     return robot
@@ -342,16 +334,11 @@ def solve_all(
 ) -> list[IKResult | RrrrPinError]:
     """Solve many targets; one entry per target: its :class:`IKResult`, or the error it raised.
 
-    ``newton`` runs the vectorised :func:`rrrr_pin.ik.batch.newton_batch` (targets it does
-    not converge are retried by the single solver with its restarts; with
-    ``respect_limits`` every target goes to the single solver); ``closest`` and
-    ``min-norm`` run the family's batch searches; ``paper`` and ``geometric`` go one by
-    one. A bad target does not stop the others.
-
-    Args:
-        targets: (N, 3) [m].
-        guesses_deg: (N, 4) or (4,) seeds [deg] (default: the paper's guess).
-        Other arguments as :func:`solve`.
+    ``newton`` runs the vectorised :func:`rrrr_pin.ik.batch.newton_batch` on the paper's arm (what it
+    does not converge goes to the single solver); ``closest`` and ``min-norm`` run the family's batch
+    searches (inside the joint limits: the arm's closed form, ``robot.family.best_many``); the rest go
+    one by one. A bad target does not stop the others. ``targets`` (N, 3) [m]; ``guesses_deg`` (N, nq)
+    or (nq,) seeds [deg] (default: the paper's guess, or the arm's neutral q); the rest as :func:`solve`.
     """
     spec = _method(method)
     robot = _robot(robot)

@@ -18,7 +18,8 @@ from hypothesis import strategies as st
 
 from rrrr_pin.jit import available
 from rrrr_pin.kinematics.closed_form import ArmFamily
-from rrrr_pin.kinematics.planar import BRANCHES, ArmGeometry, base_solve, elbow_at, solve_both_array
+from rrrr_pin.kinematics.planar import BRANCHES, ArmGeometry, base_solve, solve_both_array
+from rrrr_pin.kinematics.plane import elbow_at
 
 DENSE = 20_001
 TAU = 2.0 * math.pi

@@ -175,7 +175,7 @@ def test_a_long_row_is_refused_in_linear_time(capsys, tmp_path, monkeypatch):
 
 
 def test_the_points_file_byte_cap_and_a_long_field(capsys, tmp_path, monkeypatch):
-    from rrrr_pin.cli import path_cmd
+    from rrrr_pin.cli import path_points
 
     path = tmp_path / "p.csv"
     path.write_text("x,y,z\n" + "1" * 200_000 + ",1,1\n")
@@ -183,13 +183,13 @@ def test_the_points_file_byte_cap_and_a_long_field(capsys, tmp_path, monkeypatch
     assert code == 2 and "line 2" in _one_error_line(err)  # the csv module's field limit: bad input, not exit 3
     rows = "x,y,z\n1.5,-1,2.5\n1.5,-1,2.4\n"
     path.write_text(rows)
-    monkeypatch.setattr(path_cmd, "MAX_POINTS_BYTES", len(rows) - 1)
+    monkeypatch.setattr(path_points, "MAX_POINTS_BYTES", len(rows) - 1)
     code, out, err = run(capsys, "path", "csv", str(path), "--no-check")
     assert code == 2 and f"over the cap of {len(rows) - 1:,} bytes" in _one_error_line(err)
     monkeypatch.setattr(sys, "stdin", _TextStdin(rows))
     code, out, err = run(capsys, "path", "csv", "-", "--no-check")
     assert code == 2 and "'stdin'" in _one_error_line(err)
-    monkeypatch.setattr(path_cmd, "MAX_POINTS_BYTES", len(rows))
+    monkeypatch.setattr(path_points, "MAX_POINTS_BYTES", len(rows))
     code, out, err = run(capsys, "path", "csv", str(path), "--no-check")
     assert code == 0 and "2 (2 solved)" in out, err
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .real_arms import REAL_ARMS
 from .suite import ARMS, BenchReport, BenchRow
 
 __all__ = ["Comparison", "comparisons", "format_table", "format_comparisons", "batch_plot", "from_json"]
@@ -133,6 +134,14 @@ def comparisons(report: BenchReport) -> list[Comparison]:
         _ratio(report, "rtb-ik_LM@1e-10", "newton"),
     ]
     lines += [_ratio(report, f"rtb-ik_LM-ets-{arm}@1e-10", f"newton-{arm}") for arm in ARMS]
+    for arm in REAL_ARMS:  # issue 20: the exact answers inside the limits, no slower than newton
+        lines += [_ratio(report, f"solve-closest-{arm}", f"solve-newton-{arm}", at_most=1.0),
+                  _ratio(report, f"solve-min-norm-{arm}", f"solve-newton-{arm}", at_most=1.0),
+                  _ratio(report, f"family-closest-{arm}", f"family-closest-{arm}-nolimits", at_most=1.5),
+                  _ratio(report, f"family-min-norm-{arm}", f"family-min-norm-{arm}-nolimits", at_most=1.5),
+                  _ratio(report, f"solve-newton-{arm}", "solve-newton", at_most=1.0),
+                  _ratio(report, f"rtb-ik_LM-ets-{arm}@1e-10", f"solve-newton-{arm}"),
+                  _ratio(report, f"cli-batch-{arm}@10000", "cli-batch-newton@10000", at_most=2.0)]
     return lines
 
 

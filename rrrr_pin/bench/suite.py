@@ -239,6 +239,8 @@ def run(
     with_peers: bool = True,
     arms: tuple[str, ...] = ARMS,
     arm_targets: int | None = None,
+    real_arms: tuple[str, ...] | None = None,
+    batch_rows: int | None = None,
 ) -> BenchReport:
     """Run the benchmark and return its report.
 
@@ -251,7 +253,9 @@ def run(
         batch_sizes: the N of the batch rows.
         with_peers: time the installed peers (roboticstoolbox, ikpy).
         arms: the other arms (of :data:`ARMS`) to time newton and rtb on.
-        arm_targets: override the number of targets per arm.
+        arm_targets: override the number of targets per arm (the real arms' too).
+        real_arms: the real arms of :mod:`.real_arms` to time (default: all).
+        batch_rows: rows of the ``solve --batch`` rows (default 10,000).
     """
     say = progress or (lambda message: None)
     robot = load()
@@ -344,6 +348,12 @@ def run(
         arm_rows, arm_noise = _arm_rows(name, n_arm, seed, with_peers, say)
         rows.extend(arm_rows)
         noise.update(arm_noise)
+
+    from .real_arms import REAL_ARMS, cli_batch_rows, real_arm_rows
+
+    names = tuple(REAL_ARMS) if real_arms is None else real_arms
+    rows.extend(real_arm_rows(_row, n_arm, seed, with_peers, say, names))
+    rows.extend(cli_batch_rows(_row, batch_rows or 10_000, seed, say))
 
     say("calibrating again")
     calibrate("end")

@@ -16,44 +16,14 @@ import re
 import signal
 import sys
 import threading
-from typing import TYPE_CHECKING
 
 from ..errors import RrrrPinError
 
-if TYPE_CHECKING:
-    pass
-
-__all__ = [
-    "Parser",
-    "UsageError",
-    "fail",
-    "finite_float",
-    "positive_float",
-    "positive_int",
-    "ascii_float",
-    "tcp_port",
-    "check_distinct_outputs",
-    "same_file",
-    "Terminated",
-    "StdoutUnwritable",
-    "print_json",
-    "wait_for_stop",
-    "exit_at_once_on_sigint",
-    "raise_on_termination",
-    "guarded_import",
-    "EXIT_OK",
-    "EXIT_NOT_SOLVED",
-    "EXIT_BAD_INPUT",
-    "EXIT_INTERNAL",
-    "EXIT_INTERRUPTED",
-    "MAX_PATH_STEPS",
-    "MAX_SAMPLES",
-    "MAX_BATCH_ROWS",
-    "METHOD_NAMES",
-    "ITERATIVE_METHODS",
-    "num",
-    "no_negative_zero",
-]
+__all__ = ["Parser", "UsageError", "fail", "finite_float", "positive_float", "positive_int", "ascii_float",
+           "tcp_port", "check_distinct_outputs", "same_file", "Terminated", "StdoutUnwritable", "print_json",
+           "wait_for_stop", "exit_at_once_on_sigint", "raise_on_termination", "guarded_import", "EXIT_OK",
+           "EXIT_NOT_SOLVED", "EXIT_BAD_INPUT", "EXIT_INTERNAL", "EXIT_INTERRUPTED", "MAX_PATH_STEPS", "MAX_SAMPLES",
+           "MAX_BATCH_ROWS", "METHOD_NAMES", "ITERATIVE_METHODS", "num", "no_negative_zero"]
 
 EXIT_OK = 0
 """Everything asked for was done (every target solved)."""

@@ -16,22 +16,18 @@ for bad input.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import io
 import json
 import math
-import os
-import stat
 import sys
 
-from ..errors import InvalidInput, shorten
+from ..errors import InvalidInput
 from ..io import check_output_path, write_all_atomic
 from .common import (
     MAX_PATH_STEPS,
     Parser,
     UsageError,
-    ascii_float,
     check_distinct_outputs,
     finite_float,
     no_negative_zero,
@@ -41,10 +37,11 @@ from .common import (
     wait_for_stop,
     whole_number,
 )
+from .path_points import points_text, read_points_csv
 from .path_timing import timed_path
 from .robot_args import add_robot_options, robot_from_args
 
-__all__ = ["register", "run", "read_points_csv", "path_object", "check_line"]
+__all__ = ["register", "run", "path_object", "check_line"]
 
 DEFAULT_STEPS = 100
 
@@ -164,50 +161,6 @@ def register(sub) -> None:
         shape.set_defaults(func=run)
 
 
-def read_points_csv(handle, source: str = "points file"):
-    """Targets (N >= 1, 3) [m] from a CSV text handle with the header ``x,y,z``.
-
-    Blank lines are skipped. Raises :class:`InvalidInput` naming ``source`` (and the line)
-    for an empty file, a missing header, a row that is not 3 finite numbers, or no rows.
-    """
-    reader = csv.reader(handle)
-    try:
-        header = next(reader, None)
-    except csv.Error as exc:
-        raise InvalidInput("points file", source, f"has an unreadable header ({exc})") from None
-    if header is None:
-        raise InvalidInput("points file", source, "is empty (it needs a header x,y,z)")
-    if [h.strip().lower() for h in header] != ["x", "y", "z"]:
-        raise InvalidInput("points file", source, f"must start with the header x,y,z, got {shorten(header)}")
-    rows = []
-    while True:
-        try:
-            row = next(reader, None)
-        except csv.Error as exc:  # a field over the csv module's limit (131,072 characters), a bad quote
-            raise InvalidInput("points file", source, f"has a bad row at line {reader.line_num} ({exc})") from None
-        if row is None:
-            break
-        if not any(cell.strip() for cell in row):
-            continue
-        where = f"{source} line {reader.line_num}"
-        if len(rows) >= MAX_PATH_STEPS:
-            raise InvalidInput("points file", source, f"has more than {MAX_PATH_STEPS:,} points (the cap)")
-        if len(row) != 3:
-            raise InvalidInput(where, row, f"must have 3 values x,y,z, got {len(row)}")
-        try:
-            values = [ascii_float(cell) for cell in row]
-        except ValueError:
-            raise InvalidInput(where, row, "is not 3 numbers") from None
-        if not all(math.isfinite(v) for v in values):
-            raise InvalidInput(where, row, "has NaN or infinite entries")
-        rows.append(values)
-    if not rows:
-        raise InvalidInput("points file", source, "has a header but no rows")
-    import numpy as np
-
-    return np.array(rows)
-
-
 def _targets(args):
     from .. import path as paths
 
@@ -217,41 +170,7 @@ def _targets(args):
         return paths.circle_path(_gathered(args, "circle")[:3], _gathered(args, "circle")[3], normal=args.normal,
                                  steps=args.steps)
     source = "stdin" if args.file == "-" else args.file
-    return read_points_csv(io.StringIO(_points_text(args.file), newline=""), source)
-
-
-MAX_POINTS_BYTES = 1 << 29
-"""Bytes of a ``path csv`` points file (or of stdin) above which it is refused (512 MiB)."""
-
-
-def _points_text(name: str) -> str:
-    """The text of the points file ``name`` (``-``: stdin): a regular file, pipe or FIFO of at most MAX_POINTS_BYTES."""
-    source = "stdin" if name == "-" else name
-    too_large = f"is over the cap of {MAX_POINTS_BYTES:,} bytes"
-    try:
-        if name == "-":
-            stream = getattr(sys.stdin, "buffer", None)
-            data = (sys.stdin.read(MAX_POINTS_BYTES + 1).encode("utf-8", "surrogatepass") if stream is None
-                    else stream.read(MAX_POINTS_BYTES + 1))
-        else:
-            info = os.stat(name)
-            if stat.S_ISDIR(info.st_mode):
-                raise InvalidInput("points file", name, "is a directory")
-            if not (stat.S_ISREG(info.st_mode) or stat.S_ISFIFO(info.st_mode)):
-                raise InvalidInput("points file", name, "is not a regular file, a pipe or a FIFO (a device?)")
-            if info.st_size > MAX_POINTS_BYTES:
-                raise InvalidInput("points file", name, too_large)
-            with open(name, "rb") as handle:
-                data = handle.read(MAX_POINTS_BYTES + 1)
-    except OSError as exc:
-        raise InvalidInput("points file", source, f"cannot be read ({exc.strerror})") from None
-    if len(data) > MAX_POINTS_BYTES:
-        raise InvalidInput("points file", source, too_large)
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InvalidInput("points file", source, f"is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
-                           f"{exc.start})") from None
+    return read_points_csv(io.StringIO(points_text(args.file), newline=""), source)
 
 
 def _deg(values) -> list[float]:

@@ -1,32 +1,22 @@
 """The closed form of one arm of the class as one object: its members, its in-limit pitch set, its best member.
 
-:class:`ArmFamily` is an immutable description of a base-yaw + three-parallel-pitch arm
-(the paper's arm included): the planar geometry with its joint zeros and signs
-(:class:`~rrrr_pin.kinematics.planar.ArmGeometry`), the base frame in the world, the joint
-limits of its four joints and where those joints sit in the robot's ``q``. Its operations:
+:class:`ArmFamily` is an immutable description of a base-yaw + three-parallel-pitch arm (the
+paper's included): the planar geometry with its joint zeros and signs, the base frame in the
+world, the four joints' limits and where they sit in the robot's ``q``. Its operations:
+:meth:`~ArmFamily.members` (the in-limit members at one pitch); :meth:`~ArmFamily.intervals`
+(the in-limit pitch set of each branch, **computed**: the pitches where joint 3 meets a limit
+fix the wrist distance, so ``cos(phi - psi)`` follows; where joint 2 does, the wrist lies on
+two circles; where joint 4 does, links 3 and 4 are one rigid link and the elbow lies on two
+circles; those cuts, the windows' ends and the wrap points split the circle of pitches into
+pieces wholly inside or wholly outside the limits, and one sample inside each decides it);
+:meth:`~ArmFamily.best` / :meth:`~ArmFamily.best_many` (the in-limit member nearest a seed,
+``||q - seed||``; the seed 0 gives the least norm: samples on every in-limit piece, the
+seed's own pitch among them, then the best local minima refined by Illinois regula falsi on
+the objective's pitch derivative; a seed that is an answer comes back as it is).
 
-* :meth:`ArmFamily.members` - the members at one pitch, inside the limits;
-* :meth:`ArmFamily.intervals` - the in-limit pitch set of each branch, **computed**: on a
-  branch every joint angle is a smooth function of the pitch ``phi``, and the pitches
-  where joint j meets a limit L are closed-form: joint 3 (``t3 = T``) fixes the wrist
-  distance, so ``cos(phi - psi)`` follows; joint 2 (``t2 = T``) fixes the elbow, so the
-  wrist is on the intersection of two circles (about the elbow, radius a3; about the
-  target, radius a4); joint 4 (``t4 = T``) makes links 3 and 4 one rigid link, a 2R
-  problem whose elbow is again a circle-circle intersection. Those pitches, the windows'
-  ends (straight and folded elbow) and the wrap points cut the circle into pieces on
-  which each branch is wholly inside or wholly outside the limits; one evaluation inside
-  each piece decides it;
-* :meth:`ArmFamily.best` / :meth:`ArmFamily.best_many` - the member of least distance to a
-  seed (``||q - seed||``, plain: a real joint does not pass through its limits; the seed 0
-  gives the least-norm member), searched only inside that set: samples on every in-limit
-  piece, then the best one refined by safeguarded regula falsi (Illinois) on the
-  objective's pitch derivative, from the kernel's dt/dphi. The seed's own pitch is always
-  a sample, so a seed that is itself an answer is returned as it is.
-
-One vectorised stage (:func:`_stage`) serves one target and many; the refinement has a
-scalar twin (:func:`_refine_scalar`, for one target) and an array twin
-(:func:`_refine_array`, for many), tested equal. Radians and metres; targets in the arm's
-base frame unless a method says "world". Inputs are trusted here (checked once by callers).
+Two engines, tested equal: the numpy stage (:mod:`.family_stage`, vectorised over targets)
+and the scalar kernel (:mod:`.family_kernel`, one target per call; compiled by numba, one
+source). Radians and metres; points in the arm's base frame unless a method says "world".
 """
 
 from __future__ import annotations
@@ -38,16 +28,16 @@ import numpy as np
 
 from ..angles import TAU, wrap
 from ..jit import compiled as _compiled
-from .family_kernel import _FIXED, _SLOT, _TRIES, _WORTH, LIMIT_SLACK, member_at, refine_member
-from .family_stage import bracket, local_minima, minima_only, refine_many, stage
+from .family_kernel import FIXED_PITCHES, LIMIT_SLACK, SLOTS, TRIES, WORTH, member_at, refine_member
+from .family_stage import bracket, local_minima, minima_only, pieces_of, refine_many, stage
 from .planar import BRANCHES, ArmGeometry, Branch, base_solve, solve_pair
 
-__all__ = ["ArmFamily", "Member", "SearchResult", "LIMIT_SLACK", "COMPILE_ROWS", "use_compiled"]
+__all__ = ["ArmFamily", "Member", "SearchResult", "COMPILE_ROWS", "use_compiled"]
 
 COMPILE_ROWS = 256
 """Rows from which :meth:`ArmFamily.best_many` loads the compiled kernel by default (numba; ~0.3 s once per process)."""
 _ELBOW_SHOULDER = ((0, 0), (1, 0), (1, 1), (0, 1))
-"""Branch index -> (elbow index, shoulder index), the inverse of the kernel's _SLOT."""
+"""Branch index -> (elbow index, shoulder index), the inverse of the kernel's SLOTS."""
 
 @dataclass(frozen=True)
 class Member:
@@ -123,7 +113,7 @@ class ArmFamily:
             cutv[j, :len(cuts[j + 1])] = cuts[j + 1]
         for value in (consts, lim, cutv):
             value.flags.writeable = False
-        set_(self, "_arrays", (consts, lim, cutv, _FIXED))
+        set_(self, "_arrays", (consts, lim, cutv, FIXED_PITCHES))
         set_(self, "_floats", (tuple(consts.tolist()), tuple(tuple(row) for row in lim.tolist())))
 
     # ------------------------------------------------------------------------- frames and joints
@@ -217,7 +207,7 @@ class ArmFamily:
                     ok &= bool(inj)
                     q.append(r)
                 if ok:
-                    out[BRANCHES[_SLOT[s][e]]] = np.array(q)
+                    out[BRANCHES[SLOTS[s][e]]] = np.array(q)
         return {b: out[b] for b in BRANCHES if b in out}
 
     # ------------------------------------------------------------------------- the in-limit set
@@ -231,26 +221,8 @@ class ArmFamily:
         full circle, +-pi themselves).
         """
         seeds = np.zeros((1, 4)) if seed4 is None else np.asarray(seed4, dtype=float).reshape(1, 4)
-        st = stage(self, np.asarray(point, dtype=float).reshape(1, 3), seeds)
-        out = {}
-        for s in (0, 1):
-            u, cuts = st.u[s, 0], st.cuts[s, 0]
-            for e in (0, 1):
-                spans: list[tuple[float, float]] = []
-                for i in np.flatnonzero(st.piece_in[e, s, 0]):
-                    a, b = float(cuts[i]), float(cuts[i + 1])
-                    if spans and spans[-1][1] == a:
-                        spans[-1] = (spans[-1][0], b)
-                    else:
-                        spans.append((a, b))
-                if len(spans) > 1 and spans[0][0] == -math.pi and spans[-1][1] == math.pi:
-                    spans[0] = (spans[-1][0], spans[0][1] + TAU)  # one interval through u = +-pi
-                    spans.pop()
-                psi = float(st.psi[s, 0])
-                if spans:
-                    out[BRANCHES[_SLOT[s][e]]] = [(a + psi, b + psi) for a, b in spans]
-            del u
-        return {b: out[b] for b in BRANCHES if b in out}
+        spans = pieces_of(stage(self, np.asarray(point, dtype=float).reshape(1, 3), seeds))
+        return {BRANCHES[b]: spans[b] for b in range(4) if spans[b]}
 
     # ------------------------------------------------------------------------- the best member
 
@@ -274,7 +246,7 @@ class ArmFamily:
             if back is None or abs(math.remainder(t1 - back[0], TAU)) > 1e-6:
                 return None
         elbow = 0 if math.sin(t3) <= 0.0 else 1
-        return seed4.copy(), BRANCHES[_SLOT[shoulder][elbow]], wrap(t2 + t3 + t4), 0.0
+        return seed4.copy(), BRANCHES[SLOTS[shoulder][elbow]], wrap(t2 + t3 + t4), 0.0
 
     def best(self, point, seed4, *, branch: Branch | None = None, compiled: bool | None = None):
         """The in-limit member nearest ``seed4`` (4,) [rad] for a base-frame ``point`` [m], or None.
@@ -316,7 +288,7 @@ class ArmFamily:
         best = None
         for i, (ei, si, ki) in enumerate(order):
             fk = float(f[ei, si, ki])
-            if best is not None and fk > _WORTH * best[0] + 1e-6:
+            if best is not None and fk > WORTH * best[0] + 1e-6:
                 break
             X, Z, r1, psi = float(st.X[si, 0]), float(st.Z[si, 0]), float(st.r1[si, 0]), float(st.psi[si, 0])
             sg = -1.0 if ei == 0 else 1.0
@@ -326,7 +298,7 @@ class ArmFamily:
                 best = (value, ei, si, u, X, Z, r1, psi)
         value, ei, si, u, X, Z, r1, psi = best
         found = member_at(c, lim, X, Z, psi + u, -1.0 if ei == 0 else 1.0, r1, s0, s1, s2, s3)
-        return np.array([r1, *found[3:]]), BRANCHES[_SLOT[si][ei]], wrap(psi + u), math.sqrt(value)
+        return np.array([r1, *found[3:]]), BRANCHES[SLOTS[si][ei]], wrap(psi + u), math.sqrt(value)
 
     def best_many(self, points, seeds, *, compiled: bool | None = None) -> SearchResult:
         """:meth:`best` for many base-frame points (N, 3) [m] and seeds (N, 4) [rad].
@@ -358,7 +330,7 @@ class ArmFamily:
             f = st.f  # (2, 2, N, S)
             m, width = f.shape[2], f.shape[-1]
             flat = np.moveaxis(minima_only(f), 2, 0).reshape(m, -1)
-            ranks = np.argsort(flat, axis=1, kind="stable")[:, :_TRIES]
+            ranks = np.argsort(flat, axis=1, kind="stable")[:, :TRIES]
             rows = np.arange(m)
             found = np.isfinite(flat[rows, ranks[:, 0]])
             val = np.full(m, np.inf)
@@ -368,7 +340,7 @@ class ArmFamily:
             s = np.zeros(m, dtype=int)
             for r in range(ranks.shape[1]):
                 fr = flat[rows, ranks[:, r]]
-                go = np.isfinite(fr) & ((r == 0) | (fr <= _WORTH * val + 1e-6))
+                go = np.isfinite(fr) & ((r == 0) | (fr <= WORTH * val + 1e-6))
                 if not go.any():
                     break
                 idx = np.flatnonzero(go)

@@ -17,25 +17,27 @@ from ..angles import TAU
 from ..jit import kernel
 from .plane import base_plane, elbow_at, window_of
 
-__all__ = ["best_member", "best_members", "member_at", "refine_member", "rep_joint", "LIMIT_SLACK"]
+__all__ = ["best_member", "best_members", "member_at", "refine_member", "rep_joint", "slope_at", "circle_hit",
+           "cut_circle", "bracket_at", "LIMIT_SLACK", "GRID", "PER_PIECE", "EDGE", "SLOTS", "FIXED_PITCHES", "TRIES",
+           "WORTH", "PITCH_TOL", "MAX_CUTS", "MAX_SAMPLES"]
 
 LIMIT_SLACK = 1e-9
 """rad: a joint this far past its limit still counts as inside (a joint exactly on its limit is inside)."""
-_GRID = 12
+GRID = 12
 """Fixed cuts over the circle of pitches (besides the computed ones): the samples' spacing is at most 2 pi / 36."""
-_PER_PIECE = 3
+PER_PIECE = 3
 """Samples per piece between consecutive cuts (its start and two inner points)."""
-_EDGE = 1e-12
+EDGE = 1e-12
 """rad: slack on the pitch windows' ends when telling a sample inside a window."""
 # (shoulder, elbow index) -> index in BRANCHES; elbow index 0 is the elbow of sin(t3) < 0.
-_SLOT = ((0, 1), (3, 2))
+SLOTS = ((0, 1), (3, 2))
 _ELBOW_SHOULDER = ((0, 0), (1, 0), (1, 1), (0, 1))
-"""Branch index -> (elbow index, shoulder index), the inverse of _SLOT."""
-_FIXED = np.linspace(-math.pi, math.pi, _GRID + 1)
-_FIXED.flags.writeable = False
-_TRIES = 4
+"""Branch index -> (elbow index, shoulder index), the inverse of SLOTS."""
+FIXED_PITCHES = np.linspace(-math.pi, math.pi, GRID + 1)
+FIXED_PITCHES.flags.writeable = False
+TRIES = 4
 """Local minima of the samples refined per target (the best first)."""
-_WORTH = 1.25
+WORTH = 1.25
 """A further local minimum is refined when its sampled objective is within this factor of the best refined one."""
 
 
@@ -71,7 +73,7 @@ def member_at(c, lim, X: float, Z: float, phi: float, sg: float, r1: float, s0: 
     return ok and ok2 and ok3 and ok4, f, df, q2, q3, q4
 
 
-_PITCH_TOL = 1e-11
+PITCH_TOL = 1e-11
 """rad: the refinement stops when its bracket is this narrow (the objective is then exact to ~1e-22 rad^2)."""
 
 
@@ -92,7 +94,7 @@ def refine_member(c, lim, X, Z, r1, psi, sg, uk, fk, gk, lo, hi, s0, s1, s2, s3)
     """(objective, u [rad]) of the best member between ``lo`` and ``hi`` about the sample ``uk`` (a kernel).
 
     From the sample's derivative ``gk``, the side where the objective falls; there, where the
-    derivative changes sign, Illinois regula falsi on it to :data:`_PITCH_TOL`. u = phi - psi.
+    derivative changes sign, Illinois regula falsi on it to :data:`PITCH_TOL`. u = phi - psi.
     """
     best_f, best_u = fk, uk
     finite = math.isfinite(gk)
@@ -136,7 +138,7 @@ def refine_member(c, lim, X, Z, r1, psi, sg, uk, fk, gk, lo, hi, s0, s1, s2, s3)
                 if side == 1:
                     ga *= 0.5
                 side = 1
-            if b - a <= _PITCH_TOL:
+            if b - a <= PITCH_TOL:
                 break
         ok, f, _, _, _, _ = member_at(c, lim, X, Z, psi + x, sg, r1, s0, s1, s2, s3)
         if ok and f < best_f:
@@ -144,8 +146,8 @@ def refine_member(c, lim, X, Z, r1, psi, sg, uk, fk, gk, lo, hi, s0, s1, s2, s3)
     return best_f, best_u
 
 
-_MAX_CUTS = _GRID + 1 + 5 + 2 * 3 + 4 * 3
-_MAX_SAMPLES = _PER_PIECE * (_MAX_CUTS - 1) + 1
+MAX_CUTS = GRID + 1 + 5 + 2 * 3 + 4 * 3
+MAX_SAMPLES = PER_PIECE * (MAX_CUTS - 1) + 1
 
 
 @kernel
@@ -241,17 +243,17 @@ def bracket_at(u, run, last: int, k: int, closes: bool):
             last_before += 1
     hi = uk
     if nxt <= last:
-        if run[(nxt - 1) // _PER_PIECE]:
+        if run[(nxt - 1) // PER_PIECE]:
             hi = u[nxt]
     elif closes:
-        if run[max(first_after - 1, 0) // _PER_PIECE]:
+        if run[max(first_after - 1, 0) // PER_PIECE]:
             hi = u[min(first_after, last)] + TAU
     lo = uk
     if prv >= 0:
-        if run[min(max(prv, 0), last - 1) // _PER_PIECE]:
+        if run[min(max(prv, 0), last - 1) // PER_PIECE]:
             lo = u[prv]
     elif closes:
-        if run[min(max(last_before, 0), last - 1) // _PER_PIECE]:
+        if run[min(max(last_before, 0), last - 1) // PER_PIECE]:
             lo = u[max(last_before, 0)] - TAU
     return lo, hi
 
@@ -264,11 +266,11 @@ def best_member(c, lim, cutv, fixed, x, y, z, s0, s1, s2, s3, only, out):
     index, the pitch [rad] (not wrapped), the objective [rad^2] and 1.0 when found (0.0: none).
     The same stage, candidates and refinement as the numpy twin (:meth:`ArmFamily.best`).
     """
-    cuts = np.empty((2, _MAX_CUTS))
-    u = np.empty((2, _MAX_SAMPLES))
-    f = np.full((2, 2, _MAX_SAMPLES), np.inf)
-    df = np.full((2, 2, _MAX_SAMPLES), np.nan)
-    run = np.zeros((2, 2, _MAX_CUTS), dtype=np.bool_)
+    cuts = np.empty((2, MAX_CUTS))
+    u = np.empty((2, MAX_SAMPLES))
+    f = np.full((2, 2, MAX_SAMPLES), np.inf)
+    df = np.full((2, 2, MAX_SAMPLES), np.nan)
+    run = np.zeros((2, 2, MAX_CUTS), dtype=np.bool_)
     meta = np.zeros((2, 5))  # X, Z, r1, psi, closes
     count = np.zeros(2, dtype=np.int64)
     a1 = c[6] * s0 + c[10]
@@ -282,14 +284,14 @@ def best_member(c, lim, cutv, fixed, x, y, z, s0, s1, s2, s3, only, out):
         r1, in1 = rep_joint(lim[0][0], lim[0][1], lim[0][2], c[6] * (t1 - c[10]))
         psi, A, B = window_of(c[0], c[1], c[2], X, Z)
         m = cut_circle(c, cutv, fixed, X, Z, psi, A, B, seed_phi, cuts[sh])
-        n = _PER_PIECE * (m - 1) + 1
+        n = PER_PIECE * (m - 1) + 1
         count[sh] = n
         meta[sh, 0], meta[sh, 1], meta[sh, 2], meta[sh, 3] = X, Z, r1, psi
-        meta[sh, 4] = 1.0 if A >= math.pi - _EDGE else 0.0
+        meta[sh, 4] = 1.0 if A >= math.pi - EDGE else 0.0
         for i in range(m - 1):
             a, b = cuts[sh, i], cuts[sh, i + 1]
-            for k in range(_PER_PIECE):
-                u[sh, _PER_PIECE * i + k] = a + (b - a) * (k / _PER_PIECE)
+            for k in range(PER_PIECE):
+                u[sh, PER_PIECE * i + k] = a + (b - a) * (k / PER_PIECE)
         u[sh, n - 1] = cuts[sh, m - 1]
         for e in range(2):
             slot = (0 if e == 0 else 1) if sh == 0 else (3 if e == 0 else 2)
@@ -304,10 +306,10 @@ def best_member(c, lim, cutv, fixed, x, y, z, s0, s1, s2, s3, only, out):
                 else:
                     df[e, sh, k] = math.nan
             for i in range(m - 1):
-                cls = math.isfinite(f[e, sh, _PER_PIECE * i + 1])
+                cls = math.isfinite(f[e, sh, PER_PIECE * i + 1])
                 run[e, sh, i] = cls or not cuts[sh, i + 1] > cuts[sh, i]
     # candidates: the local minima (over each elbow's and shoulder's samples), best first, ties by position
-    width = _MAX_SAMPLES
+    width = MAX_SAMPLES
     cand_f = np.full(4 * width, np.inf)
     for e in range(2):
         for sh in range(2):
@@ -324,12 +326,12 @@ def best_member(c, lim, cutv, fixed, x, y, z, s0, s1, s2, s3, only, out):
     out[7] = 0.0
     best_f = math.inf
     best = (0, 0, 0.0)
-    for r in range(_TRIES):
+    for r in range(TRIES):
         idx = order[r]
         fk = cand_f[idx]
         if not math.isfinite(fk):
             break
-        if r > 0 and fk > _WORTH * best_f + 1e-6:
+        if r > 0 and fk > WORTH * best_f + 1e-6:
             break
         e = idx // (2 * width)
         sh = (idx // width) % 2

@@ -14,10 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..angles import TAU
-from .family_kernel import _EDGE, _GRID, _PER_PIECE, _PITCH_TOL, _TRIES
+from .family_kernel import EDGE, GRID, PER_PIECE, PITCH_TOL, SLOTS, TRIES
 from .planar import base_solve_array, solve_both_array, windows_array
 
-__all__ = ["Stage", "stage", "bracket", "refine_many", "minima_only", "local_minima"]
+__all__ = ["Stage", "stage", "pieces_of", "bracket", "refine_many", "minima_only", "local_minima"]
 
 
 def _circle_hits(cx, cz, r1, px, pz, r2):
@@ -46,7 +46,7 @@ def local_minima(f: np.ndarray) -> list[tuple[int, int, int]]:
     The order is :func:`_minima_only`'s flattened stable sort, as :meth:`ArmFamily.best_many` ranks them.
     """
     flat = minima_only(f).ravel()
-    idx = np.argsort(flat, kind="stable")[:_TRIES]
+    idx = np.argsort(flat, kind="stable")[:TRIES]
     idx = idx[np.isfinite(flat[idx])]
     return [tuple(int(v) for v in np.unravel_index(i, f.shape)) for i in idx]
 
@@ -77,7 +77,7 @@ def _cut_points(fam, X, Z, psi, A, B, seed_phi):
     g = fam.geometry
     a2, a3, a4 = g.a2, g.a3, g.a4
     shape = X.shape
-    fixed = np.broadcast_to(np.linspace(-math.pi, math.pi, _GRID + 1)[:, None, None], (_GRID + 1,) + shape)
+    fixed = np.broadcast_to(np.linspace(-math.pi, math.pi, GRID + 1)[:, None, None], (GRID + 1,) + shape)
     d2 = X * X + Z * Z
     t2, t3, t4 = (np.array(c).reshape(-1, 1, 1) for c in fam._cuts[1:])
     w2 = a2 * a2 + a3 * a3 + 2.0 * a2 * a3 * np.cos(t3)  # joint 3: the wrist distance
@@ -118,7 +118,7 @@ def stage(fam, points: np.ndarray, seeds: np.ndarray) -> Stage:
     seed_phi = sum(g.signs[j] * seeds[:, j] + g.offsets[j] for j in (1, 2, 3))
     cuts = _cut_points(fam, X, Z, psi, A, B, seed_phi)
     a, b = cuts[..., :-1], cuts[..., 1:]
-    frac = np.arange(_PER_PIECE) / _PER_PIECE
+    frac = np.arange(PER_PIECE) / PER_PIECE
     u = (a[..., None] + (b - a)[..., None] * frac).reshape(a.shape[:-1] + (-1,))
     u = np.concatenate([u, cuts[..., -1:]], axis=-1)
     phi = psi[..., None] + u
@@ -138,12 +138,36 @@ def stage(fam, points: np.ndarray, seeds: np.ndarray) -> Stage:
     f = np.where(member, f, np.inf)
     with np.errstate(invalid="ignore"):
         df = 2.0 * ((r2 - sd[1]) * s2 * dt2 + (r3 - sd[2]) * s3 * dt3 + (r4 - sd[3]) * s4 * (1.0 - dt2 - dt3))
-    classified = member[..., 1:-1:_PER_PIECE]
-    wraps = A >= math.pi - _EDGE
+    classified = member[..., 1:-1:PER_PIECE]
+    wraps = A >= math.pi - EDGE
     return Stage(t1, X, Z, r1, psi, cuts, u, classified & (b > a), classified | (b <= a), f, df, wraps)
 
 
 # ----------------------------------------------------------------------------- refinement (scalar and array twins)
+
+
+def pieces_of(st: Stage) -> list[list[tuple[float, float]]]:
+    """Per branch index, the in-limit pitch intervals [(start, end), ...] [rad] of the stage's one target.
+
+    Adjacent in-limit pieces merge; where the window covers the whole circle an interval may
+    run through u = +-pi (its end then past pi).
+    """
+    out: list[list[tuple[float, float]]] = [[], [], [], []]
+    for s in (0, 1):
+        cuts, psi = st.cuts[s, 0], float(st.psi[s, 0])
+        for e in (0, 1):
+            spans: list[tuple[float, float]] = []
+            for i in np.flatnonzero(st.piece_in[e, s, 0]):
+                a, b = float(cuts[i]), float(cuts[i + 1])
+                if spans and spans[-1][1] == a:
+                    spans[-1] = (spans[-1][0], b)
+                else:
+                    spans.append((a, b))
+            if len(spans) > 1 and spans[0][0] == -math.pi and spans[-1][1] == math.pi:
+                spans[0] = (spans[-1][0], spans[0][1] + TAU)  # one interval through u = +-pi
+                spans.pop()
+            out[SLOTS[s][e]] = [(a + psi, b + psi) for a, b in spans]
+    return out
 
 
 def bracket(st: Stage, e, s, n, k):
@@ -164,12 +188,12 @@ def bracket(st: Stage, e, s, n, k):
     nxt_w = np.where(wrap_r, np.sum(u <= u[:, :1], axis=1), nxt)
     hi_ok = (nxt <= last) | wrap_r
     seg_r = np.where(wrap_r, nxt_w - 1, np.minimum(nxt, last) - 1)
-    hi_ok &= run[rows, np.clip(seg_r, 0, last - 1) // _PER_PIECE]
+    hi_ok &= run[rows, np.clip(seg_r, 0, last - 1) // PER_PIECE]
     hi = np.where(hi_ok, u[rows, np.clip(nxt_w, 0, last)] + np.where(wrap_r, TAU, 0.0), uk)
     wrap_l = (prv < 0) & closes
     prv_w = np.where(wrap_l, np.sum(u < u[:, -1:], axis=1) - 1, prv)
     lo_ok = (prv >= 0) | wrap_l
-    lo_ok &= run[rows, np.clip(prv_w, 0, last - 1) // _PER_PIECE]
+    lo_ok &= run[rows, np.clip(prv_w, 0, last - 1) // PER_PIECE]
     lo = np.where(lo_ok, u[rows, np.clip(prv_w, 0, last)] - np.where(wrap_l, TAU, 0.0), uk)
     return lo, hi
 
@@ -250,7 +274,7 @@ def refine_many(fam, st: Stage, e, s, n, k, seeds):
             a, ga = np.where(neg, cand, a), np.where(neg, gx, ga)
             b, gb = np.where(pos, cand, b), np.where(pos, gx, gb)
             side = np.where(neg, -1, np.where(pos, 1, side))
-            live = live & (gx != 0.0) & (b - a > _PITCH_TOL)
+            live = live & (gx != 0.0) & (b - a > PITCH_TOL)
         f, _, _, ok = at(x)
         better = run & ok & (f < best_f)
         best_f, best_u = np.where(better, f, best_f), np.where(better, x, best_u)

@@ -40,7 +40,7 @@ import numpy as np
 from ..angles import wrap, wrap_array
 from ..errors import InvalidInput
 from .dh import LinkLengths
-from .plane import base_plane, elbow_at, window_of
+from .plane import base_plane, window_of
 
 __all__ = [
     "Branch",
@@ -54,14 +54,11 @@ __all__ = [
     "geometry_of",
     "fk_point",
     "base_solve",
-    "base_plane",
     "base_solve_array",
     "solve_pair",
     "solve_array",
     "solve_both_array",
-    "elbow_at",
     "windows",
-    "window_of",
     "windows_array",
 ]
 

@@ -18,12 +18,13 @@ import numpy as np
 import pinocchio as pin
 
 from ..checks import as_vector
-from ..errors import InvalidInput, InvalidLinkLengths, InvalidURDF, OutsideArmClass, UnknownFrame
+from ..errors import InvalidInput, InvalidURDF, OutsideArmClass, UnknownFrame
 from ..kinematics.closed_form import ArmFamily
-from ..kinematics.dh import PAPER_LINKS, LinkLengths, fk_position
+from ..kinematics.dh import PAPER_LINKS, LinkLengths
 from ..kinematics.planar import geometry_of
 from .detect import DetectedArm, SolverChain, arm_chain, detect_arm, find_frame, reduce_chain, reduced_model
 from .drawn import drawn_geometry, mesh_dirs
+from .paper_arm import paper_links
 from .parse import build_model, captured_stderr, continuous_as_revolute, read_urdf, reason, refused_by_pinocchio
 from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
 
@@ -31,10 +32,8 @@ __all__ = [
     "Robot",
     "load",
     "frame_id",
-    "check_rrrr",
     "endpoint_position",
     "endpoint_jacobian",
-    "links_from_model",
 ]
 
 
@@ -146,61 +145,6 @@ def frame_id(model: pin.Model, name: str) -> int:
     return find_frame(model, name)
 
 
-def check_rrrr(model: pin.Model, source: str) -> None:
-    """Raise :class:`InvalidURDF` unless ``model`` is a serial chain of exactly four revolute joints.
-
-    Revolute joints are one-DOF rotations (Pinocchio ``RX/RY/RZ`` or unaligned
-    revolute); continuous joints (nq = 2 per joint), prismatic and others are refused.
-    """
-    joints = [model.joints[i] for i in range(1, model.njoints)]
-    kinds = [joint.shortname() for joint in joints]
-    names = [model.names[i] for i in range(1, model.njoints)]
-    revolute = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
-    bad = [f"{name} ({kind})" for name, kind in zip(names, kinds, strict=True) if kind not in revolute]
-    if bad:
-        raise InvalidURDF(source, f"joints must all be revolute; not revolute: {', '.join(bad)}")
-    if len(joints) != 4:
-        raise InvalidURDF(source, f"needs exactly 4 revolute joints, found {len(joints)}: {names}")
-    for i in range(2, model.njoints):
-        if model.parents[i] != i - 1:
-            parent = model.names[model.parents[i]]
-            raise InvalidURDF(source, f"joints must form one chain; {model.names[i]} hangs from {parent}")
-
-
-def links_from_model(model: pin.Model, endpoint: int) -> LinkLengths:
-    """Read the link lengths [m] back from an RRRR model's joint placements.
-
-    a1 is the height of joint 2 above joint 1, a2 and a3 the distances between joints
-    2-3 and 3-4, a4 the distance from joint 4 to the endpoint frame.
-    """
-    # The placement of joint i+1 in joint i's frame (and of the endpoint in joint 4's) is
-    # the vector between them, whatever the joint angles; its norm is the link length.
-    offsets = [model.jointPlacements[i].translation for i in range(2, 5)]
-    offsets.append(model.frames[endpoint].placement.translation)
-    return LinkLengths(*(float(np.linalg.norm(offset)) for offset in offsets))
-
-
-_PROBES = np.array(
-    [[0.0, 0.0, 0.0, 0.0], [0.3, -0.7, 1.1, 0.4], [-2.0, 1.3, -0.6, 2.5], [1.0, 2.9, -2.2, -1.4]]
-)
-"""Joint angles [rad] at which a loaded arm must agree with the paper's FK (eq. 1)."""
-
-
-def _check_kinematics(model: pin.Model, endpoint: int, links: LinkLengths, source: str) -> None:
-    """Refuse an arm whose joint axes or offsets do not follow the DH table (Table 1).
-
-    Four revolute joints with the right distances are not enough: the closed-form
-    solvers (family, geometric) and the validation assume eq. 1 holds for this model.
-    """
-    data = model.createData()
-    for q in _PROBES:
-        pin.framesForwardKinematics(model, data, q)
-        miss = float(np.linalg.norm(data.oMf[endpoint].translation - fk_position(q, links)))
-        if miss > 1e-9 * links.reach:
-            raise InvalidURDF(source, f"does not follow the paper's DH table (Table 1): at q = {q.tolist()} rad "
-                              f"its endpoint is {miss:.3g} m from eq. 1 with links {list(links.as_tuple())} m")
-
-
 def _geometry(model: pin.Model, xml: str, source: str, dirs: list[str], *, strict: bool):
     """(visual, collision, note): the URDF's geometry models; where meshes do not resolve, empty ones and a note.
 
@@ -224,20 +168,6 @@ def _paper_arm(model: pin.Model, links: LinkLengths) -> DetectedArm:
     return DetectedArm(geometry_of(links), np.eye(3), np.zeros(3), (1, 2, 3, 4), (0, 1, 2, 3),
                        tuple(model.names[1:5]), model.lowerPositionLimit.copy(), model.upperPositionLimit.copy(),
                        0.0, 0.0)
-
-
-def _paper_links(model: pin.Model, frame: int, source: str) -> LinkLengths:
-    """The link lengths [m] of a model that follows the paper's DH table; InvalidURDF saying why not."""
-    check_rrrr(model, source)
-    if model.frames[frame].parentJoint != model.njoints - 1:
-        parent = model.names[model.frames[frame].parentJoint]
-        raise InvalidURDF(source, f"frame {model.frames[frame].name!r} must follow the last joint, not {parent}")
-    try:
-        links = links_from_model(model, frame)
-    except InvalidLinkLengths as exc:
-        raise InvalidURDF(source, f"does not give an RRRR arm: {exc}") from None
-    _check_kinematics(model, frame, links, source)
-    return links
 
 
 def _check_limits(model: pin.Model, source: str) -> None:
@@ -319,7 +249,7 @@ def _general_robot(xml: str, source: str, dirs: list[str], frame_name: str | Non
     names = tuple(reduced.names[1:])
     locked_names = {full.names[j]: v for j, v in locks.items()}
     try:
-        links = _paper_links(reduced, frame, source)
+        links = paper_links(reduced, frame, source)
     except InvalidURDF:
         links = None
     if links is not None:
@@ -339,7 +269,7 @@ def _build(xml: str, source: str, directory: str | None) -> Robot:
     if not model.existFrame(ENDPOINT_FRAME):
         raise InvalidURDF(source, f"has no frame named {ENDPOINT_FRAME!r} (a link or fixed joint)")
     endpoint = int(model.getFrameId(ENDPOINT_FRAME))
-    links = _paper_links(model, endpoint, source)
+    links = paper_links(model, endpoint, source)
     visual, collision, _ = _geometry(model, xml, source, [directory] if directory else [], strict=True)
     return Robot(model, model.createData(), visual, collision, endpoint, links, source, xml,
                  arm=_paper_arm(model, links), joint_names=tuple(model.names[1:]))

@@ -16,13 +16,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pinocchio as pin
 
 from ...angles import wrap
 from ...checks import as_point, as_scalar
 from ...errors import InvalidInput, NoSolution
 from ...ik.newton import NewtonOptions, newton_kernel
 from ...ik.result import IKResult, Status, Validation
+from ...kinematics.closed_form import Member
 from ...kinematics.planar import BRANCHES, ELBOWS, SHOULDERS, Branch
 from ...kinematics.workspace import check_reachable, workspace_of
 from ...robot.model import Robot
@@ -39,14 +39,8 @@ __all__ = ["ClosedForm", "reachable_target", "to_robot_q", "closest_on", "min_no
 POLISH_BOUND = 1e-12
 """Relative FK error (of the reach) of a detected geometry above which answers are polished by Newton."""
 
-
-class ClosedForm:
-    """A closed-form answer on a robot: q (robot.model.nq,) [rad], branch, pitch [rad], distance [rad], details."""
-
-    __slots__ = ("q", "branch", "pitch", "distance", "details")
-
-    def __init__(self, q: np.ndarray, branch: Branch, pitch: float, distance: float, details: dict | None) -> None:
-        self.q, self.branch, self.pitch, self.distance, self.details = q, branch, pitch, distance, details
+ClosedForm = Member
+"""A closed-form answer on a robot (q: the robot's nq [rad]): the one family-member type, :class:`Member`."""
 
 
 def reachable_target(robot: Robot, target) -> np.ndarray:
@@ -61,11 +55,7 @@ def reachable_target(robot: Robot, target) -> np.ndarray:
 
 def to_robot_q(robot: Robot, q4: np.ndarray) -> np.ndarray:
     """The robot's q (nq,) [rad] for the arm's four joint angles ``q4`` [rad] (held joints at neutral)."""
-    if robot.model.nq == 4 and robot.arm_q_index == (0, 1, 2, 3):
-        return np.asarray(q4, dtype=float)
-    q = pin.neutral(robot.model)
-    q[list(robot.arm_q_index)] = q4
-    return q
+    return np.asarray(q4, dtype=float) if robot.model.nq == 4 else robot.family.robot_q(q4)
 
 
 def _polish(robot: Robot, target: np.ndarray, q: np.ndarray, limits: bool):

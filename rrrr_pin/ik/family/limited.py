@@ -16,7 +16,8 @@ import numpy as np
 
 from ...angles import TAU
 from ...errors import NoSolution
-from ...kinematics.closed_form import LIMIT_SLACK, ArmFamily, Member
+from ...kinematics.closed_form import ArmFamily, Member
+from ...kinematics.family_kernel import LIMIT_SLACK
 from ...kinematics.planar import Branch
 from ...kinematics.workspace import workspace_of
 from ...robot.detect import DetectedArm
