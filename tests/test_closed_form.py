@@ -102,7 +102,7 @@ def _target(fam, rng):
     return fam.geometry.fk(q), q
 
 
-@settings(max_examples=40)
+@settings(max_examples=300)
 @given(arms(), st.integers(0, 2**31 - 1))
 def test_the_in_limit_set_is_the_dense_scans(fam, seed):
     """Every dense in-limit pitch is inside a computed interval and no out-of-limit one is (away from the ends)."""
@@ -119,7 +119,7 @@ def test_the_in_limit_set_is_the_dense_scans(fam, seed):
         assert not np.any(inside & ~member[b]), (branch, mine, phi[inside & ~member[b]][:5])
 
 
-@settings(max_examples=40)
+@settings(max_examples=300)
 @given(arms(), st.integers(0, 2**31 - 1), st.booleans())
 def test_the_best_member_is_no_worse_than_the_dense_scan(fam, seed, least):
     """The answer is an exact in-limit member, and no dense member is nearer the seed (least: nearer 0)."""

@@ -164,7 +164,7 @@ def cli_batch_rows(row, rows_n: int, seed: int, say) -> list:
         say(f"{label}: rrrr-pin solve --batch of {rows_n:,} rows")
         with tempfile.TemporaryDirectory() as tmp:
             source = os.path.join(tmp, "targets.csv")
-            np.savetxt(source, targets, delimiter=",", fmt="%.17g")
+            np.savetxt(source, targets, delimiter=",", fmt="%.17g", header="x,y,z", comments="")
             sink = io.StringIO()
             start = time.perf_counter()
             with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(io.StringIO()):

@@ -6,7 +6,9 @@ text with a good header and at most ``MAX_BATCH_ROWS`` data rows); each block is
 its output written before the next one is read. Positions [m], angles [deg] in the file and
 on the output.
 
-Solving: every block goes through :func:`rrrr_pin.methods.solve_all`, except that for
+Solving: every block goes through :func:`rrrr_pin.methods.solve_all`, except that ``closest``
+and ``min-norm`` inside the joint limits of a four-joint arm of the class take the arm's
+compiled closed form and the vectorised certificate (:func:`_fast_family`), and for
 ``newton`` on the paper's arm without limits the vectorised kernel
 (:func:`rrrr_pin.ik.batch.newton_batch`, the one ``solve_all`` uses) and the vectorised
 family check (:func:`rrrr_pin.ik.family.arms.certify_batch_on`) answer the regular rows
@@ -56,14 +58,15 @@ class _Writer:
                 f'"locked": {json.dumps(dict(robot.locked), allow_nan=False)}').replace("%", "%%")
         self.template = (
             '{"method": %s, "target": [%r, %r, %r], "q_deg": [%r, %r, %r, %r], "q_rad": [%r, %r, %r, %r], '
-            '"iterations": %d, "abs_err": null, "position_error": %r, "converged": true, "status": "converged", '
+            '"iterations": %s, "abs_err": null, "position_error": %r, "converged": true, "status": "converged", '
             '"branch": {"shoulder": "%s", "elbow": "%s"}, "pitch_deg": %r, "validated": true' + tail + ', "line": %d}'
         )
 
     def solved(self, method: str, lines, targets, q, iterations, residual, branch, pitch):
         """The output lines of converged, validated answers (``%`` templates: far cheaper than ``json.dumps``).
 
-        targets (n, 3) [m], q (n, 4) [rad], branch: indices into BRANCHES, pitch (n,) [rad].
+        targets (n, 3) [m], q (n, 4) [rad], iterations (n,) (None: a closed form's, null), branch: indices
+        into BRANCHES, pitch (n,) [rad].
         An iterator: each line is made when it is written.
         """
         import numpy as np
@@ -79,8 +82,9 @@ class _Writer:
         elbow = [BRANCHES[b].elbow for b in range(4)]
         b = branch.tolist()
         fmt = self.template
+        counts = ["null"] * len(b) if iterations is None else [str(int(i)) for i in iterations.tolist()]
         return map(fmt.__mod__, zip(
-            [name] * len(b), *targets.T.tolist(), *q_deg.T.tolist(), *q.T.tolist(), iterations.tolist(),
+            [name] * len(b), *targets.T.tolist(), *q_deg.T.tolist(), *q.T.tolist(), counts,
             residual.tolist(), [shoulder[k] for k in b], [elbow[k] for k in b], np.degrees(pitch).tolist(), lines))
 
     def result(self, result, line: int, out: list, err: list) -> bool:
@@ -128,6 +132,49 @@ def _fast_newton(robot, spec, opts, targets, guesses_rad):
     return done, batch.q[ok], batch.iterations[ok], batch.residual[ok], branch[ok], pitch[ok]
 
 
+def _fast_family(robot, spec, targets, guesses_rad, least: bool):
+    """Rows that the arm's closed form answers inside its limits, vectorised: (done, q, None, residual, branch, pitch).
+
+    The compiled engine (:meth:`~rrrr_pin.kinematics.closed_form.ArmFamily.best_many`), Pinocchio's FK
+    residual row by row, and the vectorised certificate on the arm's planar angles; a row with no
+    in-limit member or no certificate goes to ``solve_all`` (which says why).
+    """
+    import numpy as np
+    import pinocchio as pin
+
+    from ..ik.family.validate import certify_batch
+    from ..kinematics.planar import ArmGeometry
+
+    family = robot.family
+    g = family.geometry
+    base = family.to_base(targets)
+    seeds = np.zeros((len(targets), 4)) if least else family.arm_q(guesses_rad)
+    found = family.best_many(base, seeds)
+    idx = np.flatnonzero(found.branch >= 0)
+    q = np.tile(family.neutral, (len(idx), 1))
+    q[:, list(family.q_index)] = found.q[idx]
+    model, data, frame = robot.model, robot.thread_data(), robot.frame_id
+    residual = np.empty(len(idx))
+    for k, (row, target) in enumerate(zip(q, targets[idx], strict=True)):
+        pin.forwardKinematics(model, data, row)
+        residual[k] = np.linalg.norm(pin.updateFramePlacement(model, data, frame).translation - target)
+    planar = found.q[idx] * np.asarray(g.signs) + np.asarray(g.offsets)
+    plain = ArmGeometry(g.a2, g.a3, g.a4, g.r0, g.h0, g.lateral)
+    ok, branch, pitch = certify_batch(planar, base[idx], plain, tol=spec.validate_tol)
+    done = np.zeros(len(targets), dtype=bool)
+    done[idx[ok]] = True
+    return done, q[ok], None, residual[ok], branch[ok], pitch[ok]
+
+
+def _family_fast(robot, opts, method: str) -> bool:
+    """Whether ``method``'s rows take :func:`_fast_family`: closest/min-norm inside the limits of a 4-joint arm."""
+    from ..ik.family.arms import POLISH_BOUND
+
+    family = robot.family
+    return (method in ("closest", "min-norm") and bool(getattr(opts, "respect_limits", False)) and family is not None
+            and robot.model.nq == 4 and robot.arm.fk_error <= POLISH_BOUND * max(1.0, family.geometry.reach))
+
+
 def run_stream(args, robot, *, cap: int, limits) -> int:
     """Solve the batch file ``args.batch`` block by block and write the answers; the exit code (0 or 1).
 
@@ -164,6 +211,7 @@ class _Solver:
                                       limits_default=robot.respect_limits)
         self.opts = opts
         self.fast = args.method == "newton" and robot.links is not None and not opts.respect_limits
+        self.fast_family = _family_fast(robot, opts, args.method)
         # the seeds [deg] of rows without their own (as the whole-file path): --guess, else solve_all's default
         self.guess = None if args.guess is None else np.array(args.guess, dtype=float)
         default = np.array(PAPER_GUESS_DEG) if robot.links is not None else np.degrees(default_guess(robot))
@@ -187,6 +235,12 @@ class _Solver:
             seeds_rad = np.radians(np.broadcast_to(self.default, (n, 4)) if seeds is None else seeds)
             done, q, iterations, residual, branch, pitch = _fast_newton(self.robot, self.spec, self.opts, targets,
                                                                         seeds_rad)
+            fast_lines = iter(self.writer.solved(self.spec.name, np.asarray(good)[done].tolist(), targets[done], q,
+                                                 iterations, residual, branch, pitch))
+        elif self.fast_family and n:
+            seeds_rad = np.radians(np.broadcast_to(self.default, (n, 4)) if seeds is None else seeds)
+            done, q, iterations, residual, branch, pitch = _fast_family(self.robot, self.spec, targets, seeds_rad,
+                                                                        self.spec.name == "min-norm")
             fast_lines = iter(self.writer.solved(self.spec.name, np.asarray(good)[done].tolist(), targets[done], q,
                                                  iterations, residual, branch, pitch))
         rest = np.flatnonzero(~done)

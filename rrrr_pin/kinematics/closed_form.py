@@ -30,7 +30,7 @@ from ..angles import TAU, wrap
 from ..jit import compiled as _compiled
 from .family_kernel import FIXED_PITCHES, LIMIT_SLACK, SLOTS, TRIES, WORTH, member_at, refine_member
 from .family_stage import bracket, local_minima, minima_only, pieces_of, refine_many, stage
-from .planar import BRANCHES, ArmGeometry, Branch, base_solve, solve_pair
+from .planar import BRANCHES, ArmGeometry, Branch, base_solve, fk_point, solve_pair
 
 __all__ = ["ArmFamily", "Member", "SearchResult", "COMPILE_ROWS", "use_compiled"]
 
@@ -116,8 +116,6 @@ class ArmFamily:
         set_(self, "_arrays", (consts, lim, cutv, FIXED_PITCHES))
         set_(self, "_floats", (tuple(consts.tolist()), tuple(tuple(row) for row in lim.tolist())))
 
-    # ------------------------------------------------------------------------- frames and joints
-
     def without_limits(self) -> ArmFamily:
         """The same arm with no joint limits."""
         return ArmFamily(self.geometry, self.rotation, self.origin, np.full(4, -np.inf), np.full(4, np.inf),
@@ -181,8 +179,6 @@ class ArmFamily:
         g = self.geometry
         return wrap(g.signs[0] * float(seed4[0]) + g.offsets[0])
 
-    # ------------------------------------------------------------------------- members at a pitch
-
     def members(self, point, phi: float, *, seed4=None) -> dict[Branch, np.ndarray]:
         """Branch -> q4 (4,) [rad] of every member at pitch ``phi`` [rad] inside the limits (base-frame point [m]).
 
@@ -210,8 +206,6 @@ class ArmFamily:
                     out[BRANCHES[SLOTS[s][e]]] = np.array(q)
         return {b: out[b] for b in BRANCHES if b in out}
 
-    # ------------------------------------------------------------------------- the in-limit set
-
     def intervals(self, point, *, seed4=None) -> dict[Branch, list[tuple[float, float]]]:
         """Branch -> its in-limit pitch intervals ``[(start, end), ...]`` [rad] for a base-frame point [m].
 
@@ -224,8 +218,6 @@ class ArmFamily:
         spans = pieces_of(stage(self, np.asarray(point, dtype=float).reshape(1, 3), seeds))
         return {BRANCHES[b]: spans[b] for b in range(4) if spans[b]}
 
-    # ------------------------------------------------------------------------- the best member
-
     def _seed_answer(self, point, seed4):
         """``(seed4, branch, pitch, 0.0)`` when the seed itself reaches ``point`` [m] inside the limits, else None.
 
@@ -233,10 +225,11 @@ class ArmFamily:
         seed that is already an answer is returned as it is, exactly.
         """
         g = self.geometry
-        if not bool(self.within_limits(seed4, slack=0.0)):
+        x, y, z = fk_point(g, seed4.tolist())
+        px, py, pz = float(point[0]), float(point[1]), float(point[2])
+        if not math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2) <= 1e-12 * max(1.0, g.reach):
             return None
-        miss = float(np.linalg.norm(g.fk(seed4) - np.asarray(point, dtype=float)))
-        if not miss <= 1e-12 * max(1.0, g.reach):
+        if not bool(self.within_limits(seed4, slack=0.0)):
             return None
         t1, t2, t3, t4 = g.planar_angles(seed4)
         front = base_solve(g, float(point[0]), float(point[1]), float(point[2]), False, t1)
@@ -388,6 +381,7 @@ def use_compiled(on: bool = True, *, load: bool = True) -> bool:
             return False
         c, lim, cutv, fixed = _PROBE._arrays
         kernels.best_member(c, lim, cutv, fixed, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1, np.empty(8))
+        kernels.best_members(c, lim, cutv, fixed, np.ones((1, 3)), np.zeros((1, 4)), -1, np.empty((1, 8)))
     return bool(on) and _compiled() is not None
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..angles import TAU
 from ..jit import kernel
-from .plane import base_plane, elbow_at, window_of
+from .plane import base_plane, elbow_at, elbow_of, window_of, wrist_at
 
 __all__ = ["best_member", "best_members", "member_at", "refine_member", "rep_joint", "slope_at", "circle_hit",
            "cut_circle", "bracket_at", "LIMIT_SLACK", "GRID", "PER_PIECE", "EDGE", "SLOTS", "FIXED_PITCHES", "TRIES",
@@ -25,7 +25,7 @@ LIMIT_SLACK = 1e-9
 """rad: a joint this far past its limit still counts as inside (a joint exactly on its limit is inside)."""
 GRID = 12
 """Fixed cuts over the circle of pitches (besides the computed ones): the samples' spacing is at most 2 pi / 36."""
-PER_PIECE = 3
+PER_PIECE = 2
 """Samples per piece between consecutive cuts (its start and two inner points)."""
 EDGE = 1e-12
 """rad: slack on the pitch windows' ends when telling a sample inside a window."""
@@ -56,14 +56,14 @@ def rep_joint(bounded: float, lo: float, hi: float, q: float):
 
 
 @kernel
-def member_at(c, lim, X: float, Z: float, phi: float, sg: float, r1: float, s0: float, s1: float, s2: float,
-              s3: float):
-    """The member of elbow ``sg`` at pitch ``phi`` [rad]: (inside, objective, d objective / d phi, q2, q3, q4).
+def member_of(c, lim, w2: float, t2: float, t3: float, t4: float, dt2: float, dt3: float, r1: float, s0: float,
+              s1: float, s2: float, s3: float):
+    """A member from its planar angles [rad]: (inside, objective, d objective / d phi, q2, q3, q4) (a kernel).
 
-    ``c``, ``lim``: :class:`ArmFamily`'s constant arrays; ``r1`` the base joint [rad]; the seed
-    (s0..s3) [rad]. The joint values are given even where the member is outside (a kernel).
+    ``c``, ``lim``: :class:`ArmFamily`'s constant arrays; ``w2`` the squared wrist distance [m^2];
+    ``r1`` the base joint [rad]; the seed (s0..s3) [rad]. The joint values come even where the
+    member is outside.
     """
-    w2, t2, t3, t4, dt2, dt3 = elbow_at(c[0], c[1], c[2], c[16], c[17], c[18], c[19], X, Z, phi, sg)
     ok = c[15] <= w2 <= c[14]
     q2, ok2 = rep_joint(lim[1][0], lim[1][1], lim[1][2], c[7] * (t2 - c[11]))
     q3, ok3 = rep_joint(lim[2][0], lim[2][1], lim[2][2], c[8] * (t3 - c[12]))
@@ -71,6 +71,14 @@ def member_at(c, lim, X: float, Z: float, phi: float, sg: float, r1: float, s0: 
     f = (r1 - s0) ** 2 + (q2 - s1) ** 2 + (q3 - s2) ** 2 + (q4 - s3) ** 2
     df = 2.0 * ((q2 - s1) * c[7] * dt2 + (q3 - s2) * c[8] * dt3 + (q4 - s3) * c[9] * (1.0 - dt2 - dt3))
     return ok and ok2 and ok3 and ok4, f, df, q2, q3, q4
+
+
+@kernel
+def member_at(c, lim, X: float, Z: float, phi: float, sg: float, r1: float, s0: float, s1: float, s2: float,
+              s3: float):
+    """The member of elbow ``sg`` at pitch ``phi`` [rad]: :func:`member_of`'s tuple (a kernel)."""
+    w2, t2, t3, t4, dt2, dt3 = elbow_at(c[0], c[1], c[2], c[16], c[17], c[18], c[19], X, Z, phi, sg)
+    return member_of(c, lim, w2, t2, t3, t4, dt2, dt3, r1, s0, s1, s2, s3)
 
 
 PITCH_TOL = 1e-11
@@ -293,18 +301,21 @@ def best_member(c, lim, cutv, fixed, x, y, z, s0, s1, s2, s3, only, out):
             for k in range(PER_PIECE):
                 u[sh, PER_PIECE * i + k] = a + (b - a) * (k / PER_PIECE)
         u[sh, n - 1] = cuts[sh, m - 1]
-        for e in range(2):
-            slot = (0 if e == 0 else 1) if sh == 0 else (3 if e == 0 else 2)
-            if only >= 0 and slot != only:
-                continue
-            sg = -1.0 if e == 0 else 1.0
+        wanted = (only < 0 or only == (0 if sh == 0 else 3), only < 0 or only == (1 if sh == 0 else 2))
+        if ok and in1 and (wanted[0] or wanted[1]):
             for k in range(n):
-                inside, fk, gk, _, _, _ = member_at(c, lim, X, Z, psi + u[sh, k], sg, r1, s0, s1, s2, s3)
-                if inside and ok and in1:
-                    f[e, sh, k] = fk
-                    df[e, sh, k] = gk
-                else:
-                    df[e, sh, k] = math.nan
+                phi = psi + u[sh, k]
+                w2, base, off, t3m, kk, c3, rr = wrist_at(c[0], c[1], c[2], c[16], c[17], c[18], c[19], X, Z, phi)
+                for e in range(2):
+                    if not wanted[e]:
+                        continue
+                    t2, t3, t4, dt2, dt3 = elbow_of(c[0], c[1], c[2], phi, w2, base, off, t3m, kk, c3, rr,
+                                                    -1.0 if e == 0 else 1.0)
+                    inside, fk, gk, _, _, _ = member_of(c, lim, w2, t2, t3, t4, dt2, dt3, r1, s0, s1, s2, s3)
+                    if inside:
+                        f[e, sh, k] = fk
+                        df[e, sh, k] = gk
+        for e in range(2):  # the pieces: each decided by its inner sample (a zero-length one runs on)
             for i in range(m - 1):
                 cls = math.isfinite(f[e, sh, PER_PIECE * i + 1])
                 run[e, sh, i] = cls or not cuts[sh, i + 1] > cuts[sh, i]

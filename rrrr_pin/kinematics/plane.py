@@ -12,7 +12,7 @@ import math
 
 from ..jit import kernel
 
-__all__ = ["base_plane", "window_of", "elbow_at"]
+__all__ = ["base_plane", "window_of", "wrist_at", "elbow_of", "elbow_at"]
 
 
 @kernel
@@ -50,12 +50,11 @@ def window_of(a2: float, a3: float, a4: float, X: float, Z: float):
 
 
 @kernel
-def elbow_at(a2: float, a3: float, a4: float, hi2: float, lo2: float, i4: float, i2: float, X: float, Z: float,
-             phi: float, sg: float):
-    """The scalar twin of :func:`solve_both_array` for one elbow ``sg`` (+-1): (w2, t2, t3, t4, dt2, dt3) (a kernel).
+def wrist_at(a2: float, a3: float, a4: float, hi2: float, lo2: float, i4: float, i2: float, X: float, Z: float,
+             phi: float):
+    """What both elbows of the planar 3R at pitch ``phi`` [rad] share: (w2, base, off, t3m, k, c3, rr) (a kernel).
 
-    ``w2`` is the squared wrist distance [m^2] (the caller tells whether it is in range); the
-    angles [rad] are not wrapped, dt = d t / d phi (inf/NaN where sin t3 = 0).
+    ``w2`` is the squared wrist distance [m^2]; :func:`elbow_of` finishes one elbow from these.
     """
     c, s = math.cos(phi), math.sin(phi)
     wx, wz = X - a4 * c, Z - a4 * s
@@ -65,17 +64,37 @@ def elbow_at(a2: float, a3: float, a4: float, hi2: float, lo2: float, i4: float,
     u = u if u > 0.0 else 0.0
     v = v if v > 0.0 else 0.0
     c3, m3 = (v - u) * i4, math.sqrt(u * v) * i2
-    t2 = math.atan2(wz, wx) - sg * math.atan2(a3 * m3, a2 + a3 * c3)
-    t3 = sg * math.atan2(m3, c3)
-    t4 = phi - t2 - t3
     p = s * wx - c * wz
     den = a2 * m3
-    if den == 0.0 or w2 == 0.0:
+    if den == 0.0:
         k = math.inf if p * a4 > 0.0 else (-math.inf if p * a4 < 0.0 else math.nan)
-        if w2 == 0.0:
-            return w2, t2, t3, t4, math.nan, math.nan
     else:
         k = a4 * p / den
-    dt3 = sg * (-k / a3)
-    dt2 = (sg * ((a3 + a2 * c3) * k) - a4 * (s * wz + c * wx)) / w2
+    return w2, math.atan2(wz, wx), math.atan2(a3 * m3, a2 + a3 * c3), math.atan2(m3, c3), k, c3, s * wz + c * wx
+
+
+@kernel
+def elbow_of(a2: float, a3: float, a4: float, phi: float, w2: float, base: float, off: float, t3m: float, k: float,
+             c3: float, rr: float, sg: float):
+    """One elbow ``sg`` (+-1) from :func:`wrist_at`'s shared values: (t2, t3, t4, dt2, dt3) [rad] (a kernel).
+
+    The angles are not wrapped; dt = d t / d phi (inf/NaN where sin t3 = 0 or the wrist is on the shoulder).
+    """
+    t2 = base - sg * off
+    t3 = sg * t3m
+    if w2 == 0.0:
+        return t2, t3, phi - t2 - t3, math.nan, math.nan
+    return t2, t3, phi - t2 - t3, (sg * ((a3 + a2 * c3) * k) - a4 * rr) / w2, sg * (-k / a3)
+
+
+@kernel
+def elbow_at(a2: float, a3: float, a4: float, hi2: float, lo2: float, i4: float, i2: float, X: float, Z: float,
+             phi: float, sg: float):
+    """The scalar twin of :func:`solve_both_array` for one elbow ``sg`` (+-1): (w2, t2, t3, t4, dt2, dt3) (a kernel).
+
+    ``w2`` is the squared wrist distance [m^2] (the caller tells whether it is in range); the
+    angles [rad] are not wrapped, dt = d t / d phi (inf/NaN where sin t3 = 0).
+    """
+    w2, base, off, t3m, k, c3, rr = wrist_at(a2, a3, a4, hi2, lo2, i4, i2, X, Z, phi)
+    t2, t3, t4, dt2, dt3 = elbow_of(a2, a3, a4, phi, w2, base, off, t3m, k, c3, rr, sg)
     return w2, t2, t3, t4, dt2, dt3

@@ -24,7 +24,7 @@ from ..kinematics.dh import PAPER_LINKS, LinkLengths
 from ..kinematics.planar import geometry_of
 from .detect import DetectedArm, SolverChain, arm_chain, detect_arm, find_frame, reduce_chain, reduced_model
 from .drawn import drawn_geometry, mesh_dirs
-from .paper_arm import paper_links
+from .paper_arm import check_rrrr, links_from_model, paper_links  # noqa: F401  (the first two: their old home)
 from .parse import build_model, captured_stderr, continuous_as_revolute, read_urdf, reason, refused_by_pinocchio
 from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
 

@@ -36,8 +36,9 @@ __all__ = ["ClosedForm", "reachable_target", "to_robot_q", "closest_on", "min_no
            "reported_branch", "task_space_on",
            "TASK_SPACE_METHODS", "POLISH_BOUND"]
 
-POLISH_BOUND = 1e-12
-"""Relative FK error (of the reach) of a detected geometry above which answers are polished by Newton."""
+POLISH_BOUND = 1e-11
+"""FK error of a detected geometry [m per m of reach, at least 1 m] above which answers are polished by Newton
+(a tenth of the solvers' 1e-10 m: below it the closed form is as exact as Newton would make it)."""
 
 ClosedForm = Member
 """A closed-form answer on a robot (q: the robot's nq [rad]): the one family-member type, :class:`Member`."""
