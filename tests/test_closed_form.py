@@ -128,14 +128,19 @@ def test_the_best_member_is_no_worse_than_the_dense_scan(fam, seed, least):
     seed4 = np.zeros(4) if least else rng.uniform(fam.lower, fam.upper)
     found = fam.best(point, seed4, compiled=False)
     phi, q, member = _dense(fam, point, seed4)
-    dense = np.where(member, np.linalg.norm(q - seed4, axis=-1), np.inf)
+    gaps = q - seed4
+    wide = fam.upper - fam.lower >= TAU
+    gaps[..., wide] = np.mod(gaps[..., wide] + math.pi, TAU) - math.pi  # a joint of a turn or more: the short way
+    dense = np.where(member, np.linalg.norm(gaps, axis=-1), np.inf)
     assert (found is None) == (not np.isfinite(dense).any())
     if found is None:
         return
     q4, branch, pitch, distance = found
     assert np.linalg.norm(fam.geometry.fk(q4) - point) <= 1e-12 * (1.0 + fam.geometry.reach)
     assert np.all(q4 >= fam.lower - 1e-9) and np.all(q4 <= fam.upper + 1e-9)
-    assert abs(distance - np.linalg.norm(q4 - seed4)) <= 1e-12
+    mine = q4 - seed4
+    mine[wide] = np.mod(mine[wide] + math.pi, TAU) - math.pi
+    assert abs(distance - np.linalg.norm(mine)) <= 1e-12
     assert distance <= float(np.min(dense)) + 1e-9
 
 

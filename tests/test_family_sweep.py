@@ -1,4 +1,4 @@
-"""rrrr_pin.ik.family.sweep (the vectorised search behind closest_batch / min_norm_batch) against brute force.
+"""closest_batch / min_norm_batch (the closed form's search, vectorised) against brute force.
 
 Truth: a dense scan of the pitch over every branch plus every window end (the family is
 one-dimensional, so that scan is an exhaustive search of it), and the closed-form FK.
@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from rrrr_pin.ik.family import BRANCHES, closest_batch, min_norm_batch, pitch_windows, solve_at_pitch_batch
-from rrrr_pin.ik.family.sweep import sweep
 from rrrr_pin.kinematics.dh import PAPER_LINKS, LinkLengths
 from rrrr_pin.kinematics.planar import ArmGeometry, geometry_of
 from rrrr_pin.kinematics.workspace import sample_reachable
@@ -108,7 +107,8 @@ def test_closest_batch_is_the_exhaustive_nearest_member(arm):
         if only.ok[i]:
             assert only.branch[i] == 3
             best = exhaustive(target, seeds[i], arm, branches=[3])
-            assert only.distance[i] <= best + 1e-9 and only.distance[i] == pytest.approx(best, abs=1e-5)
+            # an optimum at a window end: members a rounding past the end (the kernel's slack) are the scan's too
+            assert only.distance[i] <= best + 1e-7 and only.distance[i] == pytest.approx(best, abs=1e-5)
 
 
 def test_a_member_is_its_own_closest_and_a_seed_past_a_window_end_lands_on_it():
@@ -128,21 +128,6 @@ def test_a_member_is_its_own_closest_and_a_seed_past_a_window_end_lands_on_it():
     assert found.distance[0] <= best + 1e-12 and found.distance[0] == pytest.approx(best, abs=1e-7)
 
 
-@pytest.mark.parametrize("arm", ARMS[:2], ids=IDS[:2])
-def test_a_coarse_sweep_knows_when_it_is_unsure(arm):
-    """With few samples per window piece the sweep flags targets; the ones it is sure of are right."""
-    rng = np.random.default_rng(4)
-    targets = sample_reachable(60, arm, rng=rng)
-    seeds = wrapped(rng.uniform(-4.0, 4.0, (60, 4)) * np.asarray(arm.signs) + np.asarray(arm.offsets))
-    t, branch, _, unsure = sweep(arm, targets, seeds, (0, 1, 2, 3), samples=4)
-    assert unsure.any() and not unsure.all()
-    q = np.array([arm.joint_angles(row) for row in t])
-    assert _fk_error(arm, q, targets).max() <= 1e-10
-    distance = np.linalg.norm(wrapped(t - seeds), axis=1)
-    joint_seeds = np.array([arm.joint_angles(row) for row in seeds])
-    for i in np.nonzero(~unsure)[0]:
-        assert distance[i] <= exhaustive(targets[i], joint_seeds[i], arm) + 1e-9
-        assert BRANCHES[branch[i]] is not None
 
 
 def test_full_coverage_and_unreachable_rows():

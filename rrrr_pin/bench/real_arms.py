@@ -9,19 +9,14 @@ same targets (FK of random in-limit configurations) and seeds (random, in limits
 * ``family-{closest,min-norm}-ARM`` and ``...-nolimits``: the arm's closed form alone
   (``robot.family.best``) with its limits and without them, the compiled kernel loaded;
 * ``batch-min-norm-ARM@N``: ``rrrr_pin.solve_all`` per target;
-* ``cli-batch-ARM@N`` (and the paper arm's ``cli-batch-newton@N``): ``rrrr-pin solve --batch``
-  in-process, rows from a CSV to a discarded output, per row;
 * ``rtb-ik_LM-ets-ARM@1e-10``: roboticstoolbox's ``ik_LM`` on an ETS built once from the same URDF.
 
-Nothing prints; the rows join :func:`rrrr_pin.bench.suite.run`'s report. Times in microseconds.
+Nothing prints; the rows join :func:`rrrr_pin.bench.suite.run`'s report (``rrrr-pin bench`` adds
+the ``solve --batch`` rows, :mod:`rrrr_pin.cli.bench_batch`). Times in microseconds.
 """
 
 from __future__ import annotations
 
-import contextlib
-import io
-import os
-import tempfile
 import time
 import zlib
 from pathlib import Path
@@ -34,7 +29,7 @@ from ..robot.model import load
 from . import peers
 from .timing import time_each
 
-__all__ = ["REAL_ARMS", "real_arm_rows", "cli_batch_rows"]
+__all__ = ["REAL_ARMS", "real_arm_rows", "real_arm", "arm_cases"]
 
 _ROBOTS = Path(__file__).resolve().parents[2] / "robots"
 REAL_ARMS = {
@@ -45,12 +40,14 @@ REAL_ARMS = {
 """Arm name -> (URDF, tool frame, locks) of the real-arm rows."""
 
 
-def _robot(name: str):
+def real_arm(name: str):
+    """(robot, URDF path, tool frame) of the real arm ``name`` of :data:`REAL_ARMS`."""
     path, frame, lock = REAL_ARMS[name]
     return load(urdf=path, frame=frame, lock=lock or None), path, frame
 
 
-def _cases(robot, count: int, seed: int, name: str):
+def arm_cases(robot, count: int, seed: int, name: str):
+    """(targets (N, 3) [m], seeds (N, nq) [rad]): FK of random in-limit configurations, random in-limit seeds."""
     import pinocchio as pin
 
     rng = np.random.default_rng([seed, 3, zlib.crc32(name.encode())])
@@ -84,8 +81,8 @@ def real_arm_rows(row, count: int, seed: int, with_peers: bool, say, names=tuple
     use_compiled(True)  # loaded before timing: a servo loop's steady state
     rows = []
     for name in names:
-        robot, path, frame = _robot(name)
-        targets, seeds = _cases(robot, count, seed, name)
+        robot, path, frame = real_arm(name)
+        targets, seeds = arm_cases(robot, count, seed, name)
         cases = list(zip(targets, seeds, strict=True))
         say(f"{name}: solve with newton, closest, min-norm on {count} in-limit targets")
 
@@ -116,7 +113,7 @@ def real_arm_rows(row, count: int, seed: int, with_peers: bool, say, names=tuple
                                 "robot.family.best (compiled kernel), " + ("with the URDF's limits" if limits else
                                                                            "limits off (no FK check)")))
         n = min(10_000, 10 * count)
-        big, _ = _cases(robot, n, seed + 1, name)
+        big, _ = arm_cases(robot, n, seed + 1, name)
         start = time.perf_counter()
         out = solve_all(robot, big, method="min-norm")
         per = (time.perf_counter() - start) / n * 1e6
@@ -141,37 +138,3 @@ def real_arm_rows(row, count: int, seed: int, with_peers: bool, say, names=tuple
             rows.append(row(peer.name, times, _judge(robot, answers, targets), 1e-9,
                             f"{peer.note}; same targets and seeds (its chain has the roll free); v{peer.version}"))
     return rows
-
-
-def cli_batch_rows(row, rows_n: int, seed: int, say) -> list:
-    """``rrrr-pin solve --batch`` per row [us], in-process: the paper arm (newton, min-norm) and each real arm."""
-    from ..cli import main
-
-    out = []
-    jobs = [("cli-batch-newton", None, "newton"), ("cli-batch-min-norm", None, "min-norm")]
-    jobs += [(f"cli-batch-{name}", name, "min-norm") for name in REAL_ARMS]
-    for label, name, method in jobs:
-        if name is None:
-            from ..kinematics.workspace import sample_reachable
-            robot = load()
-            targets = sample_reachable(rows_n, robot.links, rng=np.random.default_rng(seed))
-            extra = []
-        else:
-            robot, path, frame = _robot(name)
-            targets, _ = _cases(robot, rows_n, seed + 2, name)
-            extra = ["--urdf", str(path), "--frame", frame]
-            extra += [a for k, v in REAL_ARMS[name][2].items() for a in ("--lock", f"{k}={v}")]
-        say(f"{label}: rrrr-pin solve --batch of {rows_n:,} rows")
-        with tempfile.TemporaryDirectory() as tmp:
-            source = os.path.join(tmp, "targets.csv")
-            np.savetxt(source, targets, delimiter=",", fmt="%.17g", header="x,y,z", comments="")
-            sink = io.StringIO()
-            start = time.perf_counter()
-            with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(io.StringIO()):
-                code = main(["solve", "--batch", source, "--method", method, *extra])
-            per = (time.perf_counter() - start) / rows_n * 1e6
-        ok = code == 0 and sink.getvalue().count("\n") >= rows_n
-        out.append(row(f"{label}@{rows_n}", np.array([per]), np.zeros(rows_n) if ok else np.full(rows_n, np.inf),
-                       1e-9, f"rrrr-pin solve --batch --method {method} in-process, per row (exit {code}), timed once",
-                       n=rows_n))
-    return out

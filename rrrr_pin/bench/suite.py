@@ -240,7 +240,7 @@ def run(
     arms: tuple[str, ...] = ARMS,
     arm_targets: int | None = None,
     real_arms: tuple[str, ...] | None = None,
-    batch_rows: int | None = None,
+    extra: Callable | None = None,
 ) -> BenchReport:
     """Run the benchmark and return its report.
 
@@ -255,7 +255,7 @@ def run(
         arms: the other arms (of :data:`ARMS`) to time newton and rtb on.
         arm_targets: override the number of targets per arm (the real arms' too).
         real_arms: the real arms of :mod:`.real_arms` to time (default: all).
-        batch_rows: rows of the ``solve --batch`` rows (default 10,000).
+        extra: ``extra(row, say) -> rows`` measured by the caller (``rrrr-pin bench``: ``solve --batch``).
     """
     say = progress or (lambda message: None)
     robot = load()
@@ -349,11 +349,12 @@ def run(
         rows.extend(arm_rows)
         noise.update(arm_noise)
 
-    from .real_arms import REAL_ARMS, cli_batch_rows, real_arm_rows
+    from .real_arms import REAL_ARMS, real_arm_rows
 
     names = tuple(REAL_ARMS) if real_arms is None else real_arms
     rows.extend(real_arm_rows(_row, n_arm, seed, with_peers, say, names))
-    rows.extend(cli_batch_rows(_row, batch_rows or 10_000, seed, say))
+    if extra is not None:  # rows the caller measures (the CLI: solve --batch itself)
+        rows.extend(extra(_row, say))
 
     say("calibrating again")
     calibrate("end")

@@ -43,7 +43,10 @@ def run(args) -> int:
     check_distinct_outputs({"--json": args.json, "--plot": args.plot})
     if args.plot and not args.plot.lower().endswith(".png"):
         raise InvalidInput("--plot", args.plot, "must end in .png")
-    report = run_bench(quick=args.quick, seed=args.seed, progress=lambda m: print(f"... {m}", file=sys.stderr))
+    from .bench_batch import cli_batch_rows
+
+    report = run_bench(quick=args.quick, seed=args.seed, progress=lambda m: print(f"... {m}", file=sys.stderr),
+                       extra=lambda row, say: cli_batch_rows(row, 10_000, args.seed, say))
     print(format_table(report))
     outputs = []
     if args.json:

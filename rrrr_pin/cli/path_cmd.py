@@ -46,6 +46,9 @@ __all__ = ["register", "run", "path_object", "check_line"]
 DEFAULT_STEPS = 100
 
 
+COMPILED_POINTS = 500
+"""Points from which ``path`` searches with the compiled closed form (it loads in ~0.4 s; the numpy twin takes ~0.4 ms
+a search)."""
 _steps = whole_number(2, meaning="points on the path", maximum=MAX_PATH_STEPS)
 
 
@@ -304,6 +307,9 @@ def run(args) -> int:
 
     _check_outputs(args)
     targets = _targets(args)
+    from ..kinematics.closed_form import use_compiled
+
+    use_compiled(len(targets) >= COMPILED_POINTS, load=False)  # a long path repays loading the compiled search
     robot = robot_from_args(args)
     solution = paths.solve_robot_path(
         robot, targets, seed=None if args.guess is None else np.radians(args.guess),

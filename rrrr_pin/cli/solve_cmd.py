@@ -133,6 +133,9 @@ def run(args) -> int:
         return _run_batch(args)
     if len(args.xyz) != 3:
         raise InvalidInput("target", args.xyz, f"must be 3 numbers X Y Z in metres, got {len(args.xyz)}")
+    from ..kinematics.closed_form import use_compiled
+
+    use_compiled(False)  # one target: the closed form's numpy twin (no compiler to load for one search)
     robot = robot_from_args(args)
     for note in robot_notes(robot):
         print(f"note: {note}", file=sys.stderr)

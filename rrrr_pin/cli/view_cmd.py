@@ -118,8 +118,10 @@ def run(args) -> int:
     """Solve, then export or serve the scene; 0 on success."""
     import numpy as np
 
+    from ..kinematics.closed_form import use_compiled
     from ..viz.scene import export_html, serve
 
+    use_compiled(False)  # a few searches: the closed form's numpy twin (no compiler to load)
     if args.once and not args.animate:
         raise UsageError("--once needs --animate (without it there is nothing to play)")
     if args.html:

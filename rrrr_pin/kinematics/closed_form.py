@@ -28,16 +28,15 @@ import numpy as np
 
 from ..angles import TAU, wrap
 from ..jit import compiled as _compiled
-from .family_kernel import FIXED_PITCHES, LIMIT_SLACK, SLOTS, TRIES, WORTH, member_at, refine_member
+from .family_best import best_member as _registered  # noqa: F401  (its kernels, registered for compiling)
+from .family_kernel import FIXED_PITCHES, LIMIT_SLACK, SLOTS, TRIES, member_at, refine_member
 from .family_stage import bracket, local_minima, minima_only, pieces_of, refine_many, stage
 from .planar import BRANCHES, ArmGeometry, Branch, base_solve, fk_point, solve_pair
 
 __all__ = ["ArmFamily", "Member", "SearchResult", "COMPILE_ROWS", "use_compiled"]
 
-COMPILE_ROWS = 256
-"""Rows from which :meth:`ArmFamily.best_many` loads the compiled kernel by default (numba; ~0.3 s once per process)."""
-_ELBOW_SHOULDER = ((0, 0), (1, 0), (1, 1), (0, 1))
-"""Branch index -> (elbow index, shoulder index), the inverse of the kernel's SLOTS."""
+COMPILE_ROWS = 256  # rows from which best_many loads the compiled kernel by default (~0.4 s once per process)
+_ELBOW_SHOULDER = ((0, 0), (1, 0), (1, 1), (0, 1))  # branch index -> (elbow index, shoulder index): SLOTS inverted
 
 @dataclass(frozen=True)
 class Member:
@@ -101,7 +100,7 @@ class ArmFamily:
             lo, hi = float(self.lower[j]), float(self.upper[j])
             bounded = hi - lo < TAU - 1e-12
             limits.append((bounded, lo, hi))
-            values = (lo, hi) if bounded else tuple(v for v in (math.pi, lo, hi) if math.isfinite(v))
+            values = (lo, hi) if bounded else ()  # a joint of a turn or more: cut opposite the seed (per target)
             cuts.append(tuple(g.signs[j] * v + g.offsets[j] for v in dict.fromkeys(values)))
         set_(self, "_limits", tuple(limits))
         set_(self, "_cuts", tuple(cuts))
@@ -161,6 +160,10 @@ class ArmFamily:
         elif r > hi + LIMIT_SLACK:
             r -= TAU
         return r, lo - LIMIT_SLACK <= r <= hi + LIMIT_SLACK
+
+    def gap_array(self, j: int, q, seed):
+        """Joint j's distance q - seed [rad] as the search measures it: plain, or the short way round (a wide joint)."""
+        return q - seed if self._limits[j][0] else np.mod(q - seed + math.pi, TAU) - math.pi
 
     def _rep_array(self, j: int, q):
         """:meth:`_rep` for arrays (the same arithmetic)."""
@@ -281,8 +284,6 @@ class ArmFamily:
         best = None
         for i, (ei, si, ki) in enumerate(order):
             fk = float(f[ei, si, ki])
-            if best is not None and fk > WORTH * best[0] + 1e-6:
-                break
             X, Z, r1, psi = float(st.X[si, 0]), float(st.Z[si, 0]), float(st.r1[si, 0]), float(st.psi[si, 0])
             sg = -1.0 if ei == 0 else 1.0
             value, u = refine_member(c, lim, X, Z, r1, psi, sg, float(st.u[si, 0, ki]), fk,
@@ -333,7 +334,7 @@ class ArmFamily:
             s = np.zeros(m, dtype=int)
             for r in range(ranks.shape[1]):
                 fr = flat[rows, ranks[:, r]]
-                go = np.isfinite(fr) & ((r == 0) | (fr <= WORTH * val + 1e-6))
+                go = np.isfinite(fr)
                 if not go.any():
                     break
                 idx = np.flatnonzero(go)

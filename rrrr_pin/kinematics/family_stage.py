@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..angles import TAU
-from .family_kernel import EDGE, GRID, PER_PIECE, PITCH_TOL, SLOTS, TRIES
+from .family_kernel import EDGE, GRID, NUDGES, PER_PIECE, PITCH_TOL, PROBES, SLOTS, TRIES
 from .planar import base_solve_array, solve_both_array, windows_array
 
 __all__ = ["Stage", "stage", "pieces_of", "bracket", "refine_many", "minima_only", "local_minima"]
@@ -34,10 +34,14 @@ def _circle_hits(cx, cz, r1, px, pz, r2):
 
 
 def minima_only(f: np.ndarray) -> np.ndarray:
-    """The sampled objective (..., S) with every sample that is not a local minimum set to inf."""
+    """The sampled objective (..., S) with every sample that is not a local minimum set to inf.
+
+    A minimum is below its left neighbour and not above its right one: of a run of equal
+    samples (cuts that coincide) only the first counts.
+    """
     left = np.concatenate([np.full(f.shape[:-1] + (1,), np.inf), f[..., :-1]], axis=-1)
     right = np.concatenate([f[..., 1:], np.full(f.shape[:-1] + (1,), np.inf)], axis=-1)
-    return np.where((f <= left) & (f <= right), f, np.inf)
+    return np.where((f < left) & (f <= right), f, np.inf)
 
 
 def local_minima(f: np.ndarray) -> list[tuple[int, int, int]]:
@@ -72,14 +76,22 @@ class Stage:
     wraps: np.ndarray  # (2, N): the window covers u = +-pi (the circle closes there)
 
 
-def _cut_points(fam, X, Z, psi, A, B, seed_phi):
+def _joint_cuts(fam, j: int, seeds, shape):
+    """Joint j's planar cut angles (K, 2, N) [rad]: its limits, or for a joint of a turn or more seed + pi."""
+    g = fam.geometry
+    if fam._limits[j][0]:
+        return np.broadcast_to(np.array(fam._cuts[j]).reshape(-1, 1, 1), (len(fam._cuts[j]),) + shape)
+    return np.broadcast_to((g.signs[j] * (seeds[:, j] + math.pi) + g.offsets[j]).reshape(1, 1, -1), (1,) + shape)
+
+
+def _cut_points(fam, X, Z, psi, A, B, seed_phi, seeds):
     """(..., M) the pitch cuts about psi, u = phi - psi in [-pi, pi], sorted (see the module docstring)."""
     g = fam.geometry
     a2, a3, a4 = g.a2, g.a3, g.a4
     shape = X.shape
     fixed = np.broadcast_to(np.linspace(-math.pi, math.pi, GRID + 1)[:, None, None], (GRID + 1,) + shape)
     d2 = X * X + Z * Z
-    t2, t3, t4 = (np.array(c).reshape(-1, 1, 1) for c in fam._cuts[1:])
+    t2, t3, t4 = (_joint_cuts(fam, j, seeds, shape) for j in (1, 2, 3))
     w2 = a2 * a2 + a3 * a3 + 2.0 * a2 * a3 * np.cos(t3)  # joint 3: the wrist distance
     with np.errstate(divide="ignore", invalid="ignore"):
         c = (d2 + a4 * a4 - w2) / (2.0 * a4 * np.sqrt(d2))
@@ -87,12 +99,13 @@ def _cut_points(fam, X, Z, psi, A, B, seed_phi):
     # joint 2: the elbow fixed, the wrist on two circles; joint 4: links 3 and 4 one rigid link, the elbow on two
     vx, vz = a3 + a4 * np.cos(t4), a4 * np.sin(t4)
     k2, k4 = len(t2), len(t4)
-    cx = np.concatenate([np.broadcast_to(a2 * np.cos(t2), (k2, 1, 1)), np.zeros((k4, 1, 1))])
-    cz = np.concatenate([np.broadcast_to(a2 * np.sin(t2), (k2, 1, 1)), np.zeros((k4, 1, 1))])
-    r1 = np.concatenate([np.full((k2, 1, 1), a3), np.full((k4, 1, 1), a2)])
-    r2 = np.concatenate([np.full((k2, 1, 1), a4), np.hypot(vx, vz)])
+    zeros, ones = np.zeros((k4,) + shape), np.ones((k2,) + shape)
+    cx = np.concatenate([a2 * np.cos(t2), zeros])
+    cz = np.concatenate([a2 * np.sin(t2), zeros])
+    r1 = np.concatenate([a3 * ones, a2 + zeros])
+    r2 = np.concatenate([a4 * ones, np.hypot(vx, vz)])
     x1, z1, x2, z2, ok = _circle_hits(cx, cz, r1, X, Z, r2)
-    shift = np.concatenate([np.zeros((k2, 1, 1)), t4 - np.arctan2(vz, vx)])  # joint 4: phi = angle(P - E) - delta + T
+    shift = np.concatenate([0.0 * ones, t4 - np.arctan2(vz, vx)])  # joint 4: phi = angle(P - E) - delta + T
     hits = np.concatenate([np.arctan2(Z - z1, X - x1), np.arctan2(Z - z2, X - x2)]) + np.concatenate([shift, shift])
     hits = np.where(np.concatenate([ok, ok]), np.mod(hits - psi + math.pi, TAU) - math.pi, np.nan)
     seed_u = np.mod(seed_phi - psi + math.pi, TAU) - math.pi
@@ -116,7 +129,7 @@ def stage(fam, points: np.ndarray, seeds: np.ndarray) -> Stage:
     r1, in1 = fam._rep_array(0, g.signs[0] * (t1 - g.offsets[0]))
     psi, A, B = windows_array(g, X, Z)
     seed_phi = sum(g.signs[j] * seeds[:, j] + g.offsets[j] for j in (1, 2, 3))
-    cuts = _cut_points(fam, X, Z, psi, A, B, seed_phi)
+    cuts = _cut_points(fam, X, Z, psi, A, B, seed_phi, seeds)
     a, b = cuts[..., :-1], cuts[..., 1:]
     frac = np.arange(PER_PIECE) / PER_PIECE
     u = (a[..., None] + (b - a)[..., None] * frac).reshape(a.shape[:-1] + (-1,))
@@ -134,10 +147,11 @@ def stage(fam, points: np.ndarray, seeds: np.ndarray) -> Stage:
     r4, i4 = fam._rep_array(3, s4 * (t4 - o4))
     member = inside & i2 & i3 & i4
     sd = seeds.T[:, None, :, None]  # (4, 1, N, 1)
-    f = (r1[..., None] - sd[0]) ** 2 + (r2 - sd[1]) ** 2 + (r3 - sd[2]) ** 2 + (r4 - sd[3]) ** 2
+    d1, d2, d3, d4 = (fam.gap_array(j, r, sd[j]) for j, r in enumerate((r1[..., None], r2, r3, r4)))
+    f = d1 ** 2 + d2 ** 2 + d3 ** 2 + d4 ** 2
     f = np.where(member, f, np.inf)
     with np.errstate(invalid="ignore"):
-        df = 2.0 * ((r2 - sd[1]) * s2 * dt2 + (r3 - sd[2]) * s3 * dt3 + (r4 - sd[3]) * s4 * (1.0 - dt2 - dt3))
+        df = 2.0 * (d2 * s2 * dt2 + d3 * s3 * dt3 + d4 * s4 * (1.0 - dt2 - dt3))
     classified = member[..., 1:-1:PER_PIECE]
     wraps = A >= math.pi - EDGE
     return Stage(t1, X, Z, r1, psi, cuts, u, classified & (b > a), classified | (b <= a), f, df, wraps)
@@ -182,8 +196,8 @@ def bracket(st: Stage, e, s, n, k):
     rows = np.arange(len(n))
     uk = u[rows, k]
     closes = st.wraps[s, n]
-    nxt = np.sum(u <= uk[:, None], axis=1)  # the first sample beyond u_k
-    prv = np.sum(u < uk[:, None], axis=1) - 1  # the last sample before it
+    nxt = np.sum(u <= uk[:, None] + EDGE, axis=1)  # the first sample beyond u_k (by more than EDGE)
+    prv = np.sum(u < uk[:, None] - EDGE, axis=1) - 1  # the last sample before it
     wrap_r = (nxt > last) & closes
     nxt_w = np.where(wrap_r, np.sum(u <= u[:, :1], axis=1), nxt)
     hi_ok = (nxt <= last) | wrap_r
@@ -205,17 +219,44 @@ def _array_eval(fam, X, Z, phi, sign, r1, seeds):
     wx, wz = X - g.a4 * np.cos(phi), Z - g.a4 * np.sin(phi)
     w2 = wx * wx + wz * wz
     ok = (w2 <= g.constants[7]) & (w2 >= g.constants[8])
-    q, f, df = [r1], (r1 - seeds[:, 0]) ** 2, 0.0
+    q, f, df = [r1], fam.gap_array(0, r1, seeds[:, 0]) ** 2, 0.0
     with np.errstate(invalid="ignore"):
         dt4 = 1.0 - dt2 - dt3
     for j, t, dt in ((1, t2, dt2), (2, t3, dt3), (3, t4, dt4)):
         r, inj = fam._rep_array(j, g.signs[j] * (t - g.offsets[j]))
         ok &= inj
         q.append(r)
-        f = f + (r - seeds[:, j]) ** 2
+        d = fam.gap_array(j, r, seeds[:, j])
+        f = f + d ** 2
         with np.errstate(invalid="ignore"):
-            df = df + 2.0 * (r - seeds[:, j]) * g.signs[j] * dt
+            df = df + 2.0 * d * g.signs[j] * dt
     return f, np.where(ok, df, np.nan), np.stack(q, axis=-1), ok
+
+
+def _turn_between(slope, a, ga, b, gb, side_of: int, rows):
+    """turn_between (the kernel) for the ``rows`` of arrays: the same probes, the same sub-brackets."""
+    a, ga, b, gb = a.copy(), ga.copy(), b.copy(), gb.copy()
+    open_ = rows & ((ga < 0.0) if side_of == 1 else (gb > 0.0))
+    px, pg = (a.copy(), ga.copy()) if side_of == 1 else (b.copy(), gb.copy())
+    a0, b0 = a.copy(), b.copy()
+    for i in range(1, PROBES + 1):
+        if not open_.any():
+            break
+        x = a0 + (b0 - a0) * (i / (PROBES + 1)) if side_of == 1 else b0 - (b0 - a0) * (i / (PROBES + 1))
+        x, gx = slope(x, px)
+        if side_of == 1:
+            hit = open_ & (gx > 0.0)
+            a, ga = np.where(hit, px, a), np.where(hit, pg, ga)
+            b, gb = np.where(hit, x, b), np.where(hit, gx, gb)
+            step = open_ & ~hit & (gx < 0.0)
+        else:
+            hit = open_ & (gx < 0.0)
+            a, ga = np.where(hit, x, a), np.where(hit, gx, ga)
+            b, gb = np.where(hit, px, b), np.where(hit, pg, gb)
+            step = open_ & ~hit & (gx > 0.0)
+        px, pg = np.where(step, x, px), np.where(step, gx, pg)
+        open_ &= ~hit
+    return a, ga, b, gb
 
 
 def refine_many(fam, st: Stage, e, s, n, k, seeds):
@@ -228,11 +269,14 @@ def refine_many(fam, st: Stage, e, s, n, k, seeds):
     def at(u):
         return _array_eval(fam, X, Z, psi + u, sign, r1, seeds)
 
-    def slope(u, towards):
+    def slope(u, towards):  # slope_at's nudges off a window end, row by row
         _, g, _, _ = at(u)
-        bad = ~np.isfinite(g)
-        if bad.any():
-            u2 = u + 1e-9 * (towards - u)
+        start, span = u, towards - u
+        for hair in NUDGES:
+            bad = ~np.isfinite(g)
+            if not bad.any():
+                break
+            u2 = start + np.copysign(np.minimum(0.5 * np.abs(span), np.maximum(hair * np.abs(span), 1e-10)), span)
             _, g2, _, _ = at(u2)
             u, g = np.where(bad, u2, u), np.where(bad, g2, g)
         return u, g
@@ -241,7 +285,7 @@ def refine_many(fam, st: Stage, e, s, n, k, seeds):
     finite = np.isfinite(gk)
     right = (gk < 0.0) | ~finite
     left = (gk > 0.0) | ~finite
-    for a, b, use in ((lo, uk, left), (uk, hi, right)):
+    for a, b, use, side_of in ((lo, uk, left, -1), (uk, hi, right, 1)):
         use = use & (b > a)
         if not use.any():
             continue
@@ -250,6 +294,13 @@ def refine_many(fam, st: Stage, e, s, n, k, seeds):
         at_k_a, at_k_b = (a == uk) & finite, (b == uk) & finite
         a, ga = np.where(at_k_a, a, sa), np.where(at_k_a, gk, ga)
         b, gb = np.where(at_k_b, b, sb), np.where(at_k_b, gk, gb)
+        for far in ((lo, a) if side_of == -1 else (hi, b)):  # the far end, and a hair inside where it rounds out
+            f_far, _, _, ok_far = at(far)
+            better = use & ok_far & (f_far < best_f)
+            best_f, best_u = np.where(better, f_far, best_f), np.where(better, far, best_u)
+        turn = use & ~((ga < 0.0) & (gb > 0.0))  # it falls from uk but turns before the far end: probe
+        if turn.any():
+            a, ga, b, gb = _turn_between(slope, a, ga, b, gb, side_of, turn)
         live = use & (ga < 0.0) & (gb > 0.0)
         run = live.copy()
         x = a.copy()

@@ -1,53 +1,35 @@
 """Searching the closed-form family: the member nearest a seed, and the least-norm member.
 
-The objective ``f(phi) = ||wrap(q(phi) - seed)||^2`` [rad^2] is searched per branch over
-the branch's pitch window, window ends included. The ``*_batch`` path is the vectorised
-sweep of :mod:`rrrr_pin.ik.family.sweep` (a fixed grid per window piece, then secant
-steps on df/dphi, all targets at once); the targets it is unsure of are swept again on a
-denser grid (:data:`DENSE_SAMPLES`) and any still unsure are searched one by one.
-:func:`closest` and :func:`min_norm` (one target) run the adaptive scalar ``math`` search
-of :mod:`rrrr_pin.ik.family.scalar`, which agrees with it. Re-exported by
-:mod:`rrrr_pin.ik.family`, whose branch conventions apply.
+The objective ``||wrap(q - seed)||^2`` [rad^2] is searched over every branch's whole pitch
+window by the arm's closed form (:class:`~rrrr_pin.kinematics.closed_form.ArmFamily` without
+joint limits: each joint measured the short way round): the one search of the package, its
+compiled kernel once loaded, its numpy twin before. Answers at a window end (straight or
+folded elbow), where the closed form's square root keeps half the digits, are polished by
+Gauss-Newton on the closed-form FK. Re-exported by :mod:`rrrr_pin.ik.family`, whose branch
+conventions apply.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
-from ...angles import difference, difference_array, wrap, wrap_array
+from ...angles import difference, wrap, wrap_array
 from ...checks import as_point, as_points, as_xyz, per_target
 from ...errors import InvalidInput
+from ...kinematics.closed_form import ArmFamily, Member
 from ...kinematics.planar import BRANCHES, ArmGeometry, Branch, fk_point
 from ...kinematics.workspace import reachable_xyz, workspace_of
-from .branches import arm_of, joints, joints_array
-from .scalar import closest_scalar
-from .sweep import sweep
+from .branches import arm_of
 
-__all__ = ["FamilySolution", "FamilyBatch", "closest", "min_norm", "closest_batch", "min_norm_batch"]
+__all__ = ["FamilySolution", "FamilyBatch", "family_for", "closest", "min_norm", "closest_batch", "min_norm_batch"]
 
-DENSE_SAMPLES = 64
-"""Grid samples per window piece of the second sweep, for the targets the first is unsure of."""
-
-
-@dataclass(frozen=True)
-class FamilySolution:
-    """A family member chosen by :func:`closest` or :func:`min_norm`.
-
-    Attributes:
-        q: joint angles (4,) [rad], each in (-pi, pi].
-        branch: its :class:`Branch`.
-        pitch: its pitch q2 + q3 + q4 [rad], in (-pi, pi].
-        distance: ||wrap(q - seed)|| [rad] (for :func:`min_norm`, ||q||).
-
-    """
-
-    q: np.ndarray
-    branch: Branch
-    pitch: float
-    distance: float
+FamilySolution = Member
+"""A member chosen by :func:`closest` or :func:`min_norm` (q (4,) [rad] each in (-pi, pi], its branch, its pitch
+q2 + q3 + q4 [rad] in (-pi, pi], its distance ||wrap(q - seed)|| [rad]): the one member type, :class:`Member`."""
 
 
 @dataclass(frozen=True)
@@ -66,37 +48,31 @@ class FamilyBatch:
     ok: np.ndarray
 
 
-def _closest_many(arm: ArmGeometry, points, seeds, branch_ids) -> FamilyBatch:
-    """Search every reachable target; ``seeds`` (N, 4) are joint angles [rad].
+@lru_cache(maxsize=64)
+def family_for(arm: ArmGeometry) -> ArmFamily:
+    """The (cached) closed form of ``arm`` without joint limits: the search of :func:`closest` and the rest."""
+    return ArmFamily(arm)
 
-    The vectorised sweep answers most targets; those it is unsure of are swept again on a
-    denser grid, and any still unsure are searched one by one (the adaptive scalar search).
-    """
+
+def _closest_many(arm: ArmGeometry, points, seeds, branch_ids) -> FamilyBatch:
+    """Search every reachable target; ``seeds`` (N, 4) are joint angles [rad]."""
     n = len(points)
     q, branch = np.full((n, 4), np.nan), np.full(n, -1)
     pitch, distance = np.full(n, np.nan), np.full(n, np.nan)
     ok = workspace_of(arm).shoulder_masks(points)[:, [b // 2 for b in branch_ids]].any(axis=1)
-    seeds_t = _planar_seeds(arm, seeds)
     index = np.nonzero(ok)[0]
-    t, found, phi, unsure = sweep(arm, points[index], seeds_t[index], branch_ids)
-    redo = np.nonzero(unsure)[0]
-    if redo.size:
-        again = sweep(arm, points[index[redo]], seeds_t[index[redo]], branch_ids, samples=DENSE_SAMPLES)
-        t[redo], found[redo], phi[redo] = again[:3]
-        in_range = workspace_of(arm).in_range
-        for i in redo[again[3]]:
-            k = index[i]
-            angles, found[i], phi[i], _ = closest_scalar(arm, points[k], seeds_t[k].tolist(), branch_ids, in_range)
-            t[i] = angles
-    q[index], branch[index], pitch[index] = t, found, wrap_array(phi)
-    distance[index] = np.sqrt((difference_array(t, seeds_t[index]) ** 2).sum(axis=1))
-    q[index] = joints_array(arm, q[index])
-    return FamilyBatch(q, branch, pitch, distance, ok)
-
-
-def _planar_seeds(arm: ArmGeometry, seeds: np.ndarray) -> np.ndarray:
-    """Seeds (N, 4) [rad] as planar angles wrapped to (-pi, pi] (the search's coordinates)."""
-    return wrap_array(seeds * np.asarray(arm.signs) + np.asarray(arm.offsets))
+    if len(branch_ids) != 4:  # one branch: one target at a time (rare: the CLI's --branch on many rows)
+        for i in index:
+            found = _search(arm, points[i], wrap_array(seeds[i]).tolist(), branch_ids)
+            q[i], branch[i], pitch[i], distance[i] = found.q, BRANCHES.index(found.branch), found.pitch, found.distance
+        return FamilyBatch(q, branch, pitch, distance, ok)
+    found = family_for(arm).best_many(points[index], wrap_array(seeds[index]))
+    for k, i in enumerate(index):
+        if _miss(arm, found.q[k], points[i]) > POLISH_TOL * arm.reach:
+            found.q[k] = _polish(arm, found.q[k], points[i])
+    q[index], branch[index], pitch[index], distance[index] = wrap_array(found.q), found.branch, found.pitch, \
+        found.distance
+    return FamilyBatch(q, branch, pitch, distance, ok & (branch >= 0))
 
 
 def _branch_ids(branch) -> tuple[int, ...]:
@@ -109,8 +85,6 @@ def _branch_ids(branch) -> tuple[int, ...]:
 
 POLISH_TOL = 1e-14
 """Relative FK residual (of the reach) above which a family member is polished by Gauss-Newton."""
-TRUST = 1e-9
-"""Relative FK residual above which the scalar search's answer is replaced by the vectorised one's."""
 
 
 def _polish(arm: ArmGeometry, q: np.ndarray, point: np.ndarray) -> np.ndarray:
@@ -144,17 +118,14 @@ def _finish(arm: ArmGeometry, q, b, point, seed) -> FamilySolution:
 
 
 def _search(arm: ArmGeometry, point, seed: list[float], branch_ids) -> FamilySolution:
-    """The scalar search, checked: an answer that misses the target is redone vectorised.
-
-    ``seed``: joint angles [rad], each in (-pi, pi].
-    """
-    seed_t = [wrap(v) for v in arm.planar_angles(seed)]
-    t, b, _, _ = closest_scalar(arm, point, seed_t, branch_ids, workspace_of(arm).in_range)
-    q = list(joints(arm, *t))
-    if _miss(arm, q, point) > TRUST * arm.reach:
-        found = _closest_many(arm, np.array([point], dtype=float), np.array([seed], dtype=float), branch_ids)
-        q, b = found.q[0].tolist(), int(found.branch[0])
-    return _finish(arm, q, b, point, seed)
+    """The closed form's search for one target (``seed``: joint angles [rad], each in (-pi, pi]), polished."""
+    fam = family_for(arm)
+    only = BRANCHES[branch_ids[0]] if len(branch_ids) == 1 else None
+    found = fam.best(np.asarray(point, dtype=float), np.asarray(seed, dtype=float), branch=only)
+    if found is None:  # no member on that branch: the best of all (the caller sees the branch differ)
+        found = fam.best(np.asarray(point, dtype=float), np.asarray(seed, dtype=float))
+    q4, branch, _, _ = found
+    return _finish(arm, wrap_array(q4).tolist(), BRANCHES.index(branch), point, seed)
 
 
 def _seed(seed) -> list[float]:
