@@ -41,7 +41,8 @@ from .ik.family.arms import (
     task_space_on,
     validate_answer,
 )
-from .ik.newton import NewtonOptions, newton_kernel
+from .ik.family.class_newton import newton_on
+from .ik.newton import NewtonOptions
 from .ik.result import IKResult, Status
 from .paper import geometric
 from .paper.newton import PaperOptions, paper_kernel
@@ -137,13 +138,9 @@ def _default_options(spec: Method, tol, max_iter, respect_limits, limits_default
 
 
 def _run_newton(robot, target, seed, seed_deg, options, record) -> IKResult:
-    chain = robot.solver  # held joints (a wrist roll) stay at neutral: solved on the chain without them
-    if chain is None:
-        return newton_kernel(robot.model, robot.thread_data(), robot.frame_id, target, seed, options, record=record)
-    found = newton_kernel(chain.model, chain.thread_data(), chain.frame_id, target, chain.restrict(seed), options,
-                          record=record)
-    iterates = None if found.iterates is None else chain.expand(found.iterates)
-    return found.evolve(q=chain.expand(found.q), iterates=iterates)
+    # held joints (a wrist roll) stay at neutral; on a URDF arm of the class a failed attempt restarts from
+    # the closed-form member nearest the seed (rrrr_pin.ik.family.class_newton)
+    return newton_on(robot, target, seed, options, record=record)
 
 
 def _paper_arm_only(robot: Robot, method: str) -> None:

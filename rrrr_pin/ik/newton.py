@@ -44,7 +44,7 @@ from .polish import POLISH_STEPS, polish_shell
 from .result import IKResult, Status
 from .tolerance import DEFAULT_TOL, arm_tolerances, check_tol_for
 
-__all__ = ["NewtonOptions", "newton", "newton_kernel", "random_configuration", "wrap_angles"]
+__all__ = ["NewtonOptions", "newton", "newton_kernel", "newton_tol", "random_configuration", "wrap_angles"]
 
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -150,6 +150,20 @@ def random_configuration(model: pin.Model, rng: np.random.Generator) -> np.ndarr
     return pin.integrate(model, pin.neutral(model), rng.uniform(lo, hi))
 
 
+def _tolerances(model: pin.Model, frame: int, options: NewtonOptions) -> tuple[float, float]:
+    """(tolerance, floor) [m] of a solve on the chain to ``frame`` with ``options`` (checked against the size)."""
+    size, tol, floor = arm_tolerances(model, frame)
+    if options.tol_m is not None:
+        check_tol_for(options.tol_m, size)
+        tol = max(options.tol_m, floor)
+    return tol, floor
+
+
+def newton_tol(model: pin.Model, frame: int, options: NewtonOptions) -> float:
+    """The residual [m] below which :func:`newton_kernel` calls an answer converged (``tol_m`` or the arm's default)."""
+    return _tolerances(model, frame, options)[0]
+
+
 def newton_kernel(
     model: pin.Model,
     data: pin.Data,
@@ -167,10 +181,7 @@ def newton_kernel(
     ``frame`` a valid index, ``target`` a finite float array (3,) [m], ``q0`` a finite
     float array (model.nq,) [rad] (not modified), ``options`` a :class:`NewtonOptions`.
     """
-    size, tol, floor = arm_tolerances(model, frame)
-    if options.tol_m is not None:
-        check_tol_for(options.tol_m, size)
-        tol = max(options.tol_m, floor)
+    tol, floor = _tolerances(model, frame, options)
     max_iter, damping = options.max_iter, options.damping
     q = np.array(q0, dtype=float)
     lower = upper = None
