@@ -18,7 +18,7 @@ from rrrr_pin.paper.tables import PAPER_GUESS_DEG
 from rrrr_pin.robot.model import load
 
 FIELDS = {"method", "target", "q_deg", "q_rad", "iterations", "abs_err", "position_error", "converged",
-          "status", "branch", "pitch_deg", "validated", "joint_names", "locked"}
+          "status", "branch", "pitch_deg", "validated", "joint_names", "locked", "tool_offset_m"}
 
 
 def run(capsys, *argv):
@@ -35,7 +35,7 @@ def test_json_contract_for_every_method(capsys, method):
     assert set(obj) == FIELDS
     # The object is to_json of the library's result, nothing added or changed on the way.
     assert obj == {**to_json(solve(load(), [1.5, -1.0, 2.5], method=method, guess_deg=PAPER_GUESS_DEG)),
-                   "joint_names": ["j1", "j2", "j3", "j4"], "locked": {}}
+                   "joint_names": ["j1", "j2", "j3", "j4"], "locked": {}, "tool_offset_m": [0.0, 0.0, 0.0]}
     assert obj["status"] == "converged"
     assert obj["method"] == method and obj["target"] == [1.5, -1.0, 2.5]
     assert obj["q_rad"] == pytest.approx(np.radians(obj["q_deg"]).tolist())

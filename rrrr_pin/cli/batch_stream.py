@@ -35,13 +35,15 @@ PIECE = 2048
 def result_json(result, robot) -> dict:
     """The JSON object of one answer: :func:`~rrrr_pin.ik.result.to_json` and the robot's joints.
 
-    Adds ``joint_names`` (the order of ``q_deg``/``q_rad``) and ``locked`` (joint -> value [rad or m]).
+    Adds ``joint_names`` (the order of ``q_deg``/``q_rad``), ``locked`` (joint -> value [rad or m]) and
+    ``tool_offset_m`` (the solved point's offset from the tool frame [m, in that frame]; zeros without one).
     """
     from ..ik.result import to_json
 
     obj = to_json(result)
     obj["joint_names"] = list(robot.joint_names)
     obj["locked"] = dict(robot.locked)
+    obj["tool_offset_m"] = [float(v) for v in robot.tool_offset]
     return obj
 
 
@@ -55,7 +57,8 @@ class _Writer:
         self.robot = robot
         self.as_json = as_json
         tail = (f', "joint_names": {json.dumps(list(robot.joint_names))}, '
-                f'"locked": {json.dumps(dict(robot.locked), allow_nan=False)}').replace("%", "%%")
+                f'"locked": {json.dumps(dict(robot.locked), allow_nan=False)}, '
+                f'"tool_offset_m": {json.dumps([float(v) for v in robot.tool_offset])}').replace("%", "%%")
         self.template = (
             '{"method": %s, "target": [%r, %r, %r], "q_deg": [%r, %r, %r, %r], "q_rad": [%r, %r, %r, %r], '
             '"iterations": %s, "abs_err": null, "position_error": %r, "converged": true, "status": "converged", '

@@ -3,7 +3,8 @@
 The tool's position and every joint origin [m] from Pinocchio at the given joint angles
 [deg] (metres for prismatic joints); for the paper's arm the closed-form eq. 1 beside it.
 ``--json`` prints ``{"q_deg", "joint_names", "position", "joints": [{"name", "position"}],
-"eq1_position" (the paper's arm) or null, "eq1_difference"}``.
+"eq1_position" (the paper's arm) or null, "eq1_difference", "tool_offset_m"}``; with ``--tool-offset`` the
+tool's position is that of the offset point.
 """
 
 from __future__ import annotations
@@ -49,7 +50,8 @@ def run(args) -> int:
     if args.json:
         print_json({"q_deg": [float(v) for v in values], "joint_names": list(robot.joint_names),
                     "position": tool.tolist(), "joints": [{"name": n, "position": p.tolist()} for n, p in joints],
-                    "eq1_position": None if closed is None else closed.tolist(), "eq1_difference": difference})
+                    "eq1_position": None if closed is None else closed.tolist(), "eq1_difference": difference,
+                    "tool_offset_m": [float(v) for v in robot.tool_offset]})
         return 0
     lines = [f"{'tool [m]':16s}{' '.join(num(v, '12.6f') for v in tool)}   (frame {robot.frame_name!r})"]
     lines += [f"{name:16s}{' '.join(num(v, '12.6f') for v in p)}" for name, p in joints]

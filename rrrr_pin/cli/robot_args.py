@@ -1,4 +1,6 @@
-"""The CLI's arm options: ``--links`` or ``--urdf`` with ``--frame``, ``--lock``, ``--package-dir``, limits.
+"""The CLI's arm options: ``--links`` or ``--urdf`` with ``--frame``, ``--lock``, ``--tool-offset``, limits.
+
+``--package-dir`` too; ``--tool-offset DX DY DZ`` is the solved point's offset from the tool frame [m].
 
 Cheap to import: the robot is loaded (and numpy, Pinocchio imported) only in :func:`robot_from_args`.
 """
@@ -38,6 +40,9 @@ def add_robot_options(parser: argparse.ArgumentParser) -> None:
                         help="with --urdf: hold a joint (degrees for revolute, metres for prismatic); repeatable")
     parser.add_argument("--package-dir", action="append", default=[], metavar="DIR", dest="package_dirs",
                         help="with --urdf: a folder where package:// mesh paths are looked up; repeatable")
+    parser.add_argument("--tool-offset", nargs=3, type=finite_float, metavar=("DX", "DY", "DZ"),
+                        help="solve for the point at this offset from the tool frame, in metres in the tool "
+                             "frame (e.g. a gripper's fingertips 0 0 0.05)")
     parser.add_argument("--ignore-limits", action="store_true",
                         help="solve without the URDF's joint limits (respected by default)")
 
@@ -100,12 +105,13 @@ def robot_from_args(args):
                 raise InvalidInput(option, given, "applies to an arm given with --urdf")
     if links is not None or (urdf is None and not DEFAULT_URDF.is_file()):
         guarded_import("yourdfpy")  # the URDF is generated with yourdfpy
+    offset = getattr(args, "tool_offset", None)
     if links is not None:
-        return load(links=links)
+        return load(links=links, tool_offset=offset)
     if urdf is None:
-        return load()
+        return load(tool_offset=offset)
     return load(urdf, frame=getattr(args, "frame", None), lock=_lock_si(urdf, getattr(args, "lock", [])),
-                package_dirs=getattr(args, "package_dirs", []))
+                package_dirs=getattr(args, "package_dirs", []), tool_offset=offset)
 
 
 def robot_notes(robot) -> list[str]:
@@ -113,6 +119,9 @@ def robot_notes(robot) -> list[str]:
     notes = []
     if robot.locked:
         notes.append("locked: " + ", ".join(f"{name}={value:g}" for name, value in robot.locked.items()))
+    if any(getattr(robot, "tool_offset", ())):
+        notes.append("tool offset: " + " ".join(f"{v:g}" for v in robot.tool_offset) + " m in the tool frame "
+                     f"(solved point: frame {robot.frame_name!r})")
     if robot.held:
         notes.append("held at neutral by every method: " + ", ".join(robot.held))
     if robot.geometry_note:

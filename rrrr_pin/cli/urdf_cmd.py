@@ -112,6 +112,8 @@ def run(args) -> int:
             sys.stdout.write(text)
         return 0
 
+    if getattr(args, "tool_offset", None) is not None:
+        raise UsageError("--tool-offset does not change a generated URDF; give it to solve, fk, view or path")
     links = links_from_args(args) or PAPER_LINKS
     if args.output:
         check_output_path(args.output)

@@ -26,6 +26,7 @@ from .detect import DetectedArm, SolverChain, arm_chain, detect_arm, find_frame,
 from .drawn import drawn_geometry, mesh_dirs
 from .paper_arm import check_rrrr, links_from_model, paper_links  # noqa: F401  (the first two: their old home)
 from .parse import build_model, captured_stderr, continuous_as_revolute, read_urdf, reason, refused_by_pinocchio
+from .tool import add_tool_point, check_tool_offset
 from .urdf import DEFAULT_URDF, ENDPOINT_FRAME, urdf_string
 
 __all__ = [
@@ -62,6 +63,8 @@ class Robot:
             iterative solvers, which run on ``solver`` (the chain without them; None when none are held).
         geometry_note: one line when meshes could not be loaded (links are then drawn).
         respect_limits: whether solvers keep to the joint limits by default.
+        tool_offset: the solved point's offset from the named tool frame (3,) [m, in that frame]; the tool
+            frame (``frame_id``) is then that point's, ``<frame>+offset`` (:mod:`rrrr_pin.robot.tool`).
 
     """
 
@@ -82,6 +85,7 @@ class Robot:
     solver: SolverChain | None = None
     geometry_note: str | None = None
     respect_limits: bool = False
+    tool_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_local", threading.local())
@@ -219,13 +223,16 @@ def _narrower_than_a_turn(model: pin.Model) -> bool:
                 or np.any(model.upperPositionLimit < math.pi - 1e-9))
 
 
-def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, lock) -> Robot:
-    """Any URDF: the chain to ``frame_name`` (the link where a link and a joint share it; default ``endpoint``)."""
+def _general(xml: str, source: str, dirs: list[str], frame_name: str | None, lock, offset=None) -> Robot:
+    """Any URDF: the chain to ``frame_name`` (the link where a link and a joint share it; default ``endpoint``).
+
+    ``offset`` (3,) [m, in that frame]: the solved point is that far from it (None: the frame itself).
+    """
     with refused_by_pinocchio(source):
-        return _general_robot(xml, source, dirs, frame_name, lock)
+        return _general_robot(xml, source, dirs, frame_name, lock, offset)
 
 
-def _general_robot(xml: str, source: str, dirs: list[str], frame_name: str | None, lock) -> Robot:
+def _general_robot(xml: str, source: str, dirs: list[str], frame_name: str | None, lock, offset) -> Robot:
     """:func:`_general` (continuous joints as revolute ones of one turn) before Pinocchio's refusals are translated."""
     full = build_model(continuous_as_revolute(xml), source)
     _check_limits(full, source)
@@ -237,6 +244,8 @@ def _general_robot(xml: str, source: str, dirs: list[str], frame_name: str | Non
     if not full.existFrame(frame_name):
         raise UnknownFrame(frame_name, [f.name for f in full.frames])
     locks = _locks(full, lock, source)
+    if offset is not None:  # the offset point as the tool frame, before reduction and detection
+        frame_name = add_tool_point(full, find_frame(full, frame_name), offset)
     visual, collision, note = _geometry(full, xml, source, mesh_dirs(xml, dirs), strict=False)
     reduced, locked = reduce_chain(full, frame_name, locks)
     q_ref = pin.neutral(full)
@@ -255,12 +264,12 @@ def _general_robot(xml: str, source: str, dirs: list[str], frame_name: str | Non
     if links is not None:
         return Robot(reduced, reduced.createData(), visual, collision, frame, links, source, xml,
                      arm=_paper_arm(reduced, links), joint_names=names, locked=locked_names, geometry_note=note,
-                     respect_limits=_narrower_than_a_turn(reduced))
+                     respect_limits=_narrower_than_a_turn(reduced), tool_offset=offset or (0.0, 0.0, 0.0))
     arm, error, index, held = _arm_of(full, reduced, frame_name, locks)
     return Robot(reduced, reduced.createData(), visual, collision, frame, None, source, xml, arm=arm,
                  arm_error=error, arm_q_index=index or (0, 1, 2, 3), joint_names=names, locked=locked_names,
                  held=held, solver=SolverChain.without(reduced, frame, [reduced.getJointId(name) for name in held]),
-                 geometry_note=note, respect_limits=True)
+                 geometry_note=note, respect_limits=True, tool_offset=offset or (0.0, 0.0, 0.0))
 
 
 def _build(xml: str, source: str, directory: str | None) -> Robot:
@@ -290,7 +299,7 @@ def _package_dirs(package_dirs) -> tuple[str, ...]:
 
 
 def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None, frame: str | None = None,
-         lock: Mapping[str, float] | None = None, package_dirs=()) -> Robot:
+         lock: Mapping[str, float] | None = None, package_dirs=(), tool_offset=None) -> Robot:
     """Load an arm into Pinocchio.
 
     Args:
@@ -304,6 +313,9 @@ def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None, fr
             chain to the frame need no lock (they are held at their neutral value).
         package_dirs: folders where ``package://`` mesh paths are looked up (besides the
             URDF's own folder): one folder or a list of them.
+        tool_offset: (dx, dy, dz) [m] in the tool frame: the point at that offset from ``frame`` is what
+            reaches the target (and what ``fk`` reports); every method solves for it. The paper's arm
+            with an offset is loaded as a URDF arm (its own methods ``paper``/``geometric`` do not apply).
 
     Returns:
         A :class:`Robot`. Arms of the base-yaw + three-parallel-pitch class get ``arm`` (the
@@ -314,7 +326,8 @@ def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None, fr
         UnknownFrame: ``frame`` is not in the URDF.
         InvalidInput: both ``urdf`` and ``links``; a bad lock (not a mapping, a joint the file does not
             have, ``"universe"``, a value outside the joint's limits); a ``frame`` that is not a str; a
-            ``package_dirs`` that is not folders.
+            ``package_dirs`` that is not folders; a ``tool_offset`` that is not three finite numbers
+            or is over 10 m long.
 
     """
     if urdf is not None and links is not None:
@@ -326,6 +339,9 @@ def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None, fr
     if lock is not None and not isinstance(lock, Mapping):
         raise InvalidInput("lock", lock, "must be a mapping joint name -> value (e.g. {'j2': 0.0}) [rad or m]")
     package_dirs = _package_dirs(package_dirs)
+    offset = None if tool_offset is None else check_tool_offset(tool_offset)
+    if offset is not None and not any(offset):
+        offset = None  # no offset: the frame itself, exactly as without
     if links is not None or urdf is None:
         if lock:
             raise InvalidInput("lock", dict(lock), "applies to a URDF given as urdf=")
@@ -334,14 +350,19 @@ def load(urdf: str | Path | None = None, *, links: LinkLengths | None = None, fr
         if links is not None:
             if not isinstance(links, LinkLengths):
                 links = LinkLengths.from_sequence(links)
+            if offset is not None:
+                return _general(urdf_string(links), "<generated>", [], ENDPOINT_FRAME, None, offset)
             return _build(urdf_string(links), "<generated>", None)
+        if offset is not None:
+            xml = read_urdf(DEFAULT_URDF) if DEFAULT_URDF.is_file() else urdf_string(PAPER_LINKS)
+            return _general(xml, str(DEFAULT_URDF), [str(DEFAULT_URDF.parent)], ENDPOINT_FRAME, None, offset)
         if not DEFAULT_URDF.is_file():
             return _build(urdf_string(PAPER_LINKS), "<generated>", None)
         return _build(read_urdf(DEFAULT_URDF), str(DEFAULT_URDF), str(DEFAULT_URDF.parent))
     path = Path(urdf)
     xml = read_urdf(path)
     dirs = [str(path.parent), *(str(d) for d in package_dirs)]
-    return _general(xml, str(path), dirs, frame, lock)
+    return _general(xml, str(path), dirs, frame, lock, offset)
 
 
 def _joint_vector(model: pin.Model, q) -> np.ndarray:
