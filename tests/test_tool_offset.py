@@ -185,3 +185,19 @@ def test_a_bad_offset_at_the_cli_exits_2(values, capsys):
                  "--tool-offset", *values])
     err = capsys.readouterr().err
     assert code == 2 and err.startswith("error: ") and "tool" in err and "offset" in err
+
+
+def test_path_and_view_take_the_shared_option(tmp_path, capsys):
+    full, data = _full(OPEN_MANIPULATOR_X)
+    offset = (0.03, 0.0, 0.01)
+    robot = rrrr_pin.load(OPEN_MANIPULATOR_X, frame="end_effector_link")
+    arm = ["--urdf", str(OPEN_MANIPULATOR_X), "--frame", "end_effector_link", "--tool-offset", *map(repr, offset)]
+    assert main(["path", "line", "0.2", "-0.05", "0.2", "0.2", "0.05", "0.2", *arm, "--steps", "10", "--json"]) == 0
+    points = json.loads(capsys.readouterr().out)["points"]
+    assert len(points) == 10
+    for point in points:
+        reached = _offset_point(full, data, robot, np.radians(point["q_deg"]), "end_effector_link", offset)
+        assert np.linalg.norm(reached - point["target"]) < 1e-9
+    page = tmp_path / "view.html"
+    assert main(["view", "0.2", "0.1", "0.25", *arm, "--method", "min-norm", "--html", str(page)]) == 0
+    assert page.stat().st_size > 0

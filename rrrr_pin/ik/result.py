@@ -133,7 +133,8 @@ class IKResult:
             None when not identified.
         pitch: q2 + q3 + q4 of that branch [rad], None when not identified.
         validation: the family's full verdict on q, None when not checked.
-        restarts: random restarts used (0: the given seed sufficed).
+        restarts: further attempts used (0: the given seed sufficed): random restarts, and on a URDF arm of
+            the class first one from the closed-form member nearest the seed.
         iterates: (k+1, nq) iterates of the last attempt, seed first [rad], when recorded.
         abs_err: the paper method's last step norm [deg] (None otherwise).
         distance: family searches: ||wrap(q - seed)|| [rad] (``min-norm``: ||q||).
