@@ -36,6 +36,7 @@ class BreakKind(str, Enum):
     PITCH = "pitch"
     CROSS_CHECK = "cross-check"
     SINGULAR = "singular"
+    LIMIT = "limit"
 
     def __str__(self) -> str:
         return self.value
@@ -54,7 +55,8 @@ class PathBreak:
     Point ``index``, ``kind`` (one of :data:`BREAK_KINDS`) and a one-line ``message``;
     ``last_index`` is the last point of an unreachable run (else None); ``joint_speed``
     [rad/m]: for a ``singular`` break, the largest joint speed there per unit tool speed
-    (rad/s per m/s; else None).
+    (rad/s per m/s; else None); ``joint``: for a ``limit`` break, the name of the joint whose
+    limit stops the path (else None).
     """
 
     index: int
@@ -62,6 +64,7 @@ class PathBreak:
     message: str
     last_index: int | None = None
     joint_speed: float | None = None
+    joint: str | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kind", BreakKind(self.kind))  # the names of BREAK_KINDS are accepted

@@ -37,21 +37,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..angles import difference_array, wrap_array
-from ..kinematics.planar import BRANCHES, ArmGeometry, base_solve_array, solve_array, windows_array
+from ..kinematics.planar import BRANCHES, ArmGeometry, base_solve_array, windows_array
+from .smooth_dp import SIN_FLOOR, SINGULARITY_WEIGHT, dp_profile, full_window, node_pitch, planar_angles, sin2
 
-__all__ = ["GRID", "BAND", "SINGULARITY_WEIGHT", "SIN_FLOOR", "STAGES", "STAGE_LENGTH", "MAX_STAGES",
+__all__ = ["STAGES", "STAGE_LENGTH", "MAX_STAGES",
            "SmoothProfile", "smooth_profile"]
 
-GRID = 48
-"""Pitch nodes per shoulder window in the DP (both window sides together)."""
-BAND = 4
-"""A DP transition on a branch moves at most this many nodes."""
-SINGULARITY_WEIGHT = 0.05
-"""[rad^2/m^2] weight of the penalty 1 / (sin^2 t3 + SIN_FLOOR^2) per metre of path."""
-SIN_FLOOR = 1e-2
-"""Floor of |sin t3| in the penalty (dimensionless): the penalty stays finite at a forced singularity."""
-SWITCH_COST = 1e-4
-"""[rad^2] added to a DP transition between branches (ties stay on the branch)."""
 STAGES = 256
 """The fewest DP stages (evenly spaced along the path, whatever its number of points)."""
 STAGE_LENGTH = 0.01
@@ -104,155 +95,33 @@ def _planes(arm: ArmGeometry, points: np.ndarray, t1_seed: float, shoulder_ok: n
     return t1, X, Z, ok, psi, A, B
 
 
-def _node_pitch(psi, A, B, u):
-    """Pitch [rad] at window fraction u in [0, 1): u < 1/2 on the side psi + [B, A], else psi - [A, B]."""
-    up = u < 0.5
-    v = np.where(up, 2.0 * u, 2.0 * u - 1.0)
-    delta = np.where(up, B + (A - B) * v, -A + (A - B) * v)
-    return psi + delta
-
-
-def _sin2(arm: ArmGeometry, X, Z, phi, derivative: bool = False):
-    """sin^2 t3 at pitch phi (and its d/dphi), from the wrist distance (smooth in phi)."""
-    a2, a3, a4 = arm.a2, arm.a3, arm.a4
-    hi2, lo2 = (a2 + a3) ** 2, (a2 - a3) ** 2
-    c, s = np.cos(phi), np.sin(phi)
-    wx, wz = X - a4 * c, Z - a4 * s
-    w2 = wx * wx + wz * wz
-    k = 1.0 / (2.0 * a2 * a3) ** 2
-    u, v = hi2 - w2, w2 - lo2
-    value = np.maximum(u * v * k, 0.0)
-    if not derivative:
-        return value
-    return value, k * (u - v) * 2.0 * a4 * (wx * s - wz * c)
-
-
-def _angles(arm, t1, X, Z, phi, sign, derivative=False):
-    """Planar angles (..., 4) [rad] at pitch phi; with ``derivative`` also d t / d phi (..., 4)."""
-    out = solve_array(arm, X, Z, phi, sign, derivative=derivative)
-    t = np.stack(np.broadcast_arrays(t1, out[0], out[1], out[2]), axis=-1)
-    if not derivative:
-        return t, out[3]
-    d2, d3 = np.nan_to_num(out[4], nan=0.0, posinf=0.0, neginf=0.0), np.nan_to_num(out[5], nan=0.0,
-                                                                                     posinf=0.0, neginf=0.0)
-    d = np.stack([np.zeros_like(d2), d2, d3, 1.0 - d2 - d3], axis=-1)
-    return t, out[3], d
-
-
-def _full(A, B):
-    """Where a pitch window is the whole circle (A = pi, B = 0: near the shoulder): any pitch is valid there."""
-    return (A >= math.pi) & (B <= 0.0)
-
-
-def _rolls(psi_to, psi_from, full):
-    """Node shifts aligning two full windows' grids by pitch: node k at psi_to meets node k + roll at psi_from.
-
-    A full window's node k sits at pitch psi + 2 pi u_k, and psi = atan2(Z, X) turns by up to pi
-    in one step where the path passes (near) the shoulder, d = |(X, Z)| = 0; 0 unless both are full.
-    """
-    r = np.rint(difference_array(psi_to, psi_from) * (GRID / (2.0 * math.pi))).astype(int)
-    return np.where(full, r, 0)
-
-
-def _dp(arm, planes, h, w, allowed, start):
-    """The DP of stage 1 over the stages' points: (branch index (S,), window fraction (S,)).
-
-    Between two stages whose windows are both full the grids are aligned by pitch (:func:`_rolls`),
-    on a branch and across the base axis, so a path through the shoulder point itself keeps its pitch.
-    """
-    t1, X, Z, ok, psi, A, B = planes
-    S, G = len(h), GRID
-    g = np.arange(G)
-    u = (g + 0.5) / G
-    nb = len(BRANCHES)
-    shoulder = np.array([0 if b.shoulder == "front" else 1 for b in BRANCHES])
-    sign = np.array([b.sign for b in BRANCHES])
-    phi = _node_pitch(psi[:, shoulder, None], A[:, shoulder, None], B[:, shoulder, None], u)  # (S, 4, G)
-    t, _ = _angles(arm, t1[:, shoulder, None], X[:, shoulder, None], Z[:, shoulder, None], phi,
-                   sign[None, :, None])  # (S, 4, G, 4)
-    node = SINGULARITY_WEIGHT * w[:, None, None] / (_sin2(arm, X[:, shoulder, None], Z[:, shoulder, None], phi)
-                                                    + SIN_FLOOR ** 2)
-    usable = ok[:, shoulder][:, :, None] & allowed[None, :, None]
-    node = np.where(usable, node, np.inf)
-    # between branches: the other shoulder with the same sign of sin t3 (the same planar arm; through the
-    # base axis)
-    mirror = np.array([next(c for c, o in enumerate(BRANCHES) if o.shoulder != b.shoulder and o.sign == b.sign)
-                       for b in BRANCHES])
-    full = _full(A, B)
-    r_along = _rolls(psi[1:, shoulder], psi[:-1, shoulder], full[1:, shoulder] & full[:-1, shoulder])  # (S-1, b)
-    r_across = _rolls(psi[1:, shoulder], psi[:-1, shoulder[mirror]], full[1:, shoulder] & full[:-1, shoulder[mirror]])
-    offsets = np.arange(-BAND, BAND + 1)
-    inv_h = 1.0 / h[1:, None, None]
-    base = difference_array(t[1:, :, 0, 0], t[:-1, :, 0, 0]) ** 2  # (S-1, b): t1 is the same at every node
-    along = np.empty((S - 1, nb, G, len(offsets)))
-    rolled = np.nonzero(r_along.any(axis=1))[0]  # the few stages near the shoulder
-    for j, o in enumerate(offsets):  # node k fed by node k - o + roll
-        d = difference_array(t[1:, :, :, 1:], np.roll(t[:-1, :, :, 1:], o, axis=2))
-        if len(rolled):
-            src = (g[None, None, :] - o + r_along[rolled, :, None]) % G
-            d[rolled] = difference_array(t[rolled + 1, :, :, 1:],
-                                         np.take_along_axis(t[rolled, :, :, 1:], src[..., None], axis=2))
-        along[..., j] = (np.einsum("sbgj,sbgj->sbg", d, d) + base[:, :, None]) * inv_h
-    d = difference_array(t[1:], t[:-1, mirror])  # (S-1, b, G, 4): into b at node k from its mirror's node k
-    rolled = np.nonzero(r_across.any(axis=1))[0]
-    if len(rolled):  # ... + roll
-        src = (g[None, None, :] + r_across[rolled, :, None]) % G
-        d[rolled] = difference_array(t[rolled + 1], np.take_along_axis(t[rolled][:, mirror], src[..., None], axis=2))
-    across = np.einsum("sbgj,sbgj->sbg", d, d) * inv_h + SWITCH_COST
-    fixed = (g[:, None] - offsets[None, :]) % G  # (G, O): the source nodes without a roll
-    cost = node[0] + np.where(start[:, None], 0.0, np.inf)
-    back = np.empty((S - 1, nb, G), dtype=np.int16)
-    rows = np.arange(nb)[:, None, None]
-    for i in range(S - 1):
-        if r_along[i].any():
-            cand = cost[rows, (fixed[None] + r_along[i][:, None, None]) % G] + along[i]  # (b, G, O)
-        else:
-            cand = cost[:, fixed] + along[i]
-        j, best = cand.argmin(axis=2), cand.min(axis=2)
-        bx = cost[mirror] if not r_across[i].any() else cost[mirror[:, None], (g[None, :] + r_across[i][:, None]) % G]
-        bx = bx + across[i]  # (b, G)
-        use = bx < best
-        back[i] = np.where(use, len(offsets), j)
-        cost = np.where(use, bx, best) + node[i + 1]
-    b, k = np.unravel_index(int(np.argmin(cost)), cost.shape)
-    bs, ks = np.empty(S, dtype=int), np.empty(S, dtype=int)
-    bs[-1], ks[-1] = b, k
-    for i in range(S - 2, -1, -1):
-        code = int(back[i, b, k])
-        if code < len(offsets):
-            k = int((k - offsets[code] + r_along[i, b]) % G)
-        else:
-            k = int((k + r_across[i, b]) % G)
-            b = int(mirror[b])
-        bs[i], ks[i] = b, k
-    return bs, u[ks]
-
-
-def _cost(arm, planes_b, phi, sign, h, w):
-    """Total cost and the pieces at pitches phi on the fixed branches (planes_b: per-point t1, X, Z)."""
+def _cost(arm, planes_b, phi, sign, h, w, limits=None):
+    """Total cost and where each point is valid (in its window; inside ``limits``, t -> bool) at pitches phi."""
     t1, X, Z = planes_b
-    t, inside = _angles(arm, t1, X, Z, phi, sign)
+    t, inside = planar_angles(arm, t1, X, Z, phi, sign)
+    inside = inside if limits is None else inside & limits(t)
     d = difference_array(t[1:], t[:-1])
     motion = np.einsum("ij,ij->i", d, d) / h[1:]
-    s2 = _sin2(arm, X, Z, phi)
+    s2 = sin2(arm, X, Z, phi)
     penalty = SINGULARITY_WEIGHT * w / (s2 + SIN_FLOOR ** 2)
     return float(motion.sum() + penalty.sum()), inside
 
 
-def _refine(arm, planes_b, phi, sign, h, w):
-    """Stage 2: Levenberg-Marquardt on the pitches (tridiagonal normal equations)."""
+def _refine(arm, planes_b, phi, sign, h, w, limits=None, pinned=False):
+    """Stage 2: Levenberg-Marquardt on the pitches (tridiagonal normal equations); ``pinned``: hold the first."""
     from scipy.linalg import solve_banded
 
     t1, X, Z = planes_b
     m = len(phi)
-    total, inside = _cost(arm, planes_b, phi, sign, h, w)
-    held = ~inside  # points the profile starts off their window (numerically, where it collapses) stay put
+    total, inside = _cost(arm, planes_b, phi, sign, h, w, limits)
+    held = ~inside  # points the profile starts off their window (or its limits) stay put, and so does a pinned start
+    held[0] |= pinned
     mu = 1e-3
     for _ in range(_ITERATIONS):
-        t, inside, dt = _angles(arm, t1, X, Z, phi, sign, derivative=True)
+        t, inside, dt = planar_angles(arm, t1, X, Z, phi, sign, derivative=True)
         r = difference_array(t[1:], t[:-1]) / np.sqrt(h[1:, None])  # (m-1, 4) motion residuals
         ja, jb = -dt[:-1] / np.sqrt(h[1:, None]), dt[1:] / np.sqrt(h[1:, None])  # d r_i / d phi_(i-1), phi_i
-        s2, ds2 = _sin2(arm, X, Z, phi, derivative=True)
+        s2, ds2 = sin2(arm, X, Z, phi, derivative=True)
         root = np.sqrt(SINGULARITY_WEIGHT * w)
         p = root / np.sqrt(s2 + SIN_FLOOR ** 2)
         jp = -0.5 * root * (s2 + SIN_FLOOR ** 2) ** -1.5 * ds2
@@ -270,11 +139,11 @@ def _refine(arm, planes_b, phi, sign, h, w):
             step = solve_banded((1, 1), band, -grad)
             step = np.where(held, 0.0, np.clip(step, -0.2, 0.2))  # [rad]: at most 0.2 per iteration
             trial = phi + step
-            new_total, ok = _cost(arm, planes_b, trial, sign, h, w)
+            new_total, ok = _cost(arm, planes_b, trial, sign, h, w, limits)
             ok |= held
-            if not ok.all():  # a pitch left its window: keep those points where they were
+            if not ok.all():  # a pitch left its window or the limits: keep those points where they were
                 trial = np.where(ok, trial, phi)
-                new_total, ok = _cost(arm, planes_b, trial, sign, h, w)
+                new_total, ok = _cost(arm, planes_b, trial, sign, h, w, limits)
                 ok |= held
             if ok.all() and new_total < total:
                 decrease = total - new_total
@@ -318,7 +187,7 @@ def _start_pitch(psi, A, B, u, absolute):
     At the interpolated window fraction ``u``, or, where its window is full (near the shoulder,
     where the grid turns with psi), the stages' pitch interpolated (``absolute``).
     """
-    return np.where(_full(A, B), absolute, _node_pitch(psi, A, B, u))
+    return np.where(full_window(A, B), absolute, node_pitch(psi, A, B, u))
 
 
 def _branch_of(arm, planes, s, stage_s, bs, u, absolute):
@@ -340,7 +209,7 @@ def _branch_of(arm, planes, s, stage_s, bs, u, absolute):
         for b in (bs[stage], bs[stage + 1]):
             sh = 0 if BRANCHES[b].shoulder == "front" else 1
             phi = _start_pitch(psi[rows, sh], A[rows, sh], B[rows, sh], u[rows], absolute[rows])
-            cand.append(_angles(arm, t1[rows, sh], X[rows, sh], Z[rows, sh], phi, BRANCHES[b].sign)[0])
+            cand.append(planar_angles(arm, t1[rows, sh], X[rows, sh], Z[rows, sh], phi, BRANCHES[b].sign)[0])
         best, split = math.inf, hi
         for p in range(lo, hi + 1):  # points rows < p on the old branch
             cut = int(np.searchsorted(rows, p))
@@ -353,7 +222,7 @@ def _branch_of(arm, planes, s, stage_s, bs, u, absolute):
 
 
 def smooth_profile(arm: ArmGeometry, points: np.ndarray, *, seed_t, start_branches, workspace,
-                   branch=None) -> SmoothProfile:
+                   branch=None, limits=None, start_pitch=None) -> SmoothProfile:
     """The smooth profile through the reachable ``points`` (M >= 1, 3) [m] in the arm's base frame.
 
     ``seed_t`` (4,) are the planar angles [rad] of the guess (t1 for a start on the base
@@ -361,7 +230,9 @@ def smooth_profile(arm: ArmGeometry, points: np.ndarray, *, seed_t, start_branch
     ``branch`` (an index) restricts the whole path to one branch; ``workspace`` is the
     arm's :class:`~rrrr_pin.kinematics.workspace.Workspace`. The DP runs on stages evenly
     spaced along the path (:data:`STAGES` at least, one per :data:`STAGE_LENGTH`, at most
-    :data:`MAX_STAGES`); the refinement on the points themselves.
+    :data:`MAX_STAGES`); the refinement on the points themselves. ``limits``: planar angles
+    (..., 4) [rad] -> bool (...), inside the joint limits (None: none); the DP and the refinement
+    keep inside them where they can. ``start_pitch`` [rad]: the first point's pitch, held.
     """
     m = len(points)
     h, w = _lengths(points)
@@ -379,11 +250,11 @@ def smooth_profile(arm: ArmGeometry, points: np.ndarray, *, seed_t, start_branch
     ok[~ok.any(axis=1)] = True  # a stage off the workspace (a chord across a gap): let the DP through
     hs, ws = _lengths(stage_points)
     stage_planes = _planes(arm, stage_points, float(seed_t[0]), ok)
-    bs, us = _dp(arm, stage_planes, hs, ws, allowed, start)
+    bs, us = dp_profile(arm, stage_planes, hs, ws, allowed, start, inside=limits, start_pitch=start_pitch)
     u = np.interp(s, stage_s, np.unwrap(us * 2 * np.pi) / (2 * np.pi)) % 1.0
     col = np.array([0 if BRANCHES[b].shoulder == "front" else 1 for b in bs])
     psi_s, A_s, B_s = (x[np.arange(len(bs)), col] for x in stage_planes[4:])
-    absolute = np.interp(s, stage_s, np.unwrap(_node_pitch(psi_s, A_s, B_s, us)))
+    absolute = np.interp(s, stage_s, np.unwrap(node_pitch(psi_s, A_s, B_s, us)))
     bi = _branch_of(arm, planes, s, stage_s, bs, u, absolute)
     t1, X, Z, _, psi, A, B = planes
     shoulder = np.array([0 if BRANCHES[b].shoulder == "front" else 1 for b in bi])
@@ -391,7 +262,9 @@ def smooth_profile(arm: ArmGeometry, points: np.ndarray, *, seed_t, start_branch
     sign = np.array([BRANCHES[b].sign for b in bi])
     planes_b = (t1[rows, shoulder], X[rows, shoulder], Z[rows, shoulder])
     phi = _start_pitch(psi[rows, shoulder], A[rows, shoulder], B[rows, shoulder], u, absolute)
+    if start_pitch is not None:
+        phi[0] = start_pitch
     if m > 1:
-        phi = _refine(arm, planes_b, phi, sign, h, w)
-    t, _ = _angles(arm, *planes_b, phi, sign)
-    return SmoothProfile(t, bi, wrap_array(phi), np.sqrt(_sin2(arm, planes_b[1], planes_b[2], phi)))
+        phi = _refine(arm, planes_b, phi, sign, h, w, limits, pinned=start_pitch is not None)
+    t, _ = planar_angles(arm, *planes_b, phi, sign)
+    return SmoothProfile(t, bi, wrap_array(phi), np.sqrt(sin2(arm, planes_b[1], planes_b[2], phi)))

@@ -18,8 +18,9 @@ from ..angles import wrap_array
 from ..ik import family
 from ..ik.family.branches import joints, joints_array
 from ..kinematics.planar import BRANCHES, ArmGeometry
+from .limits import limit_breaks, settle_path
 from .result import BREAK_KINDS, BreakKind, PathBreak, PathSolution, unreachable_break
-from .smooth import smooth_profile
+from .smooth import SmoothProfile, smooth_profile
 
 __all__ = ["SINGULAR_SIN", "solve_smooth"]
 
@@ -59,11 +60,14 @@ def _breaks(idx, profile, q, step, h, threshold):
 
 
 def solve_smooth(points: np.ndarray, arm: ArmGeometry, *, seed, seed_t, workspace, max_joint_step: float,
-                 branch=None) -> PathSolution:
+                 branch=None, limits=None) -> PathSolution:
     """The ``"smooth"`` policy of :func:`rrrr_pin.path.solve_path` (checked inputs; targets (N, 3) [m]).
 
     The first point's branch is the family member's nearest the guess ``seed_t`` (planar
-    angles [rad]) unless ``branch`` (a Branch) holds the whole path.
+    angles [rad]) unless ``branch`` (a Branch) holds the whole path. With ``limits`` (a
+    :class:`~rrrr_pin.path.limits.PathLimits`) the first point is the in-limit member nearest
+    the guess ``seed`` (joint angles [rad]), the profile keeps inside the limits, and where it
+    cannot, :func:`~rrrr_pin.path.limits.settle_path` decides (``limit`` breaks).
     """
     n = len(points)
     shoulders = workspace.shoulder_masks(points)
@@ -75,10 +79,24 @@ def solve_smooth(points: np.ndarray, arm: ArmGeometry, *, seed, seed_t, workspac
     if len(idx):
         sub = points[idx]
         only = None if branch is None else BRANCHES.index(branch)
-        first = family.closest(sub[0], joints(arm, *seed_t), arm).branch if only is None else branch
+        start = None if limits is None else limits.family.best(sub[0], seed, branch=branch)
+        if start is not None:
+            first = start[1]
+        else:
+            first = family.closest(sub[0], joints(arm, *seed_t), arm).branch if only is None else branch
         profile = smooth_profile(arm, sub, seed_t=seed_t, start_branches=[BRANCHES.index(first)],
-                                 workspace=workspace, branch=only)
+                                 workspace=workspace, branch=only,
+                                 limits=None if limits is None else limits.inside_planar,
+                                 start_pitch=None if start is None else float(start[2]))
         q = joints_array(arm, profile.t.copy())
+        if limits is not None:
+            q, bi, pitch, kept, cut = settle_path(limits, sub, q, profile.branch, profile.pitch, seed,
+                                                  max_joint_step, only=branch)
+            breaks += limit_breaks(cut, kept, idx)
+            g = arm
+            sin_t3 = np.abs(np.sin(g.signs[2] * q[kept, 2] + g.offsets[2]))
+            idx, sub, q = idx[kept], sub[kept], q[kept]
+            profile = SmoothProfile(profile.t[kept], bi[kept].astype(int), pitch[kept], sin_t3)
         step = np.zeros(len(idx))
         h = np.zeros(len(idx))
         if len(idx) > 1:

@@ -31,6 +31,7 @@ from ..ik import family
 from ..ik.family.branches import joints
 from ..kinematics.planar import BRANCHES, ArmGeometry, Branch, base_solve, solve_pair, windows
 from ..kinematics.workspace import workspace_of
+from .limits import limit_breaks
 from .result import (
     BREAK_KINDS,
     DEFAULT_MAX_JOINT_STEP,
@@ -168,7 +169,7 @@ def _nearest(arm: ArmGeometry, point, prev_t):
 
 def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POLICY,
                pitch: float | None = None, max_joint_step: float = DEFAULT_MAX_JOINT_STEP,
-               branch: Branch | None = None) -> PathSolution:
+               branch: Branch | None = None, limits=None) -> PathSolution:
     """Solve the targets (N, 3) [m] in order into a joint trajectory.
 
     Args:
@@ -186,6 +187,10 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POL
             solver look on the other branches (a ``"branch"`` break if one is nearer).
         branch: a :class:`~rrrr_pin.kinematics.planar.Branch` to keep the whole path on
             (default: any; where keeping it moves a joint too far, a ``"jump"`` break).
+        limits: a :class:`~rrrr_pin.path.limits.PathLimits` of this arm (its base frame; ``seed``
+            then in its joints): every point inside its joint limits, the first the in-limit
+            member nearest the guess; where the path cannot go on inside them, a ``"limit"`` break
+            (None: no limits).
 
     Unreachable points get NaN rows and one ``"unreachable"`` break per run; the next
     solved point continues from the last solved one.
@@ -213,7 +218,7 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POL
         from .smooth_path import solve_smooth
 
         return solve_smooth(points, arm, seed=seed, seed_t=_planar(arm, [wrap(v) for v in seed.tolist()]),
-                            workspace=workspace, max_joint_step=threshold, branch=branch)
+                            workspace=workspace, max_joint_step=threshold, branch=branch, limits=limits)
     n = len(points)
     q_out, pitch_out, step_out = np.full((n, 4), np.nan), np.full(n, np.nan), np.full(n, np.nan)
     branches: list = [None] * n
@@ -223,6 +228,7 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POL
     gap = None  # start of the current unreachable run
     held_ok, solved = True, 0
     seed_t = _planar(arm, [wrap(v) for v in seed.tolist()])
+    kept, cut, prev4 = np.ones(n, dtype=bool), {}, seed
     for i, point in enumerate(points.tolist()):
         if not workspace.contains(*point):
             gap = i if gap is None else gap
@@ -230,6 +236,7 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POL
         if gap is not None:
             breaks.append(unreachable_break(workspace, points, gap, i - 1))
             gap = None
+        mark = len(breaks)
         if prev is None:
             q, branch, phi, moved = _first(arm, point, seed_t, pitch_policy, pitch, only)
             pitch = phi if hold and pitch is None else pitch
@@ -261,14 +268,36 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POL
                                             f"{math.degrees(step):.4g} deg, over the "
                                             f"{math.degrees(threshold):.4g} deg threshold"))
             phi_prev, phi = phi, phi_new
+        if limits is not None:
+            done = limits.settle(point, joints(arm, *q), branch, phi, prev4,
+                                 threshold if prev is not None else math.inf, only=only)
+            if done.q is None:  # no in-limit member: the point is unsolved, the walk goes on from the last one
+                kept[i], cut[i] = False, done.joint
+                continue
+            if done.joint is not None:
+                cut[i] = done.joint
+            if done.changed:  # the policy's breaks here were about the configuration replaced
+                del breaks[mark:]
+                if prev is not None and done.branch != branch:
+                    breaks.append(PathBreak(i, BreakKind.BRANCH, f"point {i}: branch {branch} -> {done.branch} "
+                                            "(inside the joint limits)"))
+                if prev is not None and done.step > threshold:
+                    breaks.append(PathBreak(i, BreakKind.JUMP, f"point {i}: a joint moves "
+                                            f"{math.degrees(done.step):.4g} deg, over the "
+                                            f"{math.degrees(threshold):.4g} deg threshold (inside the joint limits)"))
+                moved = hold and abs(difference(done.pitch, pitch)) > 1e-12
+            q, branch, phi, prev4 = _planar(arm, done.q), done.branch, done.pitch, done.q
+            step = done.step if prev is not None else 0.0
         if hold and moved and held_ok:
             breaks.append(PathBreak(i, BreakKind.PITCH, f"point {i}: the pitch {math.degrees(pitch):.6g} deg "
                                     f"cannot be held on branch {branch}; using {math.degrees(phi):.6g} deg"))
         held_ok = not moved
-        q_out[i], pitch_out[i], step_out[i], branches[i] = joints(arm, *q), phi, step, branch
+        q_out[i] = joints(arm, *q) if limits is None else prev4
+        pitch_out[i], step_out[i], branches[i] = phi, step, branch
         prev, solved = q, solved + 1
     if gap is not None:
         breaks.append(unreachable_break(workspace, points, gap, n - 1))
+    breaks += limit_breaks(cut, kept)
     breaks.sort(key=lambda b: (b.index, BREAK_KINDS.index(b.kind)))
     return PathSolution(points, q_out, tuple(branches), pitch_out, step_out, tuple(breaks), pitch_policy,
                         pitch if hold else None, seed, only)
