@@ -4,14 +4,16 @@ Positions in metres, angles (``--guess``, ``--max-joint-step``, ``--pitch``, eve
 ``*_deg`` field) in degrees, times in seconds. ``--json`` prints one object ``{"points":
 [{"index", "target", "q_deg", "branch": {"shoulder", "elbow"}, "joint_step_deg",
 "pitch_deg", "newton_deviation_deg"}, ...], "breaks": [{"index", "kind", "message"}, ...] (a
-``singular`` break also ``joint_speed_deg_per_m``: deg/s of joint speed per m/s of tool speed),
+``singular`` break also ``joint_speed_deg_per_m``: deg/s of joint speed per m/s of tool speed; a
+``limit`` break ``joint``, the joint's name),
 ...}`` (a contract: fields are added, never renamed; unreachable points have null q_deg,
 branch and joint_step_deg). With ``--time`` each point also has ``t`` [s] and ``qd_deg``
 [deg/s], and the object ``duration_s``, ``vmax_deg_s``, ``amax_deg_s2`` and ``time_stretch``
 (1: toppra's time-optimal law; above 1: the law stretched by that factor so that the points,
-where the joint path has kinks, keep the limits too -- no longer time-optimal). Exit 0 when every
-point is solved and the Newton cross-check agrees, 1 otherwise (an unreachable point), 2
-for bad input.
+where the joint path has kinks, keep the limits too -- no longer time-optimal); a path with a
+``limit`` break is not timed (``time_refused`` says why). Exit 0 when every point is solved inside
+the joint limits and the Newton cross-check agrees, 1 otherwise (an unreachable point, a ``limit``
+break), 2 for bad input.
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ from .common import (
 )
 from .path_points import points_text, read_points_csv
 from .path_timing import timed_path
-from .robot_args import add_robot_options, robot_from_args
+from .robot_args import add_robot_options, limits_from_args, robot_from_args
 
 __all__ = ["register", "run", "path_object", "check_line"]
 
@@ -206,7 +208,8 @@ def path_object(solution, check=None, timed=None) -> dict:
         "points": points,
         "breaks": [{"index": b.index, "kind": b.kind, "message": b.message,
                     **({"last_index": b.last_index} if b.last_index is not None else {}),
-                    **({"joint_speed_deg_per_m": math.degrees(b.joint_speed)} if b.joint_speed is not None else {})}
+                    **({"joint_speed_deg_per_m": math.degrees(b.joint_speed)} if b.joint_speed is not None else {}),
+                    **({"joint": b.joint} if b.joint is not None else {})}
                    for b in all_breaks(solution, check)],
         "pitch_policy": solution.policy,
         "held_pitch_deg": None if solution.held_pitch is None else math.degrees(solution.held_pitch),
@@ -256,7 +259,7 @@ def _two_numbers(a: float, b: float) -> tuple[str, str]:
     return texts
 
 
-def _human(solution, check, breaks, timed=None) -> str:
+def _human(solution, check, breaks, timed=None, refused=None) -> str:
     solved = int(solution.reachable.sum())
     used = sorted({str(b) for b in solution.branch if b is not None})
     lines = [f"points          {len(solution.targets)} ({solved} solved)",
@@ -272,6 +275,8 @@ def _human(solution, check, breaks, timed=None) -> str:
         if timed.stretch > 1.0:
             lines.append(f"                stretched {timed.stretch:.4g}x so that the points keep the limits "
                          "(the joint path has kinks): not time-optimal")
+    if refused:
+        lines.append(f"duration        {refused}")
     lines.append(f"breaks          {len(breaks) or 'none'}")
     lines += [f"  [{b.kind}] {b.message}" for b in breaks]
     return no_negative_zero("\n".join(lines))
@@ -309,35 +314,42 @@ def run(args) -> int:
         robot, targets, seed=None if args.guess is None else np.radians(args.guess),
         pitch_policy=args.pitch_policy,
         pitch=None if args.pitch is None else math.radians(math.remainder(args.pitch, 360.0)),  # exact in degrees
-        max_joint_step=math.radians(args.max_joint_step), branch=args.branch)
+        max_joint_step=math.radians(args.max_joint_step), branch=args.branch, respect_limits=limits_from_args(args))
     check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
-    timed = timed_path(args, robot, solution)
+    cut = next((b for b in solution.breaks if b.kind == "limit"), None)
+    timed = timed_path(args, robot, solution) if cut is None else None  # never timed across a limit break
     obj = path_object(solution, check, timed)
+    if args.time and cut is not None:
+        obj["time_refused"] = f"not timed: the path cannot be followed inside the joint limits (a limit break " \
+                              f"at point {cut.index}, joint {cut.joint})"
     text = json.dumps(obj, allow_nan=False) if args.json else _human(solution, check, paths.all_breaks(solution, check),
-                                                                     timed)
+                                                                     timed, obj.get("time_refused"))
     # Everything that can fail is made before anything is written: all outputs or none.
     scene = _scene(solution, timed, loop=not args.once) if args.html or args.view else None
     outputs = []
     if args.csv_out:
         outputs.append((args.csv_out, paths.trajectory_csv(solution, timed=timed)))
     if args.plot:
+        bounds = None if paths.path_limits(robot, limits_from_args(args)) is None else (
+            robot.model.lowerPositionLimit, robot.model.upperPositionLimit)
         outputs.append((args.plot, paths.plot_trajectory(solution, fmt=args.plot.rsplit(".", 1)[-1].lower(),
-                                                         timed=timed)))
+                                                         timed=timed, limits=bounds)))
     if args.html:
         from ..viz.scene import export_html
 
         outputs.append((args.html, export_html(robot, scene)))
     write_all_atomic(outputs)
     print(text)
-    ok = obj["all_reachable"] and obj["cross_check_agrees"] is not False
+    ok = obj["all_reachable"] and obj["cross_check_agrees"] is not False and cut is None
     if args.html:
         print(f"wrote {args.html}")
     if args.view:
         _serve(robot, scene, args)
     if not ok:  # with --json too (as solve does): the JSON object above says where, this line says that
         missing = np.nonzero(~solution.reachable)[0]
-        why = (f"{len(missing)} point(s) out of reach, the first at index {missing[0]}" if len(missing)
-               else "the Newton cross-check disagrees")
+        why = (f"a limit break at point {cut.index} (joint {cut.joint}): the path cannot be followed inside the "
+               "joint limits" if cut is not None else f"{len(missing)} point(s) out of reach, the first at index "
+               f"{missing[0]}" if len(missing) else "the Newton cross-check disagrees")
         print(f"error: the path is not fully solved: {why}", file=sys.stderr)
     return 0 if ok else 1
 

@@ -87,6 +87,12 @@ class PathLimits:
         """(...) bool: every joint of q4 (..., 4) [rad] inside its limits (within the family's slack)."""
         return self.placed(q4)[1].all(axis=-1)
 
+    def reaches(self, q4, points) -> np.ndarray:
+        """(...) bool: FK of q4 (..., 4) [rad] is within 1e-9 of the reach of the base-frame points (..., 3) [m]."""
+        g = self.family.geometry
+        miss = np.linalg.norm(g.fk(np.asarray(q4, dtype=float)) - np.asarray(points, dtype=float), axis=-1)
+        return miss <= 1e-9 * max(1.0, g.reach)
+
     def inside_planar(self, t) -> np.ndarray:
         """:meth:`inside` for planar angles t (..., 4) [rad] (the smooth policy's nodes)."""
         g = self.family.geometry
@@ -136,10 +142,11 @@ class PathLimits:
         """
         point = np.asarray(point, dtype=float)
         prev = np.asarray(prev, dtype=float)
-        if q is not None and bool(self.inside(q)) and _step(q, prev) <= threshold:
+        valid = q is not None and bool(self.inside(q)) and bool(self.reaches(q, point))
+        if valid and _step(q, prev) <= threshold:
             return Settled(self.placed(q)[0], branch, phi, False, None, _step(q, prev))
         options = []
-        if q is not None and bool(self.inside(q)):
+        if valid:
             options.append((_step(q, prev), self.placed(q)[0], branch, phi, False))
         if q is not None and branch is not None:
             cont = self.continuation(point, prev, branch, phi)
@@ -179,11 +186,10 @@ def settle_path(limits: PathLimits, points, q, branch, pitch, seed4, threshold: 
     steps = np.zeros(m)
     if m > 1:
         steps[1:] = np.abs(wrap_array(np.diff(q, axis=0))).max(axis=1)
-    suspect = np.flatnonzero(~limits.inside(q) | (steps > threshold))
+    suspect = np.flatnonzero(~limits.inside(q) | ~limits.reaches(q, points) | (steps > threshold))
     i = int(suspect[0]) if len(suspect) else None
-    last = None  # the last kept point before i
     while i is not None:
-        prior = last if last is not None and last < i else _last_kept(kept, i)
+        prior = i - 1 if i > 0 and kept[i - 1] else _last_kept(kept, i)
         prev = seed4 if prior is None else q[prior]
         done = limits.settle(points[i], q[i], BRANCHES[int(branch[i])], float(pitch[i]), prev,
                              math.inf if prior is None else threshold, only=only)
@@ -195,12 +201,12 @@ def settle_path(limits: PathLimits, points, q, branch, pitch, seed4, threshold: 
             q[i], branch[i], pitch[i] = done.q, BRANCHES.index(done.branch), done.pitch
             if done.joint is not None:
                 joints[i] = done.joint
-            last = i
         later = suspect[np.searchsorted(suspect, i, side="right"):]
         following = [int(later[0])] if len(later) else []
         if (moved or done.q is None) and i + 1 < m:
             following.append(i + 1)
         i = min(following) if following else None
+    q[kept] = limits.placed(q[kept])[0]  # onto a limit what is past it by the slack only
     return q, branch, pitch, kept, joints
 
 

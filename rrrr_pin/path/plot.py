@@ -22,15 +22,28 @@ PLOT_FORMATS = ("png", "svg", "pdf")
 
 
 _KIND_STYLE = {"unreachable": ("tab:red", "-"), "branch": ("tab:purple", "--"), "jump": ("tab:orange", ":"),
-               "pitch": ("tab:gray", "-."), "cross-check": ("black", "-")}
+               "pitch": ("tab:gray", "-."), "cross-check": ("black", "-"), "limit": ("tab:brown", "-")}
 
 
-def plot_trajectory(solution: PathSolution, *, fmt: str = "png", timed=None) -> bytes:
+def _draw_limits(ax, limits, count: int) -> None:
+    """Joint k's limits (lower (n,), upper (n,) [rad]) as dashed lines in its colour, where narrower than a turn."""
+    if limits is None:
+        return
+    lower, upper = (np.asarray(v, dtype=float) for v in limits)
+    for k in range(min(count, len(lower))):
+        if upper[k] - lower[k] < 2.0 * math.pi - 1e-12:
+            for v in (lower[k], upper[k]):
+                ax.axhline(math.degrees(v), color=f"C{k}", ls="--", lw=0.8, alpha=0.8,
+                           label=f"q{k + 1} limits" if v == lower[k] else None)
+
+
+def plot_trajectory(solution: PathSolution, *, fmt: str = "png", timed=None, limits=None) -> bytes:
     """Plot the joint angles [deg] (top) and joint steps [deg] (bottom) against the point index.
 
     With ``timed`` (a :class:`~rrrr_pin.path.timing.TimedPath`) instead q(t) [deg], qd(t)
     [deg/s] and the finite-difference acceleration [deg/s^2] against time [s], with the
-    velocity and acceleration limits dashed. The solution's angles
+    velocity and acceleration limits dashed. ``limits``: (lower (nq,), upper (nq,)) [rad], the joint
+    limits drawn dashed on the joint angles (None: none). The solution's angles
     are radians; the plot shows degrees. Breaks are marked by vertical lines; returns the
     figure's bytes in ``fmt`` (png, svg or pdf).
     """
@@ -39,7 +52,7 @@ def plot_trajectory(solution: PathSolution, *, fmt: str = "png", timed=None) -> 
     from matplotlib.figure import Figure  # no pyplot: the caller's backend is left alone
 
     if timed is not None:
-        return _plot_timed(Figure, solution, timed, fmt)
+        return _plot_timed(Figure, solution, timed, fmt, limits)
 
     index = np.arange(len(solution.targets))
     fig = Figure(figsize=(8.0, 5.5), layout="constrained")
@@ -48,7 +61,8 @@ def plot_trajectory(solution: PathSolution, *, fmt: str = "png", timed=None) -> 
     ok = solution.reachable
     shown[ok] = np.unwrap(shown[ok], axis=0)
     for k in range(shown.shape[1]):
-        top.plot(index, np.degrees(shown[:, k]), lw=1.4, label=f"q{k + 1}")
+        top.plot(index, np.degrees(shown[:, k]), lw=1.4, color=f"C{k}", label=f"q{k + 1}")
+    _draw_limits(top, limits, shown.shape[1])
     bottom.plot(index, np.degrees(solution.joint_step), color="tab:blue", lw=1.0)
     bottom.axhline(math.degrees(solution.max_joint_step), color="tab:blue", lw=0.6, ls=":")
     seen = set()
@@ -69,7 +83,7 @@ def plot_trajectory(solution: PathSolution, *, fmt: str = "png", timed=None) -> 
     return _encoded(fig, fmt)
 
 
-def _plot_timed(Figure, solution: PathSolution, timed, fmt: str) -> bytes:
+def _plot_timed(Figure, solution: PathSolution, timed, fmt: str, limits=None) -> bytes:
     """q(t) [deg], qd(t) [deg/s] (with +-vmax) and the acceleration between points [deg/s^2] (with +-amax)."""
     ok = solution.reachable
     t = timed.t[ok]
@@ -86,8 +100,9 @@ def _plot_timed(Figure, solution: PathSolution, timed, fmt: str) -> bytes:
         bottom.plot(t, np.degrees(qd[:, k]), lw=1.2, color=colour, label=f"qd{k + 1}")
         if len(t) > 2:
             third.plot(mid[1:] * 0.5 + mid[:-1] * 0.5, np.degrees(qdd[:, k]), lw=1.0, color=colour)
-    for ax, limits in ((bottom, timed.vmax), (third, timed.amax)):
-        for v in sorted(set(np.round(np.degrees(limits), 9))):
+    _draw_limits(top, limits, q.shape[1])
+    for ax, bounds in ((bottom, timed.vmax), (third, timed.amax)):
+        for v in sorted(set(np.round(np.degrees(bounds), 9))):
             for sign in (-1.0, 1.0):
                 ax.axhline(sign * v, color="gray", ls="--", lw=0.8)
     vmax_text = " ".join(f"{v:.4g}" for v in np.degrees(timed.vmax))
