@@ -22,7 +22,7 @@ import numpy as np
 from ..angles import TAU, wrap_array
 from ..kinematics.closed_form import ArmFamily
 from ..kinematics.family_kernel import LIMIT_SLACK
-from ..kinematics.planar import BRANCHES
+from ..kinematics.planar import BRANCHES, fk_point
 from .result import BreakKind, PathBreak
 
 __all__ = ["PathLimits", "Settled", "settle_path", "limit_breaks"]
@@ -135,11 +135,33 @@ class PathLimits:
             return None
         return self.placed(q)[0], float(np.arctan2(np.sin(pitch), np.cos(pitch)))
 
+    def _kept(self, q, point, prev, threshold: float):
+        """``(q4 placed, step)`` when q (4,) [rad] is inside, on ``point``, within ``threshold`` of prev; else None."""
+        g, out, step = self.family.geometry, [], 0.0
+        for j, (v, lo, hi) in enumerate(zip(q, self.family.lower, self.family.upper, strict=True)):
+            v, lo, hi = float(v), float(lo), float(hi)
+            if hi - lo < TAU - 1e-12:
+                v -= TAU * math.floor((v - lo + LIMIT_SLACK) / TAU)
+                if v > hi + LIMIT_SLACK:
+                    return None
+                v = min(max(v, lo), hi)
+            out.append(v)
+            step = max(step, abs(math.remainder(v - float(prev[j]), TAU)))
+        if step > threshold:
+            return None
+        x, y, z = fk_point(g, out)
+        miss = math.sqrt((x - float(point[0])) ** 2 + (y - float(point[1])) ** 2 + (z - float(point[2])) ** 2)
+        return (np.array(out), step) if miss <= 1e-9 * max(1.0, g.reach) else None
+
     def settle(self, point, q, branch, phi: float, prev, threshold: float, *, only=None) -> Settled:
         """The configuration that a point keeps (see the module); ``q`` (4,) [rad] or None, ``prev`` (4,) [rad].
 
         ``only``: the Branch the path is held on (the in-limit member nearest ``prev`` is then on it).
         """
+        if q is not None:  # the common case in plain math: inside, on target, a small step
+            fast = self._kept(q, point, prev, threshold)
+            if fast is not None:
+                return Settled(fast[0], branch, phi, False, None, fast[1])
         point = np.asarray(point, dtype=float)
         prev = np.asarray(prev, dtype=float)
         valid = q is not None and bool(self.inside(q)) and bool(self.reaches(q, point))
