@@ -161,3 +161,18 @@ def test_random_arms_random_in_limit_lines(seed, ends, policy):
     unsolved = ~solution.reachable
     assert all(any(b.kind in ("limit", "unreachable") and b.index <= i <= (b.last_index or b.index)
                    for b in solution.breaks) for i in np.nonzero(unsolved)[0])
+
+
+def test_constant_pitch_outside_the_limits_rides_the_nearest_in_limit_pitch():
+    robot = rp.load(OPEN_MANIPULATOR_X, frame="end_effector_link")
+    family = robot.family
+    targets = line_path([0.2, -0.1, 0.2], [0.2, 0.1, 0.2], steps=30)
+    solution = solve_robot_path(robot, targets, pitch_policy="constant", pitch=math.radians(120.0))
+    _assert_inside(robot, solution)
+    assert [b.kind for b in solution.breaks] == ["pitch"]  # said once, no branch flips
+    scan = np.radians(np.arange(-180.0, 180.0, 0.05))
+    for i in (0, 15, 29):
+        point = family.to_base(targets[i])
+        inside = [phi for phi in scan if solution.branch[i] in family.members(point, float(phi))]
+        nearest = min(inside, key=lambda phi: abs(_wrapped(phi - math.radians(120.0))))
+        assert abs(_wrapped(solution.pitch[i] - nearest)) < math.radians(0.06), (i, math.degrees(nearest))

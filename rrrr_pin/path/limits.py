@@ -153,10 +153,12 @@ class PathLimits:
         miss = math.sqrt((x - float(point[0])) ** 2 + (y - float(point[1])) ** 2 + (z - float(point[2])) ** 2)
         return (np.array(out), step) if miss <= 1e-9 * max(1.0, g.reach) else None
 
-    def settle(self, point, q, branch, phi: float, prev, threshold: float, *, only=None) -> Settled:
+    def settle(self, point, q, branch, phi: float, prev, threshold: float, *, only=None, hold=False) -> Settled:
         """The configuration that a point keeps (see the module); ``q`` (4,) [rad] or None, ``prev`` (4,) [rad].
 
-        ``only``: the Branch the path is held on (the in-limit member nearest ``prev`` is then on it).
+        ``only``: the Branch the path is held on (the in-limit member nearest ``prev`` is then on it);
+        ``hold``: ``phi`` is a held pitch (the ``constant`` policy): the in-limit pitch on the branch
+        nearest it is kept while its step is within the threshold.
         """
         if q is not None:  # the common case in plain math: inside, on target, a small step
             fast = self._kept(q, point, prev, threshold)
@@ -170,10 +172,12 @@ class PathLimits:
         options = []
         if valid:
             options.append((_step(q, prev), self.placed(q)[0], branch, phi, False))
+        held = None
         if q is not None and branch is not None:
             cont = self.continuation(point, prev, branch, phi)
             if cont is not None:
-                options.append((_step(cont[0], prev), cont[0], branch, cont[1], True))
+                held = (_step(cont[0], prev), cont[0], branch, cont[1], True)
+                options.append(held)
         found = self.family.best(point, prev, branch=only)
         if found is not None:
             q_b = self.placed(found[0])[0]
@@ -184,7 +188,9 @@ class PathLimits:
             why = (self.names[j], self.describe(j, None if free is None else free[0]))
             return Settled(None, None, math.nan, True, why, math.inf)
         step, q_new, branch_new, pitch, changed = min(options, key=lambda o: o[0])
-        if math.isinf(threshold) and found is not None:  # the first point: the in-limit member nearest the guess
+        if hold and held is not None and held[0] <= threshold:  # a held pitch: the in-limit pitch nearest it
+            step, q_new, branch_new, pitch, changed = held
+        elif math.isinf(threshold) and found is not None:  # the first point: the in-limit member nearest the guess
             step, q_new, branch_new, pitch, changed = options[-1]
         joint = None
         if step > threshold and free is not None and _step(free[0], prev) <= threshold:

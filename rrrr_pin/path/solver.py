@@ -228,7 +228,7 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POL
     gap = None  # start of the current unreachable run
     held_ok, solved = True, 0
     seed_t = _planar(arm, [wrap(v) for v in seed.tolist()])
-    kept, cut, prev4 = np.ones(n, dtype=bool), {}, seed
+    kept, cut, prev4, given = np.ones(n, dtype=bool), {}, seed, pitch is not None
     for i, point in enumerate(points.tolist()):
         if not workspace.contains(*point):
             gap = i if gap is None else gap
@@ -236,7 +236,7 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POL
         if gap is not None:
             breaks.append(unreachable_break(workspace, points, gap, i - 1))
             gap = None
-        mark = len(breaks)
+        mark, before = len(breaks), branch  # the breaks so far, the previous point's branch
         if prev is None:
             q, branch, phi, moved = _first(arm, point, seed_t, pitch_policy, pitch, only)
             pitch = phi if hold and pitch is None else pitch
@@ -270,7 +270,7 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POL
             phi_prev, phi = phi, phi_new
         if limits is not None:
             done = limits.settle(point, joints(arm, *q), branch, phi, prev4,
-                                 threshold if prev is not None else math.inf, only=only)
+                                 threshold if prev is not None else math.inf, only=only, hold=hold)
             if done.q is None:  # no in-limit member: the point is unsolved, the walk goes on from the last one
                 kept[i], cut[i] = False, done.joint
                 continue
@@ -278,8 +278,8 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POL
                 cut[i] = done.joint
             if done.changed:  # the policy's breaks here were about the configuration replaced
                 del breaks[mark:]
-                if prev is not None and done.branch != branch:
-                    breaks.append(PathBreak(i, BreakKind.BRANCH, f"point {i}: branch {branch} -> {done.branch} "
+                if prev is not None and done.branch != before:
+                    breaks.append(PathBreak(i, BreakKind.BRANCH, f"point {i}: branch {before} -> {done.branch} "
                                             "(inside the joint limits)"))
                 if prev is not None and done.step > threshold:
                     breaks.append(PathBreak(i, BreakKind.JUMP, f"point {i}: a joint moves "
@@ -287,6 +287,8 @@ def solve_path(targets, arm, *, seed=None, pitch_policy: str = DEFAULT_PITCH_POL
                                             f"{math.degrees(threshold):.4g} deg threshold (inside the joint limits)"))
                 moved = hold and abs(difference(done.pitch, pitch)) > 1e-12
             q, branch, phi, prev4 = _planar(arm, done.q), done.branch, done.pitch, done.q
+            if prev is None and hold and not given:  # the first point's pitch, held: the one inside the limits
+                pitch, moved = phi, False
             step = done.step if prev is not None else 0.0
         if hold and moved and held_ok:
             breaks.append(PathBreak(i, BreakKind.PITCH, f"point {i}: the pitch {math.degrees(pitch):.6g} deg "
