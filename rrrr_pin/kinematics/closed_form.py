@@ -29,8 +29,8 @@ import numpy as np
 from ..angles import TAU, wrap
 from ..jit import compiled as _compiled
 from .family_best import best_member as _registered  # noqa: F401  (its kernels, registered for compiling)
-from .family_kernel import FIXED_PITCHES, LIMIT_SLACK, SLOTS, TRIES, member_at, refine_member
-from .family_stage import bracket, local_minima, minima_only, pieces_of, refine_many, stage
+from .family_kernel import FIXED_PITCHES, LIMIT_SLACK, SLOTS, TRIES
+from .family_stage import local_minima, minima_only, pieces_of, refine_many, stage
 from .planar import BRANCHES, ArmGeometry, Branch, base_solve, fk_point, solve_pair
 
 __all__ = ["ArmFamily", "Member", "SearchResult", "COMPILE_ROWS", "use_compiled"]
@@ -277,22 +277,10 @@ class ArmFamily:
         order = local_minima(f)
         if not order:
             return None
-        e, sh, k = (np.array(v) for v in zip(*order))
-        lo, hi = bracket(st, e, sh, np.zeros(len(order), dtype=int), k)
-        c, lim = self._floats
-        s0, s1, s2, s3 = seed4.tolist()
-        best = None
-        for i, (ei, si, ki) in enumerate(order):
-            fk = float(f[ei, si, ki])
-            X, Z, r1, psi = float(st.X[si, 0]), float(st.Z[si, 0]), float(st.r1[si, 0]), float(st.psi[si, 0])
-            sg = -1.0 if ei == 0 else 1.0
-            value, u = refine_member(c, lim, X, Z, r1, psi, sg, float(st.u[si, 0, ki]), fk,
-                                     float(st.df[ei, si, 0, ki]), float(lo[i]), float(hi[i]), s0, s1, s2, s3)
-            if best is None or value < best[0]:
-                best = (value, ei, si, u, X, Z, r1, psi)
-        value, ei, si, u, X, Z, r1, psi = best
-        found = member_at(c, lim, X, Z, psi + u, -1.0 if ei == 0 else 1.0, r1, s0, s1, s2, s3)
-        return np.array([r1, *found[3:]]), BRANCHES[SLOTS[si][ei]], wrap(psi + u), math.sqrt(value)
+        e, sh, k = (np.array(v) for v in zip(*order))  # refined together, as best_many refines its rows
+        value, q, phi = refine_many(self, st, e, sh, np.zeros(len(order), dtype=int), k, np.tile(seed4, (len(e), 1)))
+        i = int(np.argmin(value))
+        return q[i].copy(), BRANCHES[SLOTS[int(sh[i])][int(e[i])]], wrap(float(phi[i])), math.sqrt(float(value[i]))
 
     def best_many(self, points, seeds, *, compiled: bool | None = None) -> SearchResult:
         """:meth:`best` for many base-frame points (N, 3) [m] and seeds (N, 4) [rad].

@@ -29,8 +29,8 @@ def _circle_hits(cx, cz, r1, px, pz, r2):
         h2 = r1 * r1 / d2 - a * a
         ok = (d2 > 0.0) & (h2 >= -1e-15)
         h = np.sqrt(np.maximum(h2, 0.0))
-    mx, mz = cx + a * dx, cz + a * dz
-    return mx - h * dz, mz + h * dx, mx + h * dz, mz - h * dx, ok
+        mx, mz = cx + a * dx, cz + a * dz
+        return mx - h * dz, mz + h * dx, mx + h * dz, mz - h * dx, ok
 
 
 def minima_only(f: np.ndarray) -> np.ndarray:
