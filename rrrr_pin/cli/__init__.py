@@ -80,6 +80,10 @@ def main(argv: list[str] | None = None) -> int:
     """
     from .common import Terminated, raise_on_termination
 
+    if sys.stderr is None:  # started with stderr closed (`2>&-`): its lines go nowhere, not to stdout
+        import os
+
+        sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - for the life of the process
     try:
         with raise_on_termination():
             if argv is None:  # the program itself (not a call from Python): see _quiet_exit

@@ -14,6 +14,7 @@ as the csv module would). Positions [m] and guesses [deg] as the file gives them
 from __future__ import annotations
 
 import csv
+import errno
 import math
 import os
 import stat
@@ -74,6 +75,8 @@ class BatchFile:
         """A seekable byte handle of the file: a regular file itself; stdin, a pipe or a FIFO copied first."""
         try:
             if self.name == "-":
+                if sys.stdin is None:  # started with stdin closed (`<&-`)
+                    raise OSError(errno.EBADF, "standard input is closed")
                 buffer = getattr(sys.stdin, "buffer", None)
                 if buffer is not None:
                     return self._spooled(buffer)
@@ -245,7 +248,14 @@ class BatchFile:
             raise InvalidInput("batch file", self.source, f"has an unreadable header: {problem}")
         if not record.strip():
             return
-        header = next(csv.reader([record]), [])
+        if "\r" in record:
+            raise InvalidInput("batch file", self.source, "has a carriage return inside its first line: lines must "
+                               "end with LF or CR LF (CR-only line endings are not read; convert them, e.g. "
+                               "tr '\\r' '\\n')")
+        try:
+            header = next(csv.reader([record]), [])
+        except csv.Error as exc:
+            raise InvalidInput("batch file", self.source, f"has an unreadable header ({exc})") from None
         names = [h.strip().lower() for h in header]
         if names[:3] != ["x", "y", "z"] or names[3:] not in ([], ["q1", "q2", "q3", "q4"]):
             raise InvalidInput("batch file", self.source,
@@ -259,7 +269,8 @@ class BatchFile:
         try:
             row = next(csv.reader([record]), [])
         except csv.Error as exc:
-            return None, f"line {line}: not a CSV row ({exc})"
+            why = "a carriage return inside the row: CR-only line endings are not read" if "\r" in record else exc
+            return None, f"line {line}: not a CSV row ({why})"
         if not row or (len(row) == 1 and not row[0].strip()):
             return None  # a blank line: skipped
         if all(not cell.strip() for cell in row):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
 import importlib
 import json
 import math
@@ -110,7 +111,14 @@ class GuardedStdout:
     def __init__(self, inner) -> None:
         self.inner = inner
 
+    @staticmethod
+    def _closed() -> StdoutUnwritable:
+        """Started with stdout closed (``>&-``: ``sys.stdout`` is None): nothing can be written."""
+        return StdoutUnwritable(OSError(errno.EBADF, "standard output is closed"))
+
     def write(self, text):  # noqa: D102
+        if self.inner is None:
+            raise self._closed()
         try:
             return self.inner.write(text)
         except BrokenPipeError:
@@ -119,6 +127,8 @@ class GuardedStdout:
             raise StdoutUnwritable(exc) from None
 
     def flush(self):  # noqa: D102
+        if self.inner is None:
+            return None  # nothing was written (a write would have failed)
         try:
             return self.inner.flush()
         except BrokenPipeError:
@@ -126,7 +136,12 @@ class GuardedStdout:
         except OSError as exc:
             raise StdoutUnwritable(exc) from None
 
+    def isatty(self) -> bool:  # noqa: D102
+        return self.inner is not None and self.inner.isatty()
+
     def __getattr__(self, name):
+        if self.inner is None:
+            raise AttributeError(f"{name} (standard output is closed)")
         return getattr(self.inner, name)
 
 
@@ -158,7 +173,8 @@ class Parser(argparse.ArgumentParser):
 def fail(message: str, *, code: int) -> int:
     """Print ``error: message`` (one line) on stderr and return ``code``."""
     line = " ".join(str(message).split())
-    print(f"error: {line}", file=sys.stderr)
+    if sys.stderr is not None:  # started with stderr closed (`2>&-`): only the exit code can tell
+        print(f"error: {line}", file=sys.stderr)
     return code
 
 

@@ -6,6 +6,7 @@ Positions [m]; errors are :class:`~rrrr_pin.errors.InvalidInput` naming the file
 from __future__ import annotations
 
 import csv
+import errno
 import math
 import os
 import stat
@@ -27,6 +28,8 @@ def points_text(name: str) -> str:
     too_large = f"is over the cap of {MAX_POINTS_BYTES:,} bytes"
     try:
         if name == "-":
+            if sys.stdin is None:  # started with stdin closed (`<&-`)
+                raise OSError(errno.EBADF, "standard input is closed")
             stream = getattr(sys.stdin, "buffer", None)
             data = (sys.stdin.read(MAX_POINTS_BYTES + 1).encode("utf-8", "surrogatepass") if stream is None
                     else stream.read(MAX_POINTS_BYTES + 1))

@@ -10,7 +10,14 @@ import math
 
 from ..errors import InvalidInput
 
-__all__ = ["timed_path", "limits_deg"]
+__all__ = ["timed_path", "limits_deg", "VMAX_RANGE_DEG", "AMAX_RANGE_DEG"]
+
+VMAX_RANGE_DEG = (1e-6, 1e9)
+"""The joint speeds ``--time`` takes [deg/s]: from a degree in 11 days to a billion degrees a second.
+
+Outside it the time parametrisation under- or overflows (``--vmax 1e-320``: a duration of inf s)."""
+AMAX_RANGE_DEG = (1e-6, 1e12)
+"""The joint accelerations ``--time`` takes [deg/s^2]."""
 
 
 def timed_path(args, robot, solution):
@@ -45,8 +52,13 @@ def limits_deg(args, model) -> tuple[list[float], list[float]]:
         amax, how = [v / DEFAULT_ACCEL_TIME for v in vmax], f"--amax (default vmax / {DEFAULT_ACCEL_TIME:g} s)"
     else:
         amax, how = [float(a) for a in args.amax] * (nv if len(args.amax) == 1 else 1), "--amax"
-    for label, values, unit in ((what, vmax, "deg/s"), (how, amax, "deg/s^2")):
+    for label, values, unit, (low, high) in ((what, vmax, "deg/s", VMAX_RANGE_DEG),
+                                             (how, amax, "deg/s^2", AMAX_RANGE_DEG)):
         bad = [v for v in values if not (math.isfinite(v) and v > 0.0)]
         if bad:
             raise InvalidInput(label, [float(v) for v in values], f"must be finite and > 0 {unit} (got {bad[0]:g})")
+        bad = [v for v in values if not low <= v <= high]
+        if bad:
+            raise InvalidInput(label, [float(v) for v in values],
+                               f"must be within [{low:g}, {high:g}] {unit} (got {bad[0]:g} {unit})")
     return vmax, amax

@@ -127,7 +127,8 @@ def random_configuration(model: pin.Model, rng: np.random.Generator) -> np.ndarr
     """A configuration (model.nq,) drawn with ``rng`` only, uniformly per degree of freedom [rad or m].
 
     Each one-coordinate joint (revolute, prismatic) is drawn uniformly within its position
-    limits intersected with [-pi, pi]; every other joint (a continuous revolute, whose
+    limits intersected with [-pi, pi] (within the limits themselves where they lie wholly outside
+    it); every other joint (a continuous revolute, whose
     coordinates are (cos, sin); a spherical or free joint) gets a tangent vector drawn
     uniformly in [-pi, pi] per velocity coordinate, mapped by ``pin.integrate`` from the
     neutral configuration (a continuous joint: (cos, sin) of a uniform angle).
@@ -137,9 +138,15 @@ def random_configuration(model: pin.Model, rng: np.random.Generator) -> np.ndarr
     _check_model(model)
     if rng is None or check_rng(rng) is None:
         raise InvalidInput("rng", rng, "must be a numpy.random.Generator (np.random.default_rng(seed))")
-    lower = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -math.pi)
-    upper = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, math.pi)
-    lower, upper = np.maximum(lower, -math.pi), np.minimum(upper, math.pi)
+    limit_lo = np.asarray(model.lowerPositionLimit, dtype=float)
+    limit_hi = np.asarray(model.upperPositionLimit, dtype=float)
+    lower = np.maximum(np.where(np.isfinite(limit_lo), limit_lo, -math.pi), -math.pi)
+    upper = np.minimum(np.where(np.isfinite(limit_hi), limit_hi, math.pi), math.pi)
+    empty = lower > upper  # limits wholly outside [-pi, pi]: draw within the limits themselves (2 pi wide at most)
+    if np.any(empty):
+        lower = np.where(empty, np.where(np.isfinite(limit_lo), limit_lo, limit_hi - 2 * math.pi), lower)
+        upper = np.where(empty, np.where(np.isfinite(limit_hi), np.minimum(limit_hi, lower + 2 * math.pi),
+                                         lower + 2 * math.pi), upper)
     if model.nq == model.nv:
         return rng.uniform(lower, upper)
     lo, hi = np.full(model.nv, -math.pi), np.full(model.nv, math.pi)

@@ -38,5 +38,6 @@ def solve_robot_path(robot: Robot, targets, *, seed=None, **options) -> PathSolu
     found = solve_path((points - arm.origin) @ arm.rotation, arm.geometry, seed=seed4, **options)
     q = np.full((len(points), robot.model.nq), np.nan)
     solved = found.reachable
-    q[solved] = [to_robot_q(robot, row) for row in found.q[solved]]
+    if np.any(solved):  # none reachable: every row stays NaN
+        q[solved] = [to_robot_q(robot, row) for row in found.q[solved]]
     return dataclasses.replace(found, targets=points, q=q, seed=to_robot_q(robot, found.seed))

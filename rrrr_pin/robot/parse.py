@@ -23,7 +23,8 @@ from lxml import etree
 
 from ..errors import InvalidURDF, RrrrPinError
 
-__all__ = ["MAX_URDF_BYTES", "MAX_URDF_JOINTS", "read_urdf", "check_xml", "captured_stderr", "reason", "build_model",
+__all__ = ["MAX_URDF_BYTES", "MAX_URDF_JOINTS", "MAX_URDF_OFFSET", "check_offsets",
+           "read_urdf", "check_xml", "captured_stderr", "reason", "build_model",
            "refused_by_pinocchio", "continuous_as_revolute"]
 
 MAX_URDF_BYTES = 16 * 1024 * 1024
@@ -32,6 +33,12 @@ MAX_URDF_BYTES = 16 * 1024 * 1024
 MAX_URDF_JOINTS = 256
 """The most ``<joint>`` elements a URDF may have (humanoids have under 100). Counted in the XML before
 Pinocchio parses it: its parser recurses once per joint of a chain and overflows the stack on a long one."""
+
+
+MAX_URDF_OFFSET = 1e4
+"""The largest distance a joint or frame origin may lie from its parent [m] (10 km: arms are metres long).
+
+Beyond it every solver's arithmetic loses the arm to rounding (1e300 m: the SVD of the Jacobian fails)."""
 
 
 def read_urdf(path: Path) -> str:
@@ -146,9 +153,24 @@ def build_model(xml: str, source: str) -> pin.Model:
     log: list[str] = []
     try:
         with captured_stderr(log):
-            return pin.buildModelFromXML(xml)
+            model = pin.buildModelFromXML(xml)
     except (RuntimeError, ValueError, IndexError) as exc:
         raise InvalidURDF(source, f"is not a valid URDF ({reason(exc, log)}){_hint(xml, source)}") from None
+    check_offsets(model, source)
+    return model
+
+
+def check_offsets(model: pin.Model, source: str) -> None:
+    """Refuse a model whose joint or frame origins are not finite or over :data:`MAX_URDF_OFFSET` [m] away."""
+    placed = [(f"joint {name!r}", placement) for name, placement in zip(model.names, model.jointPlacements)]
+    placed += [(f"frame {frame.name!r}", frame.placement) for frame in model.frames]
+    for what, placement in placed:
+        offset = [float(v) for v in placement.translation]
+        size = math.sqrt(sum(v * v for v in offset)) if all(math.isfinite(v) for v in offset) else math.inf
+        if not size <= MAX_URDF_OFFSET:
+            shown = ", ".join(f"{v:g}" for v in offset)
+            raise InvalidURDF(source, f"has {what} at [{shown}] m from its parent, over the cap of "
+                                      f"{MAX_URDF_OFFSET:g} m (or not finite)")
 
 
 @contextlib.contextmanager

@@ -1,0 +1,200 @@
+"""Issue 24, "Reliability and first impressions": odd inputs that ended in exit 3 (an internal error) and
+statuses that said more than was true. Each test failed before its fix.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rrrr_pin.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+OMX = ROOT / "robots/open_manipulator_x_description/urdf/open_manipulator_x.urdf"
+LATERAL = ROOT / "robots/lateral_arm_description/urdf/lateral_arm.urdf"
+PAPER = ROOT / "robots/rrrr_description/urdf/rrrr.urdf"
+LIMITS_OUTSIDE = ["1000", "1001"] * 4
+"""Revolute limits [deg] wholly outside [-180, 180] (1000..1001 deg, i.e. 17.45..17.47 rad)."""
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _one_error_line(err: str) -> str:
+    lines = err.splitlines()
+    errors = [line for line in lines if line.startswith("error:")]
+    assert len(errors) == 1, err
+    assert "Traceback" not in err and "internal error" not in err, err
+    return errors[0]
+
+
+# --- 1. odd inputs: exit 1 or 2 with one error line, never 3 ---------------------------------------
+
+
+@pytest.mark.parametrize("json_flag", [[], ["--json"]])
+def test_a_urdf_arm_path_wholly_out_of_reach_is_not_solved(capsys, json_flag):
+    code, out, err = run(capsys, "path", "line", 5, 5, 5, 6, 6, 6, "--steps", 5, "--urdf", OMX,
+                         "--frame", "end_effector_link", *json_flag)
+    assert code == 1, err
+    assert "out of reach" in _one_error_line(err)
+    if json_flag:
+        assert json.loads(out)["all_reachable"] is False
+    else:
+        assert "5 (0 solved)" in out
+
+
+@pytest.fixture(scope="module")
+def outside_urdf(tmp_path_factory):
+    """The file `rrrr-pin urdf --limits 1000 1001 ...` writes: every joint limited to 1000..1001 deg."""
+    path = tmp_path_factory.mktemp("limits") / "f.urdf"
+    assert main(["urdf", "--limits", *LIMITS_OUTSIDE, "-o", str(path)]) == 0
+    return path
+
+
+@pytest.mark.parametrize("argv", [
+    ["solve", "1.5", "-1", "2.5"],
+    ["solve", "1.5", "-1", "2.5", "--json"],
+    ["solve", "1.5", "-1", "2.5", "--method", "closest"],
+    ["solve", "1.5", "-1", "2.5", "--pitch", "30"],
+    ["fk", "1000", "1000", "1000", "1000"],
+    ["path", "line", "1.5", "-1", "2.5", "1.5", "-0.5", "2.5", "--steps", "3"],
+], ids=lambda a: " ".join(a[:3] + a[4:5]))
+def test_limits_wholly_outside_one_turn_are_not_an_internal_error(capsys, outside_urdf, argv):
+    code, _out, err = run(capsys, *argv, "--urdf", outside_urdf)
+    assert code in (0, 1, 2), err
+    if code:
+        _one_error_line(err)
+    if argv[0] == "solve":  # 1.5 -1 2.5 is reached only outside these limits: not solved, or refused as such
+        assert code in (1, 2)
+
+
+def test_random_configuration_inside_limits_outside_one_turn(outside_urdf):
+    import numpy as np
+
+    from rrrr_pin.ik.newton import random_configuration
+    from rrrr_pin.robot.model import load
+
+    model = load(outside_urdf).model
+    q = random_configuration(model, np.random.default_rng(0))
+    assert np.all(q >= model.lowerPositionLimit) and np.all(q <= model.upperPositionLimit)
+
+
+@pytest.mark.parametrize("limits, needle", [
+    (["--vmax", "1e-320"], "--vmax"),
+    (["--vmax", "1e-300", "1e300", "1", "1"], "--vmax"),
+    (["--vmax", "1", "--amax", "1e300"], "--amax"),
+    (["--vmax", "1e300", "--amax", "1e-300"], "--vmax"),
+])
+@pytest.mark.parametrize("json_flag", [[], ["--json"]])
+def test_joint_rates_spanning_hundreds_of_decades_are_refused_in_deg_per_s(capsys, limits, needle, json_flag):
+    code, out, err = run(capsys, "path", "line", 1.5, -1, 2.5, 1.5, -0.5, 2.5, "--steps", 5, "--time", *limits,
+                         *json_flag)
+    assert code == 2, err
+    line = _one_error_line(err)
+    assert needle in line and "deg/s" in line and "must be within" in line
+    if json_flag:
+        assert json.loads(out)["error"]["type"] == "InvalidInput"
+
+
+def test_the_extreme_rates_that_are_taken_give_a_finite_duration(capsys):
+    for limits in (["--vmax", "1e-6"], ["--vmax", "1e9", "--amax", "1e-6"], ["--vmax", "1e9", "--amax", "1e12"]):
+        code, out, err = run(capsys, "path", "line", 1.5, -1, 2.5, 1.5, -0.5, 2.5, "--steps", 5, "--time", *limits,
+                             "--json")
+        assert code == 0, err
+        assert 0 < json.loads(out)["duration_s"] < float("inf")
+
+
+def _huge_origin(tmp_path: Path) -> Path:
+    text = PAPER.read_text().replace('<origin xyz="1.0 0.0 0.0" rpy="0.0 0.0 0.0"/>',
+                                     '<origin xyz="1e300 0.0 0.0" rpy="0.0 0.0 0.0"/>')
+    assert "1e300" in text
+    path = tmp_path / "huge.urdf"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("argv", [["solve", 1.5, -1, 2.5], ["solve", 1.5, -1, 2.5, "--json"], ["fk", 0, 0, 0, 0],
+                                  ["urdf"]])
+def test_joint_origins_of_1e300_m_are_a_bad_urdf(capsys, tmp_path, argv):
+    code, _out, err = run(capsys, *argv, "--urdf", _huge_origin(tmp_path))
+    assert code == 2, err
+    line = _one_error_line(err)
+    assert "over the cap of 10000 m" in line and "'j3'" in line
+
+
+def test_load_refuses_a_huge_origin_with_invalid_urdf(tmp_path):
+    from rrrr_pin.errors import InvalidURDF
+    from rrrr_pin.robot.model import load
+
+    with pytest.raises(InvalidURDF, match="1e\\+300"):
+        load(_huge_origin(tmp_path))
+
+
+@pytest.mark.parametrize("text", ["x,y,z\r1.5,-1,2.5\r1,1,1\r", "x,y,z\r1.5,-1,2.5"])
+@pytest.mark.parametrize("json_flag", [[], ["--json"]])
+def test_cr_only_line_endings_in_a_batch_are_refused_in_one_line(capsys, tmp_path, text, json_flag):
+    batch = tmp_path / "cr.csv"
+    batch.write_bytes(text.encode())
+    code, out, err = run(capsys, "solve", "--batch", batch, *json_flag)
+    assert code == 2, err
+    assert "CR-only line endings" in _one_error_line(err)
+    if json_flag:
+        assert json.loads(out)["error"]["type"] == "InvalidInput"
+
+
+def test_a_lone_carriage_return_in_a_data_row_is_that_row_s_error(capsys, tmp_path):
+    batch = tmp_path / "cr.csv"
+    batch.write_bytes(b"x,y,z\n1.5,-1,2.5\r1,1,1\n")
+    code, _out, err = run(capsys, "solve", "--batch", batch)
+    assert code == 1
+    assert "line 2: not a CSV row (a carriage return inside the row" in _one_error_line(err)
+
+
+def _closed(redirect: str, *argv: str) -> subprocess.CompletedProcess:
+    """rrrr-pin started by a shell with ``redirect`` (``>&-``, ``<&-``): a standard stream closed."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    env.pop("RRRR_PIN_DEBUG", None)
+    script = 'exec "$0" -m rrrr_pin "$@" ' + redirect
+    return subprocess.run(["sh", "-c", script, sys.executable, *argv], capture_output=True, text=True, timeout=120,
+                          env=env, cwd=ROOT)
+
+
+@pytest.mark.parametrize("redirect, argv, needle", [
+    (">&-", ["solve", "1.5", "-1", "2.5"], "cannot write the output (standard output is closed)"),
+    (">&-", ["solve", "1.5", "-1", "2.5", "--json"], "cannot write the output (standard output is closed)"),
+    (">&-", ["fk", "0", "0", "0", "0"], "standard output is closed"),
+    ("<&-", ["solve", "--batch", "-"], "batch file '<stdin>' cannot be read (standard input is closed)"),
+    ("<&-", ["solve", "--batch", "-", "--json"], "standard input is closed"),
+    ("<&-", ["path", "csv", "-"], "points file 'stdin' cannot be read (standard input is closed)"),
+    ("<&- >&-", ["solve", "--batch", "-", "--json"], "standard output is closed"),
+])
+def test_a_closed_standard_stream_is_bad_input_not_a_traceback(redirect, argv, needle):
+    done = _closed(redirect, *argv)
+    assert done.returncode == 2, done.stderr
+    assert needle in _one_error_line(done.stderr)
+    if "--json" in argv and ">&-" not in redirect:
+        assert json.loads(done.stdout)["error"]["type"] == "InvalidInput"
+
+
+def test_a_closed_stderr_keeps_the_exit_code_and_stdout_clean():
+    done = _closed("2>&-", "solve", "1.5", "-1", "2.5", "--max-iter", "1", "--json")
+    assert done.returncode == 1
+    assert [json.loads(line)["converged"] for line in done.stdout.splitlines()] == [False]
+
+
+def test_the_guarded_stdout_of_a_closed_stream_refuses_writes_and_is_no_tty():
+    from rrrr_pin.cli.common import GuardedStdout, StdoutUnwritable
+
+    guard = GuardedStdout(None)
+    assert guard.isatty() is False
+    guard.flush()
+    with pytest.raises(StdoutUnwritable, match="standard output is closed"):
+        guard.write("x")
