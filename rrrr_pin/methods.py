@@ -11,9 +11,9 @@ Methods (``METHODS``, in this order; :data:`REGISTRY` maps each name to its :cla
 * ``closest``: the closed-form family member closest to the guess.
 * ``min-norm``: the closed-form family member of least joint-vector norm.
 
-Every method returns an :class:`~rrrr_pin.ik.result.IKResult`. Radians and metres in and
-out (``q_deg`` is a convenience); the paper method's guess may be given in degrees
-(``guess_deg``) so that its inputs are bit-exact.
+Every method returns an :class:`~rrrr_pin.ik.result.IKResult` (a closed form is converged only within the arm's
+tolerance: else ``inexact``). Radians and metres in and out (``q_deg`` is a convenience); the paper method's guess
+may be given in degrees (``guess_deg``) so that its inputs are bit-exact.
 """
 
 from __future__ import annotations
@@ -43,6 +43,7 @@ from .ik.family.arms import (
 )
 from .ik.newton import NewtonOptions, newton_kernel
 from .ik.result import IKResult, Status
+from .ik.tolerance import arm_tolerances
 from .paper import geometric
 from .paper.newton import PaperOptions, paper_kernel
 from .paper.tables import PAPER_GUESS, PAPER_GUESS_DEG
@@ -220,11 +221,12 @@ def _finish(robot: Robot, spec: Method, result: IKResult, check: bool, asked=Non
     """Pinocchio's FK error of the answer [m] and the family's verdict on it (``check``); ``asked``: ``branch=``."""
     q = result.q
     changes = {}
-    if math.isnan(result.residual):  # closed forms; the iterative methods measured theirs with Pinocchio
-        data = robot.thread_data()
-        pin.forwardKinematics(robot.model, data, q)
+    if math.isnan(result.residual):  # closed forms (iterative methods measured theirs): converged only within tol
+        pin.forwardKinematics(robot.model, data := robot.thread_data(), q)
         position = pin.updateFramePlacement(robot.model, data, robot.frame_id).translation
-        changes["residual"] = float(np.linalg.norm(position - result.target))
+        changes["residual"] = error = float(np.linalg.norm(position - result.target))
+        if not error <= arm_tolerances(robot.model, robot.frame_id)[1] and result.status is Status.CONVERGED:
+            changes["status"] = Status.INEXACT
     if check:
         verdict = validate_answer(robot, q, result.target, tol=spec.validate_tol)
         if verdict is not None:
@@ -369,9 +371,7 @@ def solve_all(
             out[i] = found if isinstance(found, RrrrPinError) else _finish(
                 robot, spec, _closed_form(method, found.q, points[i], found), check)
         idx = idx[:0]
-    elif links is None:  # another arm without its limits: one by one (the vectorised kernels are the paper arm's)
-        pass
-    elif method == "newton" and not opts.respect_limits and len(idx):
+    elif links is not None and method == "newton" and not opts.respect_limits and len(idx):  # (another arm: 1 by 1)
         batch = newton_batch(points[idx], np.radians(guesses[idx]), links,
                              tol=opts.tol_m, max_iter=opts.max_iter, damping=opts.damping)
         for k, i in enumerate(idx):
@@ -380,7 +380,7 @@ def solve_all(
                                residual=float(batch.residual[k]), method=method, target=points[i])
                 out[i] = _finish(robot, spec, row, check)
         idx = np.array([i for i in idx if out[i] is None], dtype=int)
-    elif method in ("closest", "min-norm") and len(idx):
+    elif links is not None and method in ("closest", "min-norm") and len(idx):
         found = (family.closest_batch(points[idx], np.radians(guesses[idx]), links) if method == "closest"
                  else family.min_norm_batch(points[idx], links))
         for k, i in enumerate(idx):

@@ -198,3 +198,64 @@ def test_the_guarded_stdout_of_a_closed_stream_refuses_writes_and_is_no_tty():
     guard.flush()
     with pytest.raises(StdoutUnwritable, match="standard output is closed"):
         guard.write("x")
+
+
+# --- 2. honest statuses: every closed-form answer corrected, and converged only within the tolerance ---------
+
+
+@pytest.fixture(scope="module")
+def lateral():
+    from rrrr_pin.robot.model import load
+
+    return load(LATERAL, frame="tool")
+
+
+LATERAL_TARGET = [0.2, 0.1, 0.25]
+
+
+@pytest.mark.parametrize("method", ["newton", "closest", "min-norm"])
+@pytest.mark.parametrize("pitch_deg", [30.0, -10.0])
+def test_a_pitch_on_the_lateral_arm_is_corrected_within_the_tolerance_at_that_pitch(lateral, method, pitch_deg):
+    import math
+
+    from rrrr_pin.ik.tolerance import arm_tolerances
+    from rrrr_pin.methods import solve
+
+    tol = arm_tolerances(lateral.model, lateral.frame_id)[1]
+    assert lateral.arm.fk_error > 1e-7  # the detected geometry alone misses by more than the tolerance
+    result = solve(lateral, LATERAL_TARGET, method=method, pitch=math.radians(pitch_deg))
+    assert result.converged and result.validated
+    assert result.position_error <= tol, result.position_error
+    assert math.degrees(result.pitch) == pytest.approx(pitch_deg, abs=1e-9)
+    assert result.details["correction_error_before_m"] > 100 * tol
+
+
+@pytest.mark.parametrize("method", ["closest", "min-norm"])
+def test_a_branch_inside_the_limits_is_corrected_too(lateral, method):
+    from rrrr_pin.ik.tolerance import arm_tolerances
+    from rrrr_pin.methods import solve
+
+    result = solve(lateral, LATERAL_TARGET, method=method, branch="front,up")
+    assert result.converged and result.position_error <= arm_tolerances(lateral.model, lateral.frame_id)[1]
+
+
+def test_an_answer_still_off_after_the_correction_is_inexact_and_exit_1(capsys, monkeypatch):
+    from rrrr_pin.ik.family import arms
+
+    monkeypatch.setattr(arms, "correct_at_pitch", lambda robot, target, q, pitch, bound: (q, None))  # as before
+    code, out, err = run(capsys, "solve", *LATERAL_TARGET, "--urdf", LATERAL, "--frame", "tool", "--pitch", 30,
+                         "--json")
+    assert code == 1
+    answer = json.loads(out)
+    assert answer["status"] == "inexact" and answer["converged"] is False and answer["position_error"] > 1e-7
+    assert "did not solve the target (inexact" in _one_error_line(err)
+
+
+def test_a_closed_form_on_the_paper_arm_stays_converged():
+    import rrrr_pin
+    from rrrr_pin.methods import solve
+
+    robot = rrrr_pin.load()
+    for method in ("geometric", "closest", "min-norm"):
+        result = solve(robot, [1.5, -1.0, 2.5], method=method)
+        assert result.converged and result.status == "converged" and result.position_error < 1e-12

@@ -36,6 +36,8 @@ class Status(str, enum.Enum):
     """The step vanished before the residual did (a singularity or local minimum)."""
     JOINT_LIMIT = "joint_limit"
     """Limits were respected and the unconverged answer sits on one."""
+    INEXACT = "inexact"
+    """A closed-form answer still further from the target than the tolerance after its final correction."""
 
     def __str__(self) -> str:
         return self.value

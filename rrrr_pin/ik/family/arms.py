@@ -27,6 +27,7 @@ from ...kinematics.planar import BRANCHES, ELBOWS, SHOULDERS, Branch
 from ...kinematics.workspace import check_reachable, workspace_of
 from ...robot.model import Robot
 from .branches import arm_of, identify, pitch_windows, solutions_at_pitch
+from .correct import correct_at_pitch
 from .search import closest, min_norm
 from .validate import angle_distance, certify_batch, validate, validate_checked
 
@@ -266,7 +267,7 @@ def at_pitch_on(robot: Robot, target: np.ndarray, pitch: float, seed: np.ndarray
 
     ``target`` [m] is checked already; ``seed`` (nq,) [rad]; ``limits``: only members inside
     the joint limits (any arm with them, the paper's arm from a URDF with limits too). The
-    answer is the closed form itself (not polished), so its pitch is ``pitch`` to rounding.
+    answer is the closed form, corrected at that pitch on a detected arm (:mod:`.correct`).
     Raises :class:`InvalidInput` naming the pitch [deg] and the feasible windows [deg] (inside
     the limits too) when no member (on ``branch``) exists there.
     """
@@ -286,8 +287,8 @@ def at_pitch_on(robot: Robot, target: np.ndarray, pitch: float, seed: np.ndarray
     origin = np.zeros_like(seed) if least else seed
     branch, q = min(found.items(), key=lambda item: (_distance(robot, item[1], origin, limits),
                                                         BRANCHES.index(item[0])))
-    return ClosedForm(np.asarray(q, dtype=float), branch, float(wrap(pitch)),
-                      _distance(robot, q, origin, limits), None)
+    q, details = correct_at_pitch(robot, target, q, pitch, bound=POLISH_BOUND)  # a detected arm's final correction
+    return ClosedForm(q, branch, float(wrap(pitch)), _distance(robot, q, origin, limits), details)
 
 
 def _on_branch_in_limits(robot: Robot, target, origin, branch: Branch) -> ClosedForm | None:
@@ -297,7 +298,8 @@ def _on_branch_in_limits(robot: Robot, target, origin, branch: Branch) -> Closed
     if found is None:
         return None
     q4, found_branch, pitch, distance = found
-    return ClosedForm(family.robot_q(q4), found_branch, pitch, distance, None)
+    q, details = _polish(robot, target, family.robot_q(q4), True)  # the final correction, as every closed form's
+    return ClosedForm(q, found_branch, pitch, distance, details)
 
 
 def on_branch_on(robot: Robot, target: np.ndarray, seed: np.ndarray, branch: Branch, *, limits: bool,
