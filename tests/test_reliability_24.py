@@ -87,28 +87,29 @@ def test_random_configuration_inside_limits_outside_one_turn(outside_urdf):
     assert np.all(q >= model.lowerPositionLimit) and np.all(q <= model.upperPositionLimit)
 
 
-@pytest.mark.parametrize("limits, needle", [
-    (["--vmax", "1e-320"], "--vmax"),
-    (["--vmax", "1e-300", "1e300", "1", "1"], "--vmax"),
-    (["--vmax", "1", "--amax", "1e300"], "--amax"),
-    (["--vmax", "1e300", "--amax", "1e-300"], "--vmax"),
+@pytest.mark.parametrize("limits, option, needle", [
+    (["--vmax", "1e-320"], "--vmax", "must be >= 1e-300 deg/s (got 9.99989e-321 deg/s)"),  # the duration was inf
+    (["--vmax", "1e-300", "1e300", "1", "1"], "--vmax", "spans 600 decades (1e-300 to 1e+300 deg/s)"),  # toppra
+    (["--amax", "1e-300", "1", "1", "1e-250"], "--amax", "spans 300 decades (1e-300 to 1 deg/s^2)"),
+    (["--vmax", "1", "--amax", "1e-320"], "--amax", "must be >= 1e-300 deg/s^2"),
 ])
 @pytest.mark.parametrize("json_flag", [[], ["--json"]])
-def test_joint_rates_spanning_hundreds_of_decades_are_refused_in_deg_per_s(capsys, limits, needle, json_flag):
+def test_joint_rates_spanning_hundreds_of_decades_are_refused_in_deg_per_s(capsys, limits, option, needle, json_flag):
     code, out, err = run(capsys, "path", "line", 1.5, -1, 2.5, 1.5, -0.5, 2.5, "--steps", 5, "--time", *limits,
                          *json_flag)
     assert code == 2, err
     line = _one_error_line(err)
-    assert needle in line and "deg/s" in line and "must be within" in line
+    assert line.startswith(f"error: {option} [") and needle in line, line
     if json_flag:
         assert json.loads(out)["error"]["type"] == "InvalidInput"
 
 
 def test_the_extreme_rates_that_are_taken_give_a_finite_duration(capsys):
-    for limits in (["--vmax", "1e-6"], ["--vmax", "1e9", "--amax", "1e-6"], ["--vmax", "1e9", "--amax", "1e12"]):
+    for limits in (["--vmax", "1e-300"], ["--vmax", "1e300", "--amax", "1e-300"],
+                   ["--vmax", "1e-250", "1e-200", "1e-220", "1e-230"], ["--vmax", "1e-300", "--amax", "1e300"]):
         code, out, err = run(capsys, "path", "line", 1.5, -1, 2.5, 1.5, -0.5, 2.5, "--steps", 5, "--time", *limits,
                              "--json")
-        assert code == 0, err
+        assert code == 0, (limits, err)
         assert 0 < json.loads(out)["duration_s"] < float("inf")
 
 
@@ -259,3 +260,76 @@ def test_a_closed_form_on_the_paper_arm_stays_converged():
     for method in ("geometric", "closest", "min-norm"):
         result = solve(robot, [1.5, -1.0, 2.5], method=method)
         assert result.converged and result.status == "converged" and result.position_error < 1e-12
+
+
+# --- 5. progress on stderr: on a terminal only, never with --json, never imported at start-up -------------
+
+
+def _with_stderr_on_a_pty(argv, *, tty: bool) -> tuple[int, str]:
+    """Run rrrr-pin with stderr on a pseudo-terminal (``tty``) or a pipe; (exit code, what stderr got)."""
+    import pty
+    import select
+
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "COLUMNS": "100", "TERM": "xterm"}
+    env.pop("RRRR_PIN_DEBUG", None)
+    if not tty:
+        done = subprocess.run([sys.executable, "-m", "rrrr_pin", *argv], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT, timeout=300)
+        return done.returncode, done.stderr
+    master, slave = pty.openpty()
+    process = subprocess.Popen([sys.executable, "-m", "rrrr_pin", *argv], stdout=subprocess.DEVNULL, stderr=slave,
+                               stdin=subprocess.DEVNULL, env=env, cwd=ROOT)
+    os.close(slave)
+    chunks = []
+    try:
+        while True:
+            ready, _, _ = select.select([master], [], [], 0.2)
+            if ready:
+                try:
+                    data = os.read(master, 65536)
+                except OSError:  # the child closed its end
+                    break
+                if not data:
+                    break
+                chunks.append(data)
+            elif process.poll() is not None:
+                break
+    finally:
+        os.close(master)
+    return process.wait(timeout=300), b"".join(chunks).decode("utf-8", "replace")
+
+
+@pytest.fixture(scope="module")
+def big_batch(tmp_path_factory):
+    from rrrr_pin.cli.batch_stream import BAR_ROWS
+
+    path = tmp_path_factory.mktemp("batch") / "big.csv"
+    path.write_text("x,y,z\n" + "1.5,-1,2.5\n1,1,1\n" * (BAR_ROWS // 2 + 5_000))
+    return path
+
+
+def test_a_big_batch_shows_progress_on_a_terminal(big_batch):
+    code, err = _with_stderr_on_a_pty(["solve", "--batch", str(big_batch)], tty=True)
+    assert code == 0, err
+    assert "solving" in err
+
+
+@pytest.mark.parametrize("tty, extra", [(False, []), (True, ["--json"])])
+def test_no_progress_when_piped_or_with_json(big_batch, tty, extra):
+    code, err = _with_stderr_on_a_pty(["solve", "--batch", str(big_batch), *extra], tty=tty)
+    assert code == 0, err
+    assert "solving" not in err and err.strip() == ""
+
+
+def test_progress_is_silent_and_rich_free_when_disabled():
+    from rrrr_pin.cli.progress import Progress, wanted
+
+    code = ("import sys, rrrr_pin.cli, rrrr_pin.cli.progress as p; "
+            "bar = p.Progress('x', 10, enabled=False).__enter__(); bar.advance(3); bar.describe('y'); "
+            "bar.__exit__(None, None, None); print('rich' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert done.stdout.strip() == "False", done.stderr
+    assert wanted() is False  # pytest captures stderr: not a terminal
+    with Progress("x", enabled=False) as bar:
+        assert bar.enabled is False

@@ -63,6 +63,7 @@ class BatchFile:
         self.source = "<stdin>" if name == "-" else name
         self.name = name
         self.width = None
+        self.lines = 0
         self._handle = None
 
     # ------------------------------------------------------------------ bytes
@@ -188,6 +189,7 @@ class BatchFile:
             lines += text.count("\n")
             last = text[-1:]
         lines += last != "\n"
+        self.lines = lines  # physical lines (the header, blank ones and quoted newlines too): the progress bar's total
         self._header_only()
         if lines - 1 > cap:  # possibly over the cap (blank lines and quoted newlines count here): count rows
             count = 0

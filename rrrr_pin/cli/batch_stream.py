@@ -175,6 +175,10 @@ def _family_fast(robot, opts, method: str) -> bool:
             and robot.model.nq == 4 and robot.arm.fk_error <= POLISH_BOUND * max(1.0, family.geometry.reach))
 
 
+BAR_ROWS = 20_000
+"""Rows above which a batch shows a progress bar on a terminal (about a block: a second or more of work)."""
+
+
 def run_stream(args, robot, *, cap: int, limits) -> int:
     """Solve the batch file ``args.batch`` block by block and write the answers; the exit code (0 or 1).
 
@@ -182,13 +186,17 @@ def run_stream(args, robot, *, cap: int, limits) -> int:
     (True, False or None for the robot's default). Bad rows and unsolved targets are
     reported (stdout with ``--json``, stderr always) and make the exit code 1.
     """
+    from .progress import Progress, wanted
+
     batch = BatchFile(args.batch).open(cap)
     try:
         solver = _Solver(args, robot, limits, batch.width)
         rows = failures = 0
-        for lines, values, problems in batch.rows():
-            rows += len(lines)
-            failures += solver.block(lines, values, problems)
+        with Progress("solving", max(batch.lines - 1, 1), enabled=wanted(args) and batch.lines > BAR_ROWS) as bar:
+            for lines, values, problems in batch.rows():
+                rows += len(lines)
+                failures += solver.block(lines, values, problems)
+                bar.advance(len(lines))
     finally:
         batch.close()
     if rows == 0:

@@ -43,7 +43,11 @@ def run(args) -> int:
     check_distinct_outputs({"--json": args.json, "--plot": args.plot})
     if args.plot and not args.plot.lower().endswith(".png"):
         raise InvalidInput("--plot", args.plot, "must end in .png")
-    report = run_bench(quick=args.quick, seed=args.seed, progress=lambda m: print(f"... {m}", file=sys.stderr))
+    from .progress import Progress, wanted
+
+    with Progress("benchmarking", enabled=wanted()) as bar:  # a terminal: a spinner; else the stage lines
+        report = run_bench(quick=args.quick, seed=args.seed,
+                           progress=bar.describe if bar.enabled else lambda m: print(f"... {m}", file=sys.stderr))
     print(format_table(report))
     outputs = []
     if args.json:

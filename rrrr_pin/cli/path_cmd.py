@@ -296,22 +296,30 @@ def _check_outputs(args) -> None:
         raise UsageError("--once needs --view or --html (without them there is nothing to play)")
 
 
+BAR_POINTS = 50_000
+"""Points above which a path shows a spinner on a terminal (a few seconds of work)."""
+
+
 def run(args) -> int:
     """Build the path, solve it, write/show what was asked; the exit code is the contract above."""
     import numpy as np
 
     from .. import path as paths
+    from .progress import Progress, wanted
 
     _check_outputs(args)
     targets = _targets(args)
     robot = robot_from_args(args)
-    solution = paths.solve_robot_path(
-        robot, targets, seed=None if args.guess is None else np.radians(args.guess),
-        pitch_policy=args.pitch_policy,
-        pitch=None if args.pitch is None else math.radians(math.remainder(args.pitch, 360.0)),  # exact in degrees
-        max_joint_step=math.radians(args.max_joint_step), branch=args.branch)
-    check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
-    timed = timed_path(args, robot, solution)
+    with Progress(f"solving {len(targets):,} points", enabled=wanted(args) and len(targets) > BAR_POINTS) as bar:
+        solution = paths.solve_robot_path(
+            robot, targets, seed=None if args.guess is None else np.radians(args.guess),
+            pitch_policy=args.pitch_policy,
+            pitch=None if args.pitch is None else math.radians(math.remainder(args.pitch, 360.0)),  # exact in deg
+            max_joint_step=math.radians(args.max_joint_step), branch=args.branch)
+        bar.describe("checking with Newton")
+        check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
+        bar.describe("timing the path")
+        timed = timed_path(args, robot, solution)
     obj = path_object(solution, check, timed)
     text = json.dumps(obj, allow_nan=False) if args.json else _human(solution, check, paths.all_breaks(solution, check),
                                                                      timed)

@@ -10,14 +10,14 @@ import math
 
 from ..errors import InvalidInput
 
-__all__ = ["timed_path", "limits_deg", "VMAX_RANGE_DEG", "AMAX_RANGE_DEG"]
+__all__ = ["timed_path", "limits_deg", "SMALLEST_RATE", "MAX_SPREAD"]
 
-VMAX_RANGE_DEG = (1e-6, 1e9)
-"""The joint speeds ``--time`` takes [deg/s]: from a degree in 11 days to a billion degrees a second.
-
-Outside it the time parametrisation under- or overflows (``--vmax 1e-320``: a duration of inf s)."""
-AMAX_RANGE_DEG = (1e-6, 1e12)
-"""The joint accelerations ``--time`` takes [deg/s^2]."""
+SMALLEST_RATE = 1e-300
+"""The smallest joint speed [deg/s] or acceleration [deg/s^2] ``--time`` takes: below it (``--vmax 1e-320``, a
+subnormal number) the conversion to radians loses the digits and the duration is inf s."""
+MAX_SPREAD = 1e100
+"""The most the values of one of ``--vmax``/``--amax`` may differ (largest / smallest: a hundred decades): over
+it, the time parametrisation's arithmetic breaks (``--vmax 1e-300 1e300 1 1``)."""
 
 
 def timed_path(args, robot, solution):
@@ -52,13 +52,16 @@ def limits_deg(args, model) -> tuple[list[float], list[float]]:
         amax, how = [v / DEFAULT_ACCEL_TIME for v in vmax], f"--amax (default vmax / {DEFAULT_ACCEL_TIME:g} s)"
     else:
         amax, how = [float(a) for a in args.amax] * (nv if len(args.amax) == 1 else 1), "--amax"
-    for label, values, unit, (low, high) in ((what, vmax, "deg/s", VMAX_RANGE_DEG),
-                                             (how, amax, "deg/s^2", AMAX_RANGE_DEG)):
+    for label, values, unit in ((what, vmax, "deg/s"), (how, amax, "deg/s^2")):
         bad = [v for v in values if not (math.isfinite(v) and v > 0.0)]
         if bad:
             raise InvalidInput(label, [float(v) for v in values], f"must be finite and > 0 {unit} (got {bad[0]:g})")
-        bad = [v for v in values if not low <= v <= high]
-        if bad:
-            raise InvalidInput(label, [float(v) for v in values],
-                               f"must be within [{low:g}, {high:g}] {unit} (got {bad[0]:g} {unit})")
+        if min(values) < SMALLEST_RATE:
+            raise InvalidInput(label, [float(v) for v in values], f"must be >= {SMALLEST_RATE:g} {unit} "
+                               f"(got {min(values):g} {unit})")
+        if math.log10(max(values)) - math.log10(min(values)) > math.log10(MAX_SPREAD):
+            decades = math.log10(max(values)) - math.log10(min(values))
+            raise InvalidInput(label, [float(v) for v in values], f"spans {decades:.0f} "
+                               f"decades ({min(values):g} to {max(values):g} {unit}); at most "
+                               f"{math.log10(MAX_SPREAD):.0f} are taken")
     return vmax, amax

@@ -112,6 +112,7 @@ def run(args) -> int:
     from ..paper.report import render_markdown, render_text, reproduction_object, sections, splice_markdown
     from ..paper.reproduce import reproduce
     from ..robot.model import load
+    from .progress import Progress, wanted
 
     if args.json and args.markdown and same_file(args.json, args.markdown):
         raise InvalidInput("--markdown", args.markdown, f"is the same file as --json ({args.json}); "
@@ -128,14 +129,21 @@ def run(args) -> int:
         if getattr(args, option):
             check_output_path(getattr(args, option))
     start = time.perf_counter()
+    bar = Progress("reproducing", enabled=wanted()).__enter__()  # a terminal: a spinner; else the stage lines
 
     def progress(text: str) -> None:
-        print(f"[{time.perf_counter() - start:5.1f} s] {text}", file=sys.stderr, flush=True)
+        if bar.enabled:
+            bar.describe(text)
+        else:
+            print(f"[{time.perf_counter() - start:5.1f} s] {text}", file=sys.stderr, flush=True)
 
-    rep = reproduce(load(), repeats=args.repeats, samples=args.samples, seed=args.seed, progress=progress)
-    progress("drawing the figures")
-    makers = (convergence_png, configurations_png, workspace_png)
-    figures = {name: (resolve_output(out / name), make(rep)) for name, make in zip(FIGURES, makers, strict=True)}
+    try:
+        rep = reproduce(load(), repeats=args.repeats, samples=args.samples, seed=args.seed, progress=progress)
+        progress("drawing the figures")
+        makers = (convergence_png, configurations_png, workspace_png)
+        figures = {name: (resolve_output(out / name), make(rep)) for name, make in zip(FIGURES, makers, strict=True)}
+    finally:
+        bar.__exit__(None, None, None)
     written = {name: path for name, (path, _) in figures.items()}
     secs = sections(rep)
     outputs = [(path, data) for path, data in figures.values()]
