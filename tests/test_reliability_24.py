@@ -128,7 +128,7 @@ def test_joint_origins_of_1e300_m_are_a_bad_urdf(capsys, tmp_path, argv):
     code, _out, err = run(capsys, *argv, "--urdf", _huge_origin(tmp_path))
     assert code == 2, err
     line = _one_error_line(err)
-    assert "over the cap of 10000 m" in line and "'j3'" in line
+    assert "over the cap of 1e+150 m" in line and "'j3'" in line
 
 
 def test_load_refuses_a_huge_origin_with_invalid_urdf(tmp_path):

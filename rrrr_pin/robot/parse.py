@@ -35,10 +35,10 @@ MAX_URDF_JOINTS = 256
 Pinocchio parses it: its parser recurses once per joint of a chain and overflows the stack on a long one."""
 
 
-MAX_URDF_OFFSET = 1e4
-"""The largest distance a joint or frame origin may lie from its parent [m] (10 km: arms are metres long).
+MAX_URDF_OFFSET = 1e150
+"""The largest distance a joint or frame origin may lie from its parent [m]: squares of such distances stay finite.
 
-Beyond it every solver's arithmetic loses the arm to rounding (1e300 m: the SVD of the Jacobian fails)."""
+Beyond it the solvers' arithmetic overflows (1e300 m: the SVD of the Jacobian fails). Arms of 1e6 m are solved."""
 
 
 def read_urdf(path: Path) -> str:
