@@ -8,9 +8,11 @@ starts the live viewer, so each example takes milliseconds and a guard stops one
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import io
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -25,6 +27,7 @@ from rrrr_pin.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 TMP = Path(tempfile.mkdtemp(prefix="rrrr-pin-fuzz-"))
+atexit.register(shutil.rmtree, TMP, True)
 PAPER = str(ROOT / "robots/rrrr_description/urdf/rrrr.urdf")
 OMX = str(ROOT / "robots/open_manipulator_x_description/urdf/open_manipulator_x.urdf")
 GUARD_S = 20.0
