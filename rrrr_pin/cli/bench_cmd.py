@@ -44,9 +44,12 @@ def run(args) -> int:
     if args.plot and not args.plot.lower().endswith(".png"):
         raise InvalidInput("--plot", args.plot, "must end in .png")
     from .bench_batch import cli_batch_rows
+    from .progress import Progress, wanted
 
-    report = run_bench(quick=args.quick, seed=args.seed, progress=lambda m: print(f"... {m}", file=sys.stderr),
-                       extra=lambda row, say: cli_batch_rows(row, 10_000, args.seed, say))
+    with Progress("benchmarking", enabled=wanted()) as bar:  # a terminal: a spinner; else the stage lines
+        report = run_bench(quick=args.quick, seed=args.seed,
+                           progress=bar.describe if bar.enabled else lambda m: print(f"... {m}", file=sys.stderr),
+                           extra=lambda row, say: cli_batch_rows(row, 10_000, args.seed, say))
     print(format_table(report))
     outputs = []
     if args.json:

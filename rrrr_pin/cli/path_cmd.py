@@ -304,11 +304,16 @@ def _check_outputs(args) -> None:
         raise UsageError("--once needs --view or --html (without them there is nothing to play)")
 
 
+BAR_POINTS = 50_000
+"""Points above which a path shows a spinner on a terminal (a few seconds of work)."""
+
+
 def run(args) -> int:
     """Build the path, solve it, write/show what was asked; the exit code is the contract above."""
     import numpy as np
 
     from .. import path as paths
+    from .progress import Progress, wanted
 
     _check_outputs(args)
     targets = _targets(args)
@@ -316,14 +321,18 @@ def run(args) -> int:
 
     use_compiled(len(targets) >= COMPILED_POINTS, load=False)  # a long path repays loading the compiled search
     robot = robot_from_args(args)
-    solution = paths.solve_robot_path(
-        robot, targets, seed=None if args.guess is None else np.radians(args.guess),
-        pitch_policy=args.pitch_policy,
-        pitch=None if args.pitch is None else math.radians(math.remainder(args.pitch, 360.0)),  # exact in degrees
-        max_joint_step=math.radians(args.max_joint_step), branch=args.branch, respect_limits=limits_from_args(args))
-    check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
-    cut = next((b for b in solution.breaks if b.kind == "limit"), None)
-    timed = timed_path(args, robot, solution) if cut is None else None  # never timed across a limit break
+    with Progress(f"solving {len(targets):,} points", enabled=wanted(args) and len(targets) > BAR_POINTS) as bar:
+        solution = paths.solve_robot_path(
+            robot, targets, seed=None if args.guess is None else np.radians(args.guess),
+            pitch_policy=args.pitch_policy,
+            pitch=None if args.pitch is None else math.radians(math.remainder(args.pitch, 360.0)),  # exact in deg
+            max_joint_step=math.radians(args.max_joint_step), branch=args.branch,
+            respect_limits=limits_from_args(args))
+        bar.describe("checking with Newton")
+        check = None if args.no_check else paths.cross_check(solution, robot.model, robot.data, robot.frame_id)
+        cut = next((b for b in solution.breaks if b.kind == "limit"), None)
+        bar.describe("timing the path")
+        timed = timed_path(args, robot, solution) if cut is None else None  # never timed across a limit break
     obj = path_object(solution, check, timed)
     if args.time and cut is not None:
         obj["time_refused"] = f"not timed: the path cannot be followed inside the joint limits (a limit break " \

@@ -10,7 +10,14 @@ import math
 
 from ..errors import InvalidInput
 
-__all__ = ["timed_path", "limits_deg"]
+__all__ = ["timed_path", "limits_deg", "SMALLEST_RATE", "MAX_SPREAD"]
+
+SMALLEST_RATE = 1e-300
+"""The smallest joint speed [deg/s] or acceleration [deg/s^2] ``--time`` takes: below it (``--vmax 1e-320``, a
+subnormal number) the conversion to radians loses the digits and the duration is inf s."""
+MAX_SPREAD = 1e100
+"""The most the values of one of ``--vmax``/``--amax`` may differ (largest / smallest: a hundred decades): over
+it, the time parametrisation's arithmetic breaks (``--vmax 1e-300 1e300 1 1``)."""
 
 
 def timed_path(args, robot, solution):
@@ -49,4 +56,12 @@ def limits_deg(args, model) -> tuple[list[float], list[float]]:
         bad = [v for v in values if not (math.isfinite(v) and v > 0.0)]
         if bad:
             raise InvalidInput(label, [float(v) for v in values], f"must be finite and > 0 {unit} (got {bad[0]:g})")
+        if min(values) < SMALLEST_RATE:
+            raise InvalidInput(label, [float(v) for v in values], f"must be >= {SMALLEST_RATE:g} {unit} "
+                               f"(got {min(values):g} {unit})")
+        if math.log10(max(values)) - math.log10(min(values)) > math.log10(MAX_SPREAD):
+            decades = math.log10(max(values)) - math.log10(min(values))
+            raise InvalidInput(label, [float(v) for v in values], f"spans {decades:.0f} "
+                               f"decades ({min(values):g} to {max(values):g} {unit}); at most "
+                               f"{math.log10(MAX_SPREAD):.0f} are taken")
     return vmax, amax
