@@ -54,6 +54,7 @@ __all__ = [
     "plane",
     "window_intervals",
     "solve_at_pitch",
+    "member_at_pitch",
     "solutions_at_pitch",
     "pitch_windows",
     "identify",
@@ -178,8 +179,12 @@ def solve_at_pitch(target, pitch: float, arm, *, branch: Branch, seed=None) -> n
     if not isinstance(branch, Branch):
         raise InvalidInput("branch", branch, "must be a rrrr_pin.kinematics.planar.Branch")
     arm = arm_of(arm)
-    point = reachable_xyz(as_xyz(target), arm)
-    phi = as_scalar(pitch, what="pitch")
+    return member_at_pitch(arm, reachable_xyz(as_xyz(target), arm), as_scalar(pitch, what="pitch"), branch=branch,
+                           seed=seed)
+
+
+def member_at_pitch(arm: ArmGeometry, point, phi: float, *, branch: Branch, seed=None) -> np.ndarray:
+    """:func:`solve_at_pitch` on inputs checked at the public boundary: a reachable point [m], a pitch [rad]."""
     q = _member(arm, point, branch, phi, _q1_axis(seed, arm))
     if q is None:
         found = plane(arm, point, branch.shoulder, 0.0)

@@ -24,7 +24,7 @@ from ...checks import as_point
 from ...errors import NoSolution
 from ...kinematics.planar import BRANCHES, ArmGeometry, base_solve, solve_pair
 from ..result import Validation
-from .branches import arm_of, identify, joints, solve_at_pitch, solve_at_pitch_batch
+from .branches import arm_of, identify, joints, member_at_pitch, solve_at_pitch_batch
 from .search import closest
 
 __all__ = ["validate", "validate_checked", "certify_batch", "angle_distance"]
@@ -209,7 +209,7 @@ def validate_checked(q: np.ndarray, target: np.ndarray, arm: ArmGeometry, *, q_t
     corrected = q + step
     branch, pitch = identify(corrected, arm)
     try:
-        closed = solve_at_pitch(target, pitch, arm, branch=branch, seed=corrected)
+        closed = member_at_pitch(arm, target.tolist(), pitch, branch=branch, seed=corrected)
     except NoSolution:
         closed = None
     difference = _difference(corrected, closed, target, arm, error)
