@@ -9,7 +9,8 @@ same targets (FK of random in-limit configurations) and seeds (random, in limits
 * ``family-{closest,min-norm}-ARM`` and ``...-nolimits``: the arm's closed form alone
   (``robot.family.best``) with its limits and without them, the compiled kernel loaded;
 * ``batch-min-norm-ARM@N``: ``rrrr_pin.solve_all`` per target;
-* ``rtb-ik_LM-ets-ARM@1e-10``: roboticstoolbox's ``ik_LM`` on an ETS built once from the same URDF.
+* ``rtb-ik_LM-ets-ARM@1e-10``: roboticstoolbox's ``ik_LM`` on an ETS built once from the same URDF (not for
+  an arm with a locked joint: ``ik_LM`` cannot hold one).
 
 Nothing prints; the rows join :func:`rrrr_pin.bench.suite.run`'s report (``rrrr-pin bench`` adds
 the ``solve --batch`` rows, :mod:`rrrr_pin.cli.bench_batch`). Times in microseconds.
@@ -120,7 +121,7 @@ def real_arm_rows(row, count: int, seed: int, with_peers: bool, say, names=tuple
         answers = [None if isinstance(r, Exception) else r.q for r in out]
         rows.append(row(f"batch-min-norm-{name}@{n}", np.array([per]), _judge(robot, answers, big), 1e-9,
                         "rrrr_pin.solve_all(method='min-norm') inside the limits, per target, timed once", n=n))
-        if with_peers and peers.has_rtb():
+        if with_peers and peers.has_rtb() and not REAL_ARMS[name][2]:  # rtb's ik_LM cannot hold a locked joint
             import warnings
 
             with warnings.catch_warnings():

@@ -320,11 +320,14 @@ class ArmFamily:
             phi = np.full(m, np.nan)
             e = np.zeros(m, dtype=int)
             s = np.zeros(m, dtype=int)
+            floor = self.gap_array(0, st.r1, seeds[sl][:, 0]) ** 2  # (2, N): what the base joint alone costs
             for r in range(ranks.shape[1]):
                 fr = flat[rows, ranks[:, r]]
                 go = np.isfinite(fr)
                 if not go.any():
                     break
+                _, sr_all, _ = np.unravel_index(ranks[:, r], (2, 2, width))
+                go &= (r == 0) | (floor[sr_all, rows] < val)  # a shoulder that cannot do better: skipped
                 idx = np.flatnonzero(go)
                 er, sr, kr = np.unravel_index(ranks[idx, r], (2, 2, width))
                 v, qv, pv = refine_many(self, st, er, sr, idx, kr, seeds[sl][idx])

@@ -22,6 +22,7 @@ from .family_kernel import (
     PER_PIECE,
     TRIES,
     circle_hit,
+    gap,
     member_at,
     member_of,
     refine_member,
@@ -207,6 +208,9 @@ def best_member(c, lim, cutv, fixed, x, y, z, s0, s1, s2, s3, only, out):
         e = idx // (2 * width)
         sh = (idx // width) % 2
         k = idx % width
+        d1 = gap(lim[0][0], meta[sh, 2], s0)
+        if r > 0 and d1 * d1 >= best_f:  # the base joint alone keeps this shoulder from doing better
+            continue
         n = count[sh]
         lo, hi = bracket_at(u[sh], run[e, sh], n - 1, k, meta[sh, 4] > 0.0)
         value, uu = refine_member(c, lim, meta[sh, 0], meta[sh, 1], meta[sh, 2], meta[sh, 3], -1.0 if e == 0 else 1.0,

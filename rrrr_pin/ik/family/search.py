@@ -67,9 +67,9 @@ def _closest_many(arm: ArmGeometry, points, seeds, branch_ids) -> FamilyBatch:
             q[i], branch[i], pitch[i], distance[i] = found.q, BRANCHES.index(found.branch), found.pitch, found.distance
         return FamilyBatch(q, branch, pitch, distance, ok)
     found = family_for(arm).best_many(points[index], wrap_array(seeds[index]))
-    for k, i in enumerate(index):
-        if _miss(arm, found.q[k], points[i]) > POLISH_TOL * arm.reach:
-            found.q[k] = _polish(arm, found.q[k], points[i])
+    miss = np.linalg.norm(arm.fk(found.q) - points[index], axis=1)
+    for k in np.flatnonzero(miss > POLISH_TOL * arm.reach):  # at a window end (and NaN rows: none here)
+        found.q[k] = _polish(arm, found.q[k], points[index[k]])
     q[index], branch[index], pitch[index], distance[index] = wrap_array(found.q), found.branch, found.pitch, \
         found.distance
     return FamilyBatch(q, branch, pitch, distance, ok & (branch >= 0))
