@@ -171,8 +171,10 @@ def test_family_closest_and_min_norm(data, seed):
         branch, pitch = family.identify(sol.q, links)
         assert abs(wrap(pitch - sol.pitch)) < (1e-6 if near_singular(sol.q, target, links) else 1e-9)
     # least norm really is least: no worse than the member nearest the seed, nor the seed's answer
-    assert np.linalg.norm(least.q) <= np.linalg.norm(near.q) + 1e-9
-    assert near.distance <= least_distance(least.q, seed) + 1e-9
+    # (on a shell the family is one point, resolved to sqrt(eps) only: members 1e-8 apart both reach it)
+    slack = 1e-7 if near_singular(near.q, target, links) or near_singular(least.q, target, links) else 1e-9
+    assert np.linalg.norm(least.q) <= np.linalg.norm(near.q) + slack
+    assert near.distance <= least_distance(least.q, seed) + slack
 
 
 def least_distance(q, seed) -> float:

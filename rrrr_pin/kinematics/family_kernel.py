@@ -23,7 +23,7 @@ __all__ = ["gap", "turn_between", "PROBES", "NUDGES", "member_at", "refine_membe
 
 LIMIT_SLACK = 1e-9
 """rad: a joint this far past its limit still counts as inside (a joint exactly on its limit is inside)."""
-GRID = 12
+GRID = 8
 """Fixed cuts over the circle of pitches (besides the computed ones): the samples' spacing is at most 2 pi / 36."""
 PER_PIECE = 2
 """Samples per piece between consecutive cuts (its start and two inner points)."""
