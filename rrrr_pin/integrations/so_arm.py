@@ -241,6 +241,10 @@ class RollArm:
             return self._saturated(point, seed4, roll)
         target = self._ref.rotation.T @ np.asarray(rotation, dtype=float)
         answer = self._oriented(point, target, seed4, roll, free_roll)
+        for guess in self._roll_guesses(point, target) if answer is None and free_roll else ():
+            answer, roll = self._oriented(point, target, seed4, guess, free_roll), guess
+            if answer is not None:  # near the edge of reach the held roll may miss where the asked one reaches
+                break
         if answer is None:
             return self._saturated(point, seed4, roll)
         x, h = roll, answer[1] - roll  # the roll's fixed point: x = F(x), F(x) the roll asked for with x held
@@ -321,6 +325,18 @@ class RollArm:
         if best is None:
             return None
         return best[2], best[3], roll
+
+    def _roll_guesses(self, point, target) -> list[float]:
+        """The rolls [rad] the orientation asks for with the base turned towards the point (either shoulder)."""
+        if self._roll_axis is None:
+            return []
+        p = self._ref.to_base(point)
+        out = []
+        for t1 in (math.atan2(p[1], p[0]), math.atan2(-p[1], -p[0])):
+            rest = _rot(self._k, t1).T @ target @ self._m0.T
+            phi = _plane_angle(self._n, rest @ self._roll_axis) - _plane_angle(self._n, self._roll_axis)
+            out.append(self.clamp_roll(best_angle(self._roll_axis, _rot(self._n, phi).T @ rest)))
+        return out
 
     @staticmethod
     def _at_interval(fam: ArmFamily, p, phi: float, spans, branch, seed4):
