@@ -199,3 +199,14 @@ def test_importing_it_needs_neither_lerobot_nor_placo():
             "assert not {'lerobot', 'placo'} & {m.split('.')[0] for m in sys.modules}\nprint('ok')")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_a_far_current_roll_still_reaches_an_in_limit_target_exactly(kin, truth, seed):
+    q, current = _random_case(truth, seed)
+    current[4] = -current[4]  # the held roll moves the tool point by up to 16 mm: the target's own roll must be found
+    target = _fk(truth, q).homogeneous
+    out = kin.inverse_kinematics(current, target)
+    assert np.linalg.norm(_fk(truth, out).translation - target[:3, 3]) <= 1e-9
+    assert _angle(_fk(truth, out).rotation, target[:3, :3]) <= 1e-6

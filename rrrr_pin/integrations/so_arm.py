@@ -28,11 +28,12 @@ import numpy as np
 import pinocchio as pin
 
 from ..angles import TAU
-from ..errors import InvalidInput, OutsideArmClass
+from ..errors import OutsideArmClass
 from ..kinematics.closed_form import ArmFamily
 from ..kinematics.planar import BRANCHES, base_solve
 from ..robot.detect import chain_joints, find_frame
 from ..robot.model import load
+from .joints import joint_axis, set_angle
 from .nearest import nearest_reachable
 
 __all__ = ["RollArm", "PoseAnswer", "best_angle", "rotation_angle"]
@@ -144,7 +145,7 @@ class RollArm:
         names = self.arm_joints + ((self.roll_joint,) if self.roll_joint else ())
         values = list(q4) + ([roll] if self.roll_joint else [])
         for name, value in zip(names, values, strict=True):
-            _set(self.model, q, name, float(value))
+            set_angle(self.model, q, name, float(value))
         return q
 
     def pose(self, q: np.ndarray) -> pin.SE3:
@@ -166,7 +167,7 @@ class RollArm:
         place = self.pose(self.full_q(zero4, 0.0))
         self._m0 = rb.T @ place.rotation
         if self.roll_joint is not None:
-            axis = _joint_axis(m, chain[4])
+            axis = joint_axis(m, chain[4])
             self._roll_axis = rb.T @ (d.oMi[chain[4]].rotation @ axis)
             self._roll_axis /= np.linalg.norm(self._roll_axis)
         else:
@@ -240,14 +241,27 @@ class RollArm:
                 return PoseAnswer(found[0], roll, False, self._miss(fam, found[0], point))
             return self._saturated(point, seed4, roll)
         target = self._ref.rotation.T @ np.asarray(rotation, dtype=float)
-        answer = self._oriented(point, target, seed4, roll, free_roll)
-        for guess in self._roll_guesses(point, target) if answer is None and free_roll else ():
-            answer, roll = self._oriented(point, target, seed4, guess, free_roll), guess
-            if answer is not None:  # near the edge of reach the held roll may miss where the asked one reaches
-                break
-        if answer is None:
+        found = []
+        for start in [roll] + (self._roll_guesses(point, target) if free_roll else []):
+            answer = self._fixed_point(point, target, seed4, start, free_roll)
+            if answer is not None:
+                q4, held = answer
+                found.append((rotation_angle(self.base_rotation(q4, held), target), float(np.linalg.norm(q4 - seed4)),
+                              q4, held))
+                if found[-1][0] <= TIE:  # exact: the held roll's fixed point is the answer
+                    break
+        if not found:
             return self._saturated(point, seed4, roll)
-        x, h = roll, answer[1] - roll  # the roll's fixed point: x = F(x), F(x) the roll asked for with x held
+        least = min(f[0] for f in found)
+        _, _, q4, held = min((f for f in found if f[0] <= least + TIE), key=lambda f: f[1])
+        return PoseAnswer(q4, held, False, self._miss(self.family(held), q4, point))
+
+    def _fixed_point(self, point, target, seed4, roll: float, free_roll: bool):
+        """The roll's fixed point from ``roll`` [rad] (secant steps): (q4, roll) with the position exact, or None."""
+        answer = self._oriented(point, target, seed4, roll, free_roll)
+        if answer is None:
+            return None
+        x, h = roll, answer[1] - roll  # x = F(x), F(x) the roll asked for with x held
         before = None
         for _ in range(ROLL_STEPS):
             if abs(h) <= ROLL_TOL:
@@ -263,8 +277,7 @@ class RollArm:
                 break
             before, x, answer = (x, h), nxt, step
             h = step[1] - x
-        q4, held = answer[0], answer[2]
-        return PoseAnswer(q4, held, False, self._miss(self.family(held), q4, point))
+        return answer[0], answer[2]
 
     def _oriented(self, point, target, seed4, roll: float, free_roll: bool = True):
         """With the roll held at ``roll``: (q4, the roll the orientation asks for, roll) of the best member, or None.
@@ -371,27 +384,3 @@ class RollArm:
 def _plane_angle(n: np.ndarray, v: np.ndarray) -> float:
     """The angle [rad] of ``v`` in the base frame's x-z plane, positive about ``n`` (the pitch axis, +-y)."""
     return math.atan2(-n[1] * v[2], v[0])
-
-
-def _joint_axis(model: pin.Model, j: int) -> np.ndarray:
-    """Joint ``j``'s rotation axis in its own frame (a revolute joint: RX, RY, RZ, unaligned or unbounded)."""
-    kind = model.joints[j].shortname()
-    for letter, axis in (("X", (1.0, 0.0, 0.0)), ("Y", (0.0, 1.0, 0.0)), ("Z", (0.0, 0.0, 1.0))):
-        if kind.endswith(letter):
-            return np.array(axis)
-    data = model.createData()
-    q = pin.neutral(model)
-    pin.computeJointJacobians(model, data, q)
-    column = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)[3:, model.joints[j].idx_v]
-    return data.oMi[j].rotation.T @ column
-
-
-def _set(model: pin.Model, q: np.ndarray, name: str, value: float) -> None:
-    """Joint ``name``'s angle [rad] into the full model's ``q`` (a continuous joint as its cos and sin)."""
-    if not model.existJointName(name):
-        raise InvalidInput("joint name", name, "is not a joint of the URDF")
-    joint = model.joints[model.getJointId(name)]
-    if joint.nq == 1:
-        q[joint.idx_q] = value
-    elif joint.nq == 2:
-        q[joint.idx_q], q[joint.idx_q + 1] = math.cos(value), math.sin(value)
