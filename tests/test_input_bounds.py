@@ -52,24 +52,41 @@ def test_a_10000_joint_chain_is_refused_before_pinocchio_parses_it(tmp_path):
                           text=True, timeout=120)
     assert done.returncode == 2, (done.returncode, done.stderr)  # not -11 (SIGSEGV in the recursive parser)
     line = _one_error_line(done.stderr)
-    assert "10,001 joints" in line and "256" in line and str(urdf) in line
+    assert "10,001 joints" in line and "1,024" in line and str(urdf) in line
 
 
-def test_the_joint_cap_is_the_documented_constant_and_a_chain_at_it_loads(tmp_path):
+def test_the_joint_caps_are_the_documented_constants_and_a_chain_at_them_loads(tmp_path):
     from rrrr_pin.errors import InvalidURDF
     from rrrr_pin.robot.model import load
-    from rrrr_pin.robot.parse import MAX_URDF_JOINTS
+    from rrrr_pin.robot.parse import MAX_MOVING_JOINTS, MAX_URDF_JOINTS
 
-    assert MAX_URDF_JOINTS == 256
-    assert "256 joints" in (Path(__file__).parent.parent / "docs" / "ERRORS.md").read_text()
+    assert (MAX_URDF_JOINTS, MAX_MOVING_JOINTS) == (1024, 100)
+    errors = (Path(__file__).parent.parent / "docs" / "ERRORS.md").read_text()
+    assert "1,024 joints" in errors and "100 joints that move" in errors
     at = tmp_path / "at.urdf"
-    at.write_text(chain_urdf(MAX_URDF_JOINTS - 1))  # + the fixed tool joint: exactly the cap
-    assert load(urdf=at).model.nq == MAX_URDF_JOINTS - 1
+    at.write_text(chain_urdf(MAX_MOVING_JOINTS))  # + the fixed tool joint
+    assert load(urdf=at).model.nq == MAX_MOVING_JOINTS
     over = tmp_path / "over.urdf"
-    over.write_text(chain_urdf(MAX_URDF_JOINTS))
+    over.write_text(chain_urdf(MAX_MOVING_JOINTS + 1))
     with pytest.raises(InvalidURDF) as info:
         load(urdf=over)
-    assert info.value.source == str(over) and f"{MAX_URDF_JOINTS + 1} joints" in info.value.why
+    assert info.value.source == str(over) and f"{MAX_MOVING_JOINTS + 1} joints that move" in info.value.why
+
+
+def test_a_chain_at_the_cap_loads_in_bounded_memory(tmp_path):
+    """A chain of MAX_MOVING_JOINTS joints: the load's peak memory stays under 1 GB (a 250-joint one took 2 GB+)."""
+    import subprocess
+    import sys
+
+    from rrrr_pin.robot.parse import MAX_MOVING_JOINTS
+
+    at = tmp_path / "at.urdf"
+    at.write_text(chain_urdf(MAX_MOVING_JOINTS))
+    code = ("import resource, rrrr_pin; rrrr_pin.load(urdf=%r); "
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)" % str(at))
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert int(done.stdout.split()[-1]) < 1024 * 1024  # kB
 
 
 # ------------------------------------------------------------------------------------------- C2 batch, points

@@ -3,6 +3,7 @@
 A library must not print, and a bad file must give one clear error: the text is read only
 from a regular file of at most :data:`MAX_URDF_BYTES`, checked to be well-formed XML with a
 ``<robot>`` root (entities not resolved, no network) and at most :data:`MAX_URDF_JOINTS` joints
+(:data:`MAX_MOVING_JOINTS` that move)
 before urdfdom sees it, and what urdfdom writes to stderr is captured and its first error put in
 the exception's message.
 """
@@ -23,16 +24,19 @@ from lxml import etree
 
 from ..errors import InvalidURDF, RrrrPinError
 
-__all__ = ["MAX_URDF_BYTES", "MAX_URDF_JOINTS", "MAX_URDF_OFFSET", "check_offsets",
+__all__ = ["MAX_URDF_BYTES", "MAX_URDF_JOINTS", "MAX_MOVING_JOINTS", "MAX_URDF_OFFSET", "check_offsets",
            "read_urdf", "check_xml", "captured_stderr", "reason", "build_model",
            "refused_by_pinocchio", "continuous_as_revolute"]
 
 MAX_URDF_BYTES = 16 * 1024 * 1024
 """The largest URDF file read [bytes] (the largest published robot descriptions are under 2 MB)."""
 
-MAX_URDF_JOINTS = 256
-"""The most ``<joint>`` elements a URDF may have (humanoids have under 100). Counted in the XML before
-Pinocchio parses it: its parser recurses once per joint of a chain and overflows the stack on a long one."""
+MAX_URDF_JOINTS = 1024
+"""The most ``<joint>`` elements a URDF may have, fixed ones included. Counted in the XML before Pinocchio parses
+it: its parser recurses once per joint of a chain and overflows the stack on a long one (4,000 joints)."""
+MAX_MOVING_JOINTS = 100
+"""The most joints that move (not ``fixed``) a URDF may have (humanoids with hands have under 100): a Pinocchio
+Data grows with their cube (20 MB at 64, 140 MB at 128, 1 GB at 250), and loading makes a few."""
 
 
 MAX_URDF_OFFSET = 1e150
@@ -104,9 +108,13 @@ def check_xml(xml: str, source: str) -> None:
     if xacro:
         shown = ", ".join(f"<xacro:{name}>" for name in xacro[:3])
         raise InvalidURDF(source, f"is a xacro file, not URDF (it has {shown} elements): {XACRO_HINT}")
-    joints = sum(1 for _ in root.iterchildren("joint"))
-    if joints > MAX_URDF_JOINTS:
-        raise InvalidURDF(source, f"has {joints:,} joints, over the cap of {MAX_URDF_JOINTS}")
+    joints = list(root.iterchildren("joint"))
+    if len(joints) > MAX_URDF_JOINTS:
+        raise InvalidURDF(source, f"has {len(joints):,} joints, over the cap of {MAX_URDF_JOINTS:,}")
+    moving = sum(1 for joint in joints if joint.get("type") != "fixed")
+    if moving > MAX_MOVING_JOINTS:
+        raise InvalidURDF(source, f"has {moving:,} joints that move, over the cap of {MAX_MOVING_JOINTS} (the memory "
+                          "of a Pinocchio Data grows with their cube)")
 
 
 _STDERR_LOCK = threading.Lock()
