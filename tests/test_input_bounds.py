@@ -82,8 +82,8 @@ def test_a_chain_at_the_cap_loads_in_bounded_memory(tmp_path):
 
     at = tmp_path / "at.urdf"
     at.write_text(chain_urdf(MAX_MOVING_JOINTS))
-    code = ("import resource, rrrr_pin; rrrr_pin.load(urdf=%r); "
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)" % str(at))
+    code = (f"import resource, rrrr_pin; rrrr_pin.load(urdf={str(at)!r}); "
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert int(done.stdout.split()[-1]) < 1024 * 1024  # kB
