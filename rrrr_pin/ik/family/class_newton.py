@@ -8,8 +8,9 @@ so every target with an answer is solved; Newton from that member only polishes 
 a member (inside the limits) has no answer there: the first attempt's honest failure is returned.
 
 The status follows the tolerance: an answer within it (``tol_m`` or the arm's default) and inside the
-limits is ``converged``, whatever status the loop stopped with. Arms outside the class and the paper's
-arm (limits of a turn, where Newton's random restarts suffice) keep the random restarts. Joints held at
+limits is ``converged``, whatever status the loop stopped with. Arms outside the class keep the random
+restarts; the paper's arm keeps them first and restarts from the closed form only where they all stall (an
+inner shell of a very short link, where the restarts' random seeds miss). Joints held at
 neutral (a wrist roll) stay exactly there: Newton runs on ``robot.solver``, the chain without them.
 Radians and metres.
 """
@@ -63,12 +64,17 @@ def newton_on(robot: Robot, target: np.ndarray, seed: np.ndarray, options: Newto
     converge either. ``restarts`` of the result counts the member's attempt as one. Elsewhere (or
     with ``restarts=0``) :func:`~rrrr_pin.ik.newton.newton_kernel` as it is (its random restarts).
     """
-    family = robot.family if robot.links is None and options.restarts > 0 else None
+    family = robot.family if options.restarts > 0 else None
     if family is None:
         return _attempt(robot, target, seed, options, record)
-    first = _attempt(robot, target, seed, dataclasses.replace(options, restarts=0), record)
-    if first.status is Status.CONVERGED:
-        return first
+    if robot.links is not None:  # the paper's arm: its random restarts first; the closed form only after a stall
+        first = _attempt(robot, target, seed, options, record)
+        if first.status is not Status.STALLED:
+            return first
+    else:
+        first = _attempt(robot, target, seed, dataclasses.replace(options, restarts=0), record)
+        if first.status is Status.CONVERGED:
+            return first
     search = family if options.respect_limits else family.without_limits()
     found = search.best(search.to_base(target), search.arm_q(seed))
     if found is None:  # no member (inside the limits): no answer to restart towards
