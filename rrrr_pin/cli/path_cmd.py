@@ -40,6 +40,7 @@ from .common import (
 from .path_points import points_text, read_points_csv
 from .path_timing import timed_path
 from .robot_args import add_robot_options, robot_from_args
+from .view_args import add_speed_option
 
 __all__ = ["register", "run", "path_object", "check_line"]
 
@@ -105,6 +106,7 @@ def _common_options() -> Parser:
     common.add_argument("--once", action="store_true",
                         help="with --view/--html: play the animation once, then stay on the last point "
                              "(default: loop)")
+    add_speed_option(common)
     common.add_argument("--port", type=tcp_port, default=7000,
                         help="port of the live viewer on 127.0.0.1, 1..65535 (default 7000)")
     return common
@@ -316,7 +318,7 @@ def run(args) -> int:
     text = json.dumps(obj, allow_nan=False) if args.json else _human(solution, check, paths.all_breaks(solution, check),
                                                                      timed)
     # Everything that can fail is made before anything is written: all outputs or none.
-    scene = _scene(solution, timed, loop=not args.once) if args.html or args.view else None
+    scene = _scene(solution, timed, loop=not args.once, speed=args.speed) if args.html or args.view else None
     outputs = []
     if args.csv_out:
         outputs.append((args.csv_out, paths.trajectory_csv(solution, timed=timed)))
@@ -342,7 +344,7 @@ def run(args) -> int:
     return 0 if ok else 1
 
 
-def _scene(solution, timed=None, loop=True):
+def _scene(solution, timed=None, loop=True, speed=1.0):
     """The viewer's scene of the path (in real time with --time); InvalidInput when no point was solved."""
     import numpy as np
 
@@ -352,7 +354,7 @@ def _scene(solution, timed=None, loop=True):
     times = None
     if timed is not None and np.all(np.diff(timed.t[solution.reachable]) > 0.0):  # a still path plays paced
         times = timed.t
-    scene = path_scene(solution, times=times, loop=loop)
+    scene = path_scene(solution, times=times, loop=loop, speed=speed)
     fast = 1.0 if times is None else speedup(timed.duration)
     if fast > 1.0:  # a long trajectory plays faster than real time (rrrr_pin.viz.timeline.MAX_PLAY): say so
         rows = tuple((name, f"{timed.duration:.3g} s (played {fast:.3g}x faster)") if name == "duration"

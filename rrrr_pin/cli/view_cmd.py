@@ -16,6 +16,7 @@ from ..errors import InvalidInput, NoSolution
 from ..io import check_output_path, write_atomic
 from .common import ITERATIVE_METHODS, METHOD_NAMES, UsageError, finite_float, num, output_file, tcp_port, wait_for_stop
 from .robot_args import add_robot_options, limits_from_args, robot_from_args, robot_notes
+from .view_args import add_speed_option
 
 if TYPE_CHECKING:
     from ..ik.result import IKResult
@@ -49,6 +50,7 @@ def register(sub) -> None:
                         help="play the solver's iterates (newton or paper; paper thinned to 100 frames)")
     parser.add_argument("--once", action="store_true",
                         help="with --animate: play the animation once, then stay on the solution (default: loop)")
+    add_speed_option(parser)
     parser.add_argument("--html", metavar="FILE", type=output_file,
                         help="write a self-contained HTML scene here and exit")
     parser.add_argument("--port", type=tcp_port, default=DEFAULT_PORT,
@@ -82,8 +84,12 @@ def panel_rows(result: IKResult) -> tuple[tuple[str, str], ...]:
     return tuple(rows)
 
 
-def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: bool = False, loop: bool = True):
-    """The :class:`~rrrr_pin.viz.Scene` of a solve: the answer, the target, ghosts, iterates, the panel's rows."""
+def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: bool = False, loop: bool = True,
+              speed: float = 1.0):
+    """The :class:`~rrrr_pin.viz.Scene` of a solve: the answer, the target, ghosts, iterates, the panel's rows.
+
+    ``speed`` [1] plays the iterates that many times faster.
+    """
     import numpy as np
 
     from ..ik import family
@@ -111,7 +117,7 @@ def scene_for(robot, result: IKResult, *, all_branches: bool = False, animate: b
             raise InvalidInput("--animate", result.method, f"needs an iterative method ({need})")
         iterates = result.iterates
     return Scene(Arm(result.q, _label(result)), target=result.target, ghosts=tuple(ghosts), iterates=iterates,
-                 loop=loop, panel=panel_rows(result), title=f"{_label(result)} IK")
+                 loop=loop, panel=panel_rows(result), title=f"{_label(result)} IK", speed=speed)
 
 
 def run(args) -> int:
@@ -134,7 +140,8 @@ def run(args) -> int:
     else:
         result = solve(robot, (args.x, args.y, args.z), method=args.method, guess=guess, record=args.animate,
                        respect_limits=limits if args.method in ("newton", "closest", "min-norm") else None)
-    scene = scene_for(robot, result, all_branches=args.all_branches, animate=args.animate, loop=not args.once)
+    scene = scene_for(robot, result, all_branches=args.all_branches, animate=args.animate, loop=not args.once,
+                      speed=args.speed)
     q_deg = " ".join(num(v, ".6g") for v in np.degrees(result.q))
     summary = f"{_label(result)}: q = [{q_deg}] deg, position error {result.position_error:.3g} m"
     if args.html:

@@ -13,10 +13,13 @@ into the exported page (:func:`inject`) and into the live server's viewer page. 
 * places each label near the projection of its 3-D anchor, joined to it by a leader line,
   at the first of a ring of candidate spots that stays in the window and clears the target,
   the panel, the legend, meshcat's controls and the labels already placed (every frame the
-  camera moves).
+  camera or an anchor moves). A label with a ``node`` follows the animation: its anchor is
+  ``local`` in that scene node's frame, read from the node's current (animated) transform.
 
-``window.rrrrOverlay`` gives the page's state to tests: ``info`` (the description) and
-``fitted`` (how many times the camera was fitted). Nothing here prints.
+``window.rrrrOverlay`` gives the page's state to tests: ``info`` (the description),
+``fitted`` (how many times the camera was fitted), ``frame`` (frames drawn), ``time`` (the
+animation's time [s] at the last frame drawn, or null) and ``complete`` (an exported page: every
+scene command handled; they load in no fixed order; null on the live page). Nothing here prints.
 """
 
 from __future__ import annotations
@@ -49,7 +52,7 @@ _STYLE = """<style>
 
 _SCRIPT = r"""<script>
 (function () {
-  const state = { info: null, text: null, fitted: 0, key: "", last: 0 };
+  const state = { info: null, text: null, fitted: 0, key: "", last: 0, frame: 0, time: null, complete: null };
   window.rrrrOverlay = state;
   const FOV = 40;  // degrees, vertical: less distortion than meshcat's 75
   const root = document.createElement("div"); root.id = "rrrr-overlay";
@@ -77,7 +80,8 @@ _SCRIPT = r"""<script>
     const legend = make("div", "rrrr-box rrrr-legend", root);
     for (const item of info.legend) { const row = make("div", "", legend);
       const sw = make("span", "rrrr-swatch", row); sw.style.background = item.colour;
-      if (item.kind === "ghost") sw.style.opacity = 0.55;
+      if (item.opacity !== undefined) sw.style.opacity = item.opacity;
+      if (item.kind === "ghost") { sw.style.height = "6px"; sw.style.border = "1px solid " + item.colour; }
       if (item.kind === "line") { sw.style.height = "3px"; }
       if (item.kind === "dot") { sw.style.width = sw.style.height = "10px"; sw.style.borderRadius = "5px"; }
       make("span", "", row, item.text); }
@@ -140,9 +144,17 @@ _SCRIPT = r"""<script>
   function stepText(v, info) { if (!info.steps.length) return "";
     const t = now(v); if (t === null) return info.steps[info.steps.length - 1].text;
     let s = info.steps[0]; for (const x of info.steps) { if (x.t <= t + 1e-6) s = x; } return s.text; }
+  function anchorOf(v, l) {  // [x, y, depth] on screen of a label's anchor, animated when it has a node
+    const n = l.node ? node(v, ["meshcat", ...l.node.split("/")]) : null;
+    if (!n || !n.object) return screen(v, l.anchor);
+    n.object.updateWorldMatrix(true, false);
+    const [w, h] = size(v), q = V3(v, l.local).applyMatrix4(n.object.matrixWorld).project(v.camera);
+    return [(q.x + 1) / 2 * w, (1 - q.y) / 2 * h, q.z]; }
   function place(v, info) {
     const [w, h] = size(v), cam = v.camera; cam.updateMatrixWorld();
-    const key = [w, h, ...cam.matrixWorld.elements.map((x) => x.toFixed(5))].join(",");
+    const anchors = info.labels.map((l) => anchorOf(v, l));
+    const key = [w, h, ...cam.matrixWorld.elements.map((x) => x.toFixed(5)),
+                 ...anchors.map((a) => a[0].toFixed(1) + ":" + a[1].toFixed(1))].join(",");
     if (key === state.key) return; state.key = key;
     const blocked = [boxOf(state.panel), boxOf(state.legend)].map((b) => [b[0] - 6, b[1] - 6, b[2] + 6, b[3] + 6]);
     if (v.gui && v.gui.domElement) blocked.push(boxOf(v.gui.domElement));
@@ -154,7 +166,7 @@ _SCRIPT = r"""<script>
     while (state.svg.firstChild) state.svg.removeChild(state.svg.firstChild);
     const turns = [45, 135, -45, -135, 90, -90, 0, 180, 22, 158, -22, -158, 68, 112, -68, -112];
     info.labels.forEach((l, i) => {
-      const e = state.labels[i], a = screen(v, l.anchor), lw = e.offsetWidth, lh = e.offsetHeight;
+      const e = state.labels[i], a = anchors[i], lw = e.offsetWidth, lh = e.offsetHeight;
       let best = null;
       for (const r of [28, 44, 64, 88, 116, 150, 190, 240, 300]) { for (const deg of turns) {
         const x = a[0] + r * Math.cos(deg * Math.PI / 180), y = a[1] - r * Math.sin(deg * Math.PI / 180);
@@ -181,6 +193,10 @@ _SCRIPT = r"""<script>
         if (text && text !== state.text) { state.text = text; state.info = JSON.parse(text); build(v, state.info); }
         if (state.info && !state.touched && meshes(v).length !== state.meshes) { fit(v, state.info); state.key = ""; }
         if (state.info) { state.step.textContent = stepText(v, state.info); place(v, state.info); }
+        const a = v.animator;
+        state.time = a && a.actions.length ? Math.max(...a.actions.map((x) => x.time)) : null;
+        if (window.rrrrExpected !== undefined) state.complete = (window.rrrrHandled || 0) >= window.rrrrExpected;
+        state.frame += 1;
       }
     } catch (e) { console.error("rrrr overlay:", e); }
     requestAnimationFrame(tick);
@@ -200,7 +216,20 @@ def publish(vis, info: dict) -> None:
     vis[INFO_PATH].set_property(INFO_PROPERTY, json.dumps(info, separators=(",", ":")))
 
 
+_HANDLE = ".then(buffer => viewer.handle_command_bytearray(new Uint8Array(buffer)));"
+"""How meshcat's exported page hands each of its scene commands to the viewer."""
+_COUNTED = (".then(buffer => { viewer.handle_command_bytearray(new Uint8Array(buffer));"
+            " window.rrrrHandled = (window.rrrrHandled || 0) + 1; });")
+
+
 def inject(html: str) -> str:
-    """``html`` (a meshcat viewer page) with the overlay put before its last ``</body>``."""
+    """``html`` (a meshcat viewer page) with the overlay put before its last ``</body>``.
+
+    Each scene command the page loads is counted, so that the overlay knows when the scene
+    is complete (``window.rrrrOverlay.complete``).
+    """
+    expected = html.count(_HANDLE)
+    html = html.replace(_HANDLE, _COUNTED)
+    page = f"<script>window.rrrrExpected = {expected};</script>" + PAGE_HTML
     at = html.rfind("</body>")
-    return html + PAGE_HTML if at < 0 else html[:at] + PAGE_HTML + html[at:]
+    return html + page if at < 0 else html[:at] + page + html[at:]

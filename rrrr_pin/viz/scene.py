@@ -31,13 +31,15 @@ from ..errors import InvalidInput
 from ..robot.model import Robot, endpoint_position
 from . import overlay, stage
 from .client import connect
-from .marks import rgb_int, sphere
+from .marks import ORDER_PATH, ORDER_TRAIL, polyline, rgb_int, sphere
 from .server import LoopbackServer
 from .spec import (
     GHOST_COLOURS,
     GHOST_OPACITY,
+    GHOST_THINNING,
     PATH_COLOUR,
     TARGET_COLOUR,
+    TARGET_SHARE,
     TRAIL_COLOUR,
     UNREACHABLE_COLOUR,
     UNREACHABLE_SIZE,
@@ -70,11 +72,12 @@ class ArmViewer:
         opacity: 1 for solid, less for a ghost.
         base: draw the base plate (geometry fixed to the world).
         skip: names of geometry objects not to draw.
+        thinning: share [0..1] of their radius the round parts (cylinders, spheres, capsules) keep.
 
     """
 
     def __init__(self, vis: meshcat.Visualizer, robot: Robot, *, name: str = "arm", tint=None,
-                 opacity: float = 1.0, base: bool = True, skip=frozenset()) -> None:
+                 opacity: float = 1.0, base: bool = True, skip=frozenset(), thinning: float = 1.0) -> None:
         visual = robot.visual_model.copy()
         drop = [g.name for g in visual.geometryObjects if (not base and g.parentJoint == 0) or g.name in skip]
         for geometry_name in drop:
@@ -82,6 +85,8 @@ class ArmViewer:
         for geometry in visual.geometryObjects:
             rgb = geometry.meshColor[:3] if tint is None else np.asarray(tint, dtype=float)
             geometry.meshColor = np.array([*rgb, float(opacity)])
+            if thinning != 1.0:  # a new shape: the copy shares its shapes with the robot's model
+                geometry.geometry = _thinner(geometry.geometry, thinning)
         self.robot = robot
         self.path = f"{ROOT}/{name}"
         self.visualizer = MeshcatVisualizer(robot.model, None, visual, copy_models=False)
@@ -103,6 +108,16 @@ class ArmViewer:
         return {node: vdata.oMg[i].homogeneous.copy() for i, node in enumerate(self.nodes)}
 
 
+def _thinner(shape, share: float):
+    """``shape`` with ``share`` of its radius when it is round (a new object), else ``shape`` itself."""
+    kind = type(shape)
+    if kind.__name__ == "Sphere":
+        return kind(share * shape.radius)
+    if kind.__name__ in ("Cylinder", "Capsule"):
+        return kind(share * shape.radius, 2.0 * shape.halfLength)
+    return shape
+
+
 def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmViewer]:
     """Draw ``scene`` (replacing what was under ``/meshcat/rrrr``); returns the arms by name.
 
@@ -114,7 +129,6 @@ def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmVi
     for arm in (scene.chosen, *scene.ghosts):
         as_vector(arm.q, size=robot.model.nq, what="q")
     vis[ROOT].delete()
-    scale = stage.scale(robot)
     tolerance = 1e-6 * stage.reach(robot)
     drawn = [stage.placed_shapes(robot, robot.visual_model, scene.chosen.q)]
     arms = {}
@@ -122,7 +136,7 @@ def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmVi
         shapes = stage.placed_shapes(robot, robot.visual_model, ghost.q)
         skip = stage.coinciding(shapes, drawn, tolerance=tolerance)
         arm = ArmViewer(vis, robot, name=f"ghost{i}", tint=GHOST_COLOURS[i], opacity=GHOST_OPACITY, base=False,
-                        skip=skip)
+                        skip=skip, thinning=GHOST_THINNING)
         arm.display(ghost.q)
         arms[f"ghost{i}"] = arm
         drawn.append(shapes)
@@ -130,10 +144,9 @@ def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmVi
     chosen.display(scene.chosen.q)
     arms["arm"] = chosen
     if scene.target is not None:
-        sphere(vis, f"{ROOT}/target", scene.target, 0.3 * scale, TARGET_COLOUR, opacity=0.45)
-    for i, (points, rgb) in enumerate(scene.paths):
-        vis[f"{ROOT}/path/line{i or ''}"].set_object(mg.Line(
-            mg.PointsGeometry(points.T.astype(np.float32)), mg.LineBasicMaterial(color=rgb_int(rgb), linewidth=2)))
+        sphere(vis, f"{ROOT}/target", scene.target, target_radius(robot), TARGET_COLOUR, opacity=0.4)
+    for i, (points, rgb) in enumerate(scene.paths):  # under the trail: no depth written, drawn before it
+        polyline(vis, f"{ROOT}/path/line{i or ''}", points, rgb, order=ORDER_PATH, depth_write=False)
     if scene.unreachable is not None:
         vis[f"{ROOT}/path/unreachable"].set_object(mg.Points(
             mg.PointsGeometry(scene.unreachable.T.astype(np.float32)),
@@ -141,7 +154,7 @@ def draw(vis: meshcat.Visualizer, robot: Robot, scene: Scene) -> dict[str, ArmVi
     line = _animate(vis, robot, chosen, scene) if scene.iterates is not None else None
     view = _view_points(robot, scene, line)
     stage.floor(vis, f"{ROOT}/floor", 1.1 * max(stage.reach(robot), float(np.linalg.norm(view[:, :2], axis=1).max())))
-    overlay.publish(vis, _info(robot, scene, line, view, scale))
+    overlay.publish(vis, _info(robot, scene, line, view, chosen.nodes))
     return arms
 
 
@@ -167,8 +180,7 @@ def _animate(vis, robot: Robot, arm: ArmViewer, scene: Scene) -> Timeline:
     data = robot.model.createData()
     tips = np.array([endpoint_position(robot.model, data, q, robot.frame_id) for q in line.poses])
     steps = np.array([endpoint_position(robot.model, data, q, robot.frame_id) for q in line.steps])
-    vis[f"{ROOT}/trail/line"].set_object(mg.Line(mg.PointsGeometry(tips.T.astype(np.float32)),
-                                                 mg.LineBasicMaterial(color=rgb_int(TRAIL_COLOUR), linewidth=2)))
+    polyline(vis, f"{ROOT}/trail/line", tips, TRAIL_COLOUR, order=ORDER_TRAIL)  # over a planned path
     radius = 0.04 * stage.scale(robot)
     animation = Animation(default_framerate=FRAME_RATE)
     for key, q, tip in zip(line.keys, line.poses, tips):
@@ -187,13 +199,19 @@ def _animate(vis, robot: Robot, arm: ArmViewer, scene: Scene) -> Timeline:
     return line
 
 
+def target_radius(robot: Robot) -> float:
+    """The target sphere's radius [m]: :data:`TARGET_SHARE` of the arm's reach."""
+    return TARGET_SHARE * stage.reach(robot)
+
+
 def _view_points(robot: Robot, scene: Scene, line: Timeline | None) -> np.ndarray:
-    """Every point [m] the camera must keep in view: the arms' joints, the target, trail and paths."""
-    points = [stage.joint_points(robot, arm.q) for arm in (scene.chosen, *scene.ghosts)]
+    """Every point [m] the camera must keep in view: the arms (joints and every part: tool, gripper), target, paths."""
+    points = [np.vstack([stage.joint_points(robot, arm.q), stage.geometry_points(robot, arm.q)])
+              for arm in (scene.chosen, *scene.ghosts)]
     if line is not None:
-        points += [stage.joint_points(robot, q) for q in line.steps]
+        points += [stage.geometry_points(robot, q) for q in line.steps]
     if scene.target is not None:
-        points.append(scene.target + 0.3 * stage.scale(robot) * np.vstack([np.eye(3), -np.eye(3)]))
+        points.append(scene.target + target_radius(robot) * np.vstack([np.eye(3), -np.eye(3)]))
     points += [path for path, _colour in scene.paths]
     if scene.unreachable is not None:
         points.append(scene.unreachable)
@@ -218,17 +236,32 @@ def _step_lines(robot: Robot, scene: Scene, line: Timeline) -> list[dict]:
     return out
 
 
-def _info(robot: Robot, scene: Scene, line: Timeline | None, view: np.ndarray, scale: float) -> dict:
-    """The overlay's description of ``scene`` (:func:`rrrr_pin.viz.overlay.publish`)."""
+def _speed_text(scene: Scene, line: Timeline) -> str:
+    """The panel's speed: the ``--speed`` factor, and whether that is real time."""
+    real = " (real time)" if line.times is not None and abs(line.speedup - 1.0) < 1e-12 else ""
+    return f"{scene.speed:.3g}x{real}"
+
+
+def _info(robot: Robot, scene: Scene, line: Timeline | None, view: np.ndarray, nodes: list[str]) -> dict:
+    """The overlay's description of ``scene`` (:func:`rrrr_pin.viz.overlay.publish`).
+
+    The solid arm's label follows its elbow through the animation: ``node`` (a scene node of
+    the arm) and ``local`` (the elbow [m] in that node's frame) let the page read the animated
+    transform; ``anchor`` [m] is the elbow in the final pose (the ghosts' only anchor).
+    """
     chosen = scene.chosen.label or "solution"
     labels = [{"text": ghost.label, "colour": _hex(GHOST_COLOURS[i]), "anchor": stage.label_anchor(robot, ghost.q)}
               for i, ghost in enumerate(scene.ghosts) if ghost.label]
     if scene.chosen.label:
-        labels.insert(0, {"text": scene.chosen.label, "colour": "#30343c",
-                          "anchor": stage.label_anchor(robot, scene.chosen.q)})
-    legend = [{"colour": "#6f7a8c", "text": f"solid arm: {chosen}", "kind": "solid"}]
+        label = {"text": scene.chosen.label, "colour": "#30343c", "anchor": stage.label_anchor(robot, scene.chosen.q)}
+        by_name = {node.rsplit("/", 1)[-1]: node for node in nodes}
+        follow = stage.elbow_geometry(robot, by_name)
+        if follow is not None:
+            label.update(node=by_name[follow[0]], local=[float(v) for v in follow[1]])
+        labels.insert(0, label)
+    legend = [{"colour": "#6f7a8c", "text": f"solid arm: {chosen}", "kind": "solid", "opacity": 1.0}]
     legend += [{"colour": _hex(GHOST_COLOURS[i]), "text": f"ghost: {ghost.label or f'solution {i + 1}'}",
-                "kind": "ghost"} for i, ghost in enumerate(scene.ghosts)]
+                "kind": "ghost", "opacity": GHOST_OPACITY} for i, ghost in enumerate(scene.ghosts)]
     if scene.target is not None:
         legend.append({"colour": _hex(TARGET_COLOUR), "text": "target", "kind": "dot"})
     if line is not None:
@@ -243,11 +276,13 @@ def _info(robot: Robot, scene: Scene, line: Timeline | None, view: np.ndarray, s
     path = np.vstack([points for points, _rgb in scene.paths]) if scene.paths else None
     return {
         "title": scene.title or chosen,
-        "rows": [list(row) for row in scene.panel],
+        "rows": [list(row) for row in scene.panel] + ([] if line is None else [["speed", _speed_text(scene, line)]]),
+        "speed": scene.speed,
         "steps": [] if line is None else _step_lines(robot, scene, line),
         "duration": None if line is None else line.duration,
         "labels": labels,
-        "target": None if scene.target is None else {"centre": scene.target.tolist(), "radius": 0.3 * scale},
+        "target": None if scene.target is None else {"centre": scene.target.tolist(),
+                                                        "radius": target_radius(robot)},
         "legend": legend,
         "view": {"direction": stage.view_direction(robot, scene.chosen.q, path=path).tolist(), "points": view.tolist()},
     }
@@ -284,7 +319,7 @@ def serve(robot: Robot, scene: Scene, *, port: int = 0) -> tuple[LoopbackServer,
     return server, vis
 
 
-def path_scene(solution, *, max_frames: int = 200, times=None, loop: bool = True) -> Scene:
+def path_scene(solution, *, max_frames: int = 200, times=None, loop: bool = True, speed: float = 1.0) -> Scene:
     """The :class:`Scene` of a solved path (a :class:`rrrr_pin.path.PathSolution`).
 
     The arm plays through the solved points (joint angles [rad], thinned to ``max_frames``)
@@ -292,7 +327,8 @@ def path_scene(solution, *, max_frames: int = 200, times=None, loop: bool = True
     target [m]) is a blue polyline and its unreachable targets are red points. ``times``
     (N,) [s], one per path point and strictly increasing, plays the path in real time;
     without it each point takes :data:`PATH_PACE` s (3 to 10 s in all). ``loop=False``
-    plays it once. Raises :class:`InvalidInput` when no point was solved (nothing to show).
+    plays it once; ``speed`` [1] plays it that many times faster. Raises :class:`InvalidInput`
+    when no point was solved (nothing to show).
     """
     reachable = np.asarray(solution.reachable, dtype=bool)
     solved = np.asarray(solution.q, dtype=float)[reachable]
@@ -310,9 +346,9 @@ def path_scene(solution, *, max_frames: int = 200, times=None, loop: bool = True
             ("points", f"{len(targets)} ({count} solved, {len(targets) - count} unreachable)"),
             ("breaks", str(len(solution.breaks)))]
     if times is not None:
-        rows.append(("duration", f"{times[-1] - times[0]:.3g} s (real time)"))
+        rows.append(("duration", f"{times[-1] - times[0]:.3g} s"))
     duration = float(np.clip(PATH_PACE * (count - 1), *PATH_TIME))
     return Scene(Arm(solved[-1], f"{solution.policy} path, last point"), iterates=solved, max_frames=max_frames,
                  paths=paths, unreachable=targets[~reachable], times=times, duration=duration, holds=False,
-                 loop=loop, panel=tuple(rows), step="point", step_targets=targets[reachable],
+                 loop=loop, panel=tuple(rows), step="point", speed=speed, step_targets=targets[reachable],
                  title=f"Cartesian path ({solution.policy} pitch)")

@@ -24,11 +24,21 @@ __all__ = [
     "PATH_COLOUR",
     "UNREACHABLE_COLOUR",
     "UNREACHABLE_SIZE",
+    "GHOST_THINNING",
+    "TARGET_SHARE",
+    "SPEED_RANGE",
 ]
 
 MAX_FRAMES = 100
 """Most animation steps drawn for a solve; longer iterate lists are thinned evenly."""
-GHOST_OPACITY = 0.42
+GHOST_OPACITY = 0.3
+"""Opacity [0..1] of a ghost (the solid arm is opaque: 1)."""
+GHOST_THINNING = 0.6
+"""A ghost's round parts (cylinders, spheres, capsules) have this share of the solid arm's radius."""
+TARGET_SHARE = 0.02
+"""The target sphere's radius as a share of the arm's reach (a little wider than the tool tip)."""
+SPEED_RANGE = (0.01, 100.0)
+"""Smallest and largest :attr:`Scene.speed` [1]."""
 GHOST_COLOURS = (
     (0.00, 0.75, 0.80),
     (0.85, 0.25, 0.65),
@@ -86,6 +96,8 @@ class Scene:
         panel: rows ``(name, value)`` of the on-screen panel (e.g. ``("q [deg]", "...")``).
         step: what one iterate is called on the panel ("iterate", "point").
         step_targets: (k, 3) target [m] of each iterate (a path's points), or None: ``target``.
+        speed: [1] how many times faster the animation plays than its own pace (real time for a
+            timed path), in :data:`SPEED_RANGE`; the holds at start and end are not scaled.
 
     """
 
@@ -104,6 +116,7 @@ class Scene:
     panel: tuple[tuple[str, str], ...] = ()
     step: str = "iterate"
     step_targets: np.ndarray | None = None
+    speed: float = 1.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.chosen, Arm):
@@ -122,6 +135,14 @@ class Scene:
             raise InvalidInput("times", "given", "need iterates to time")
         if self.duration is not None and not (np.isfinite(self.duration) and self.duration > 0):
             raise InvalidInput("duration", self.duration, "must be a finite number of seconds > 0")
+        low, high = SPEED_RANGE
+        try:
+            speed = float(self.speed)
+        except (TypeError, ValueError):
+            raise InvalidInput("speed", self.speed, f"must be a number in [{low:g}, {high:g}]") from None
+        if not (np.isfinite(speed) and low <= speed <= high):
+            raise InvalidInput("speed", self.speed, f"must be a finite number in [{low:g}, {high:g}]")
+        object.__setattr__(self, "speed", speed)
         object.__setattr__(self, "paths", tuple(_polyline(entry) for entry in self.paths))
         if self.unreachable is not None:
             points = _points(self.unreachable, "unreachable", minimum=0)

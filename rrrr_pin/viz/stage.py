@@ -25,8 +25,9 @@ from ..checks import as_vector
 from ..robot.model import Robot
 from .marks import rgb_int
 
-__all__ = ["scale", "reach", "joint_points", "label_anchor", "floor", "view_direction", "placed_shapes",
-           "coinciding", "FLOOR_COLOUR", "FLOOR_LINES", "VIEW_ELEVATION", "VIEW_TURN", "PATH_ELEVATION"]
+__all__ = ["scale", "reach", "joint_points", "geometry_points", "label_anchor", "elbow_geometry", "floor",
+           "view_direction", "placed_shapes", "coinciding", "FLOOR_COLOUR", "FLOOR_LINES", "VIEW_ELEVATION",
+           "VIEW_TURN", "PATH_ELEVATION"]
 
 FLOOR_COLOUR = (0.86, 0.87, 0.89)
 FLOOR_LINES = (0.62, 0.64, 0.68)
@@ -61,14 +62,55 @@ def scale(robot: Robot) -> float:
     return reach(robot) / 9.0
 
 
+def geometry_points(robot: Robot, q) -> np.ndarray:
+    """The 8 corners [m] of every visual geometry's local bounding box, in the world, at ``q`` [rad].
+
+    Round parts count with their radius, meshes (a gripper's fingers) with their whole extent:
+    what the camera must keep in view, beyond the joint origins.
+    """
+    model, visual = robot.model, robot.visual_model
+    data, geometry_data = model.createData(), visual.createData()
+    pin.forwardKinematics(model, data, as_vector(q, size=model.nq, what="q"))
+    pin.updateGeometryPlacements(model, data, visual, geometry_data)
+    corners = []
+    for i, geometry in enumerate(visual.geometryObjects):
+        shape = geometry.geometry
+        shape.computeLocalAABB()
+        low, high = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
+        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+            continue
+        local = np.array([[(low, high)[k >> j & 1][j] for j in range(3)] for k in range(8)])  # scaled when loaded
+        placement = geometry_data.oMg[i]
+        corners.append(local @ placement.rotation.T + placement.translation)
+    return np.vstack(corners) if corners else np.zeros((0, 3))
+
+
+def _elbow(robot: Robot) -> int:
+    """The joint id of the arm's elbow (its third joint), where the branches differ."""
+    elbow = 3
+    if robot.arm is not None and robot.links is None:
+        elbow = robot.model.getJointId(robot.arm.names[2])
+    return min(elbow, robot.model.njoints - 1)
+
+
 def label_anchor(robot: Robot, q) -> np.ndarray:
     """Where a label points [m]: the elbow (the arm's third joint), where the branches differ."""
     data = robot.model.createData()
     pin.forwardKinematics(robot.model, data, as_vector(q, size=robot.model.nq, what="q"))
-    elbow = 3
-    if robot.arm is not None and robot.links is None:
-        elbow = robot.model.getJointId(robot.arm.names[2])
-    return data.oMi[min(elbow, robot.model.njoints - 1)].translation.copy()
+    return data.oMi[_elbow(robot)].translation.copy()
+
+
+def elbow_geometry(robot: Robot, names) -> tuple[str, np.ndarray] | None:
+    """A geometry among ``names`` that moves with the elbow, and the elbow's position [m] in its frame.
+
+    So that the page can follow the elbow through an animation (the geometry's node carries the
+    animated transform); None when no drawn geometry hangs on the elbow joint.
+    """
+    elbow = _elbow(robot)
+    for geometry in robot.visual_model.geometryObjects:
+        if geometry.parentJoint == elbow and geometry.name in names:
+            return geometry.name, geometry.placement.inverse().translation.copy()
+    return None
 
 
 def floor(vis, path: str, radius: float) -> None:

@@ -1,13 +1,13 @@
 """The animation of a scene's iterates: when each step is reached [s], and the keyframes between them.
 
 Between two steps the arm moves in joint space (keyframes at :data:`SUB_RATE` per second, angles
-interpolated the short way round), so it stays one rigid chain while three.js interpolates. A
-solve lasts 2 to 4 s (0.5 s a step) and pauses at each iterate; a timed path plays in real time,
-or, when it lasts longer than :data:`MAX_PLAY` s, :attr:`Timeline.speedup` times faster so that it
-plays in :data:`MAX_PLAY` s. The keyframes between steps are at most :data:`MAX_KEYS` (fewer per
-second on a long animation), so the page stays small whatever the duration.
-The animation holds the first pose :data:`START_HOLD` s and the last :data:`END_HOLD` s, so a
-looping animation can be read. Seconds throughout; nothing here draws.
+interpolated the short way round), so it stays one rigid chain while three.js interpolates. A solve
+lasts 2 to 4 s (0.5 s a step) and pauses at each iterate; a timed path plays in real time, or, when
+it lasts longer than :data:`MAX_PLAY` s, faster so that it plays in :data:`MAX_PLAY` s;
+:attr:`Scene.speed` then scales the pace (``--speed``), not the holds. The keyframes between steps
+are at most :data:`MAX_KEYS` (fewer per second on a long animation), so the page stays small
+whatever the duration. The animation holds the first pose :data:`START_HOLD` s and the last
+:data:`END_HOLD` s, so a looping animation can be read. Seconds throughout; nothing here draws.
 """
 
 from __future__ import annotations
@@ -58,7 +58,8 @@ class Timeline:
         times: (n,) the scene's own time [s] of each step (its ``times``), or None.
         keys: (m,) keyframe times [s], strictly increasing, on whole milliseconds.
         poses: (m, nq) the arm's joint angles [rad] at each keyframe.
-        speedup: [1] how many times faster than the scene's own ``times`` it plays (1: real time).
+        speedup: [1] how many times faster than the scene's own ``times`` it plays (1: real time),
+            :attr:`Scene.speed` included.
 
     """
 
@@ -90,16 +91,16 @@ def timeline(scene: Scene, between: Callable[[np.ndarray, np.ndarray, float], np
         if times is not None:
             times = np.append(times, times[-1] + STEP_TIME)
     count = len(steps)
-    fast = 1.0
+    fast = scene.speed
     if times is not None:
-        fast = speedup(times[-1] - times[0])
+        fast = speedup(times[-1] - times[0]) * scene.speed
         arrivals = START_HOLD + (times - times[0]) / fast
     elif count == 1:
         arrivals = np.array([START_HOLD])
     else:
         total = scene.duration if scene.duration is not None else float(np.clip(STEP_TIME * (count - 1),
                                                                                  *SOLVE_TIME))
-        arrivals = START_HOLD + total / (count - 1) * np.arange(count)
+        arrivals = START_HOLD + total / scene.speed / (count - 1) * np.arange(count)
     span = arrivals[-1] - arrivals[0]
     rate = SUB_RATE if span <= 0.0 else min(SUB_RATE, max(0, MAX_KEYS - 2 * count) / span)  # keyframes [1/s]
     keys, poses = [0.0], [steps[0]]
