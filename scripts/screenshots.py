@@ -66,7 +66,7 @@ def main() -> int:
             html = export_html(robot, scene)
             page = Path(tmp) / "view.html"
             page.write_text(html, encoding="utf-8")
-            write_atomic(args.out / name, browser.render_html(page, wait_frames=10))
+            write_atomic(args.out / name, browser.render_html(page))
             if args.keep_html:
                 write_atomic(args.out / name.replace(".png", ".html"), html)
             print(f"wrote {args.out / name}")

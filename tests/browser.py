@@ -112,32 +112,42 @@ def wait_for_meshes(page, prefix: str, count: int, *, timeout: float = 20.0) -> 
 def wait_for_scene(page, *, timeout: float = 20.0) -> None:
     """Wait until the page's scene is complete (the exported page loads its commands in no fixed order).
 
-    That is: the overlay has read the scene's description, its animation (if any) is loaded,
-    and the number of drawn objects has stopped changing.
+    That is: the overlay has read the scene's description and drawn a frame, and every scene
+    command of an exported page has been handled (``rrrrOverlay.complete``; a live page
+    streams its commands in order: its animation, if any, is loaded).
     """
     page.wait_for_function("() => window.rrrrOverlay && window.rrrrOverlay.fitted > 0", timeout=timeout * 1000)
-    page.wait_for_function("() => !window.rrrrOverlay.info.steps.length || window.viewer.animator.actions.length",
+    page.wait_for_function("""() => { const s = window.rrrrOverlay;
+        if (window.rrrrExpected !== undefined) return s.complete === true;
+        return !s.info.steps.length || window.viewer.animator.actions.length; }""", timeout=timeout * 1000)
+    rendered(page, timeout=timeout)
+
+
+def rendered(page, *, timeout: float = 20.0) -> None:
+    """Wait until the viewer has drawn what was changed (no render pending) and the overlay a frame after it."""
+    page.wait_for_function("""(f0) => { const v = window.viewer, s = window.rrrrOverlay;
+        return s.frame >= f0 + 2 && !v.needs_render; }""",
+                           arg=page.evaluate("() => window.rrrrOverlay.frame"), polling="raf", timeout=timeout * 1000)
+
+
+def show_time(page, seconds: float, *, timeout: float = 20.0) -> float:
+    """Pause the animation at ``seconds`` [s] (clamped to it), then wait for a frame drawn at that time.
+
+    That frame's overlay (panel, labels) and the arm's pose are the animation's at that time;
+    returns the time [s] shown.
+    """
+    shown = page.evaluate("""(t) => { const a = window.viewer.animator; a.pause(); a.seek(t);
+        window.viewer.set_dirty(); return Math.max(...a.actions.map((x) => x.time)); }""", seconds)
+    page.wait_for_function("""([t, f0]) => { const s = window.rrrrOverlay;
+        return s.frame > f0 && s.time !== null && Math.abs(s.time - t) < 1e-9 && !window.viewer.needs_render; }""",
+                           arg=[shown, page.evaluate("() => window.rrrrOverlay.frame")], polling="raf",
                            timeout=timeout * 1000)
-    deadline, last, same = time.monotonic() + timeout, -1, 0
-    while same < 3 and time.monotonic() < deadline:
-        count = len(scene_objects(page, "rrrr"))
-        same = same + 1 if count == last else 0
-        last = count
-        time.sleep(0.05)
+    return shown
 
 
-def settle(page, frames: int = 5) -> None:
-    """Let the viewer render a few animation frames."""
-    page.evaluate("""(n) => new Promise((done) => {
-        let k = 0; const step = () => (++k >= n ? done() : requestAnimationFrame(step));
-        requestAnimationFrame(step);
-    })""", frames)
-
-
-def seek(page, fraction: float) -> None:
-    """Pause the scene's animation (if any) at ``fraction`` (0..1) of its duration."""
-    page.evaluate("""(f) => { const a = window.viewer.animator;
-        a.pause(); a.seek(f * a.duration); window.viewer.set_dirty(); }""", fraction)
+def seek(page, fraction: float) -> float:
+    """Pause the scene's animation at ``fraction`` (0..1) of its duration; waits for that frame (:func:`show_time`)."""
+    return show_time(page, fraction * page.evaluate("() => window.viewer.animator.duration"))
 
 
 def seek_end(page) -> None:
@@ -146,15 +156,15 @@ def seek_end(page) -> None:
 
 
 def screenshot(page, path: Path | None = None) -> bytes:
-    """A PNG of the page (also written to ``path`` when given)."""
-    settle(page)
+    """A PNG of the page (also written to ``path`` when given), once what was changed is drawn."""
+    rendered(page)
     data = page.screenshot(type="png")
     if path is not None:
         Path(path).write_bytes(data)
     return data
 
 
-def render_html(html_path: Path, png_path: Path | None = None, *, wait_frames: int = 5) -> bytes:
+def render_html(html_path: Path, png_path: Path | None = None) -> bytes:
     """Render an exported HTML scene file in headless Chromium; the screenshot's PNG bytes."""
     with browser() as instance:
         page = instance.new_page(viewport=VIEWPORT)
@@ -162,8 +172,8 @@ def render_html(html_path: Path, png_path: Path | None = None, *, wait_frames: i
         page.wait_for_function("() => window.viewer && window.viewer.scene", timeout=20_000)
         wait_for_meshes(page, "rrrr/arm", 10)
         wait_for_scene(page)
-        seek_end(page)
-        settle(page, wait_frames)
+        if page.evaluate("() => window.viewer.animator.actions.length"):
+            seek_end(page)
         return screenshot(page, png_path)
 
 

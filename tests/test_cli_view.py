@@ -198,3 +198,43 @@ def test_a_path_animation_loops_unless_once(tmp_path, capsys, once):
                  "--html", str(out)])
     assert code == 0, capsys.readouterr().err
     assert _animation_options(out.read_text(encoding="utf-8"))["repetitions"] == (1 if once else float("inf"))
+
+
+@pytest.mark.parametrize("command", [["view", *TARGET, "--animate"], ["path", "line", "1", "0", "2.5", "2", "1", "2"]])
+@pytest.mark.parametrize("bad", ["0", "-1", "nan", "inf", "1e3", "0.001", "fast"])
+def test_a_bad_speed_is_one_line_error(tmp_path, capsys, command, bad):
+    out = tmp_path / "s.html"
+    code = main([*command, "--speed", bad, "--html", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("error: ") and err.count("\n") == 1 and "--speed" in err, err
+    assert not out.exists()
+
+
+def test_speed_scales_the_animation_clock_and_the_panel_says_it(tmp_path, capsys):
+    """--speed 0.25 makes the path's motion four times longer (the holds unchanged); the panel says 0.25x."""
+    import base64
+    import json
+
+    import umsgpack
+
+    from rrrr_pin.cli.view_args import SPEED_RANGE
+    from rrrr_pin.viz import END_HOLD, START_HOLD
+    from rrrr_pin.viz.spec import SPEED_RANGE as SCENE_RANGE
+
+    assert SPEED_RANGE == SCENE_RANGE
+    infos = {}
+    for speed in ("1", "0.25"):
+        out = tmp_path / f"path{speed}.html"
+        code = main(["path", "line", "1", "0", "2.5", "2", "1", "2", "--steps", "7", "--time", "--speed", speed,
+                     "--html", str(out)])
+        assert code == 0, capsys.readouterr().err
+        commands = [umsgpack.unpackb(base64.b64decode(blob)) for blob in
+                    re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"', out.read_text())]
+        (info,) = [c["value"] for c in commands if c.get("property") == "rrrr_info"]
+        infos[speed] = json.loads(info)
+    fast, slow = infos["1"], infos["0.25"]
+    motion = [fast["steps"][-1]["t"] - fast["steps"][0]["t"], slow["steps"][-1]["t"] - slow["steps"][0]["t"]]
+    assert motion[1] == pytest.approx(4 * motion[0], abs=2e-3)
+    assert slow["duration"] == pytest.approx(START_HOLD + motion[1] + END_HOLD, abs=2e-3)
+    assert dict(map(tuple, fast["rows"]))["speed"] == "1x (real time)"
+    assert dict(map(tuple, slow["rows"]))["speed"] == "0.25x" and slow["speed"] == 0.25

@@ -89,7 +89,7 @@ def _open(chromium, tmp_path, html: str, name: str = "scene.html"):
     page.goto(path.resolve().as_uri(), wait_until="load", timeout=30_000)
     browser.wait_for_scene(page)
     page.evaluate("() => window.viewer.animator.pause()")  # software rendering: no frames while measuring
-    browser.settle(page, 3)
+    browser.rendered(page)
     return page
 
 
@@ -120,11 +120,11 @@ def test_labels_clear_each_other_and_the_target_and_the_scene_is_in_view(chromiu
     page = _open(chromium, tmp_path, export_html(robot, scene))
     try:
         browser.seek_end(page)
-        browser.settle(page, 3)
         labels = page.evaluate(LABELS_JS)
         expected = [scene.chosen.label, *(g.label for g in scene.ghosts)]
         assert sorted(label["text"] for label in labels) == sorted(expected)
-        target = page.evaluate(TARGET_BOX_JS, [list(result.target), 0.3 * _scale(robot)])
+        target = page.evaluate(TARGET_BOX_JS, [list(result.target), page.evaluate(
+            "() => window.rrrrOverlay.info.target.radius")])
         for i, a in enumerate(labels):
             assert not _hit(a["box"], target), (a["text"], "covers the target")
             assert 0 <= a["box"][0] and a["box"][2] <= browser.VIEWPORT["width"], a
@@ -165,14 +165,8 @@ def _no_ghost_on_the_solid_arm(page) -> None:
             assert not np.allclose(corners, solid[part], atol=1e-6), ghost["name"]
 
 
-def _scale(robot) -> float:
-    from rrrr_pin.viz.stage import scale
-
-    return scale(robot)
-
-
 def _endpoint_at(page, seconds: float) -> np.ndarray:
-    page.evaluate("(t) => { const a = window.viewer.animator; a.pause(); a.seek(t); }", seconds)
+    browser.show_time(page, seconds)
     return np.array(browser.arm_point(page, ENDPOINT))
 
 
@@ -198,10 +192,10 @@ def test_the_solve_animation_moves_slowly_and_loops(chromium, tmp_path):
         loops, t, playing, point = seen[-1]
         assert loops >= 1 and playing, seen[-3:]
         assert np.linalg.norm(np.array(point) - final) > 1e-3  # replaying, not stuck on the solution
-        page.evaluate("() => window.viewer.animator.pause()")  # pause holds the pose
-        held = page.evaluate("() => window.viewer.animator.actions[0].time")
-        time.sleep(0.3)
-        assert page.evaluate("() => window.viewer.animator.actions[0].time") == held
+        page.evaluate("() => window.viewer.animator.pause()")  # pause holds the pose, frame after frame
+        held = page.evaluate("() => [window.viewer.animator.actions[0].time, window.rrrrOverlay.frame]")
+        page.wait_for_function("(f) => window.rrrrOverlay.frame >= f + 10", arg=held[1], timeout=20_000)
+        assert page.evaluate("() => window.viewer.animator.actions[0].time") == held[0]
     finally:
         page.close()
 
@@ -213,7 +207,7 @@ def test_once_plays_once_and_stays_on_the_solution(chromium, tmp_path):
         assert page.evaluate("() => window.viewer.animator.actions[0].repetitions") == 1
         page.evaluate("() => { const a = window.viewer.animator; a.mixer.timeScale = 8; a.reset(); a.play(); }")
         page.wait_for_function("() => !window.viewer.animator.playing", timeout=20_000)
-        browser.settle(page, 3)
+        browser.rendered(page)
         np.testing.assert_allclose(browser.arm_point(page, ENDPOINT), result.target, atol=1e-6)
     finally:
         page.close()
@@ -232,7 +226,6 @@ def test_the_panel_shows_what_solve_json_prints(chromium, tmp_path, capsys):
         page.goto(out.resolve().as_uri(), wait_until="load", timeout=30_000)
         browser.wait_for_scene(page)
         browser.seek_end(page)
-        browser.settle(page, 3)
         text = page.inner_text("#rrrr-overlay .rrrr-panel")
         for value in printed["q_deg"]:
             assert f"{value:.3f}" in text, (value, text)
@@ -258,9 +251,8 @@ def test_a_timed_path_plays_in_real_time_with_its_point_on_the_panel(chromium, t
     try:
         steps = page.evaluate("() => window.rrrrOverlay.info.steps.map((s) => s.t)")
         np.testing.assert_allclose(np.diff(steps), np.diff(times), atol=1e-9)
-        for k in (0, 3, 6):
-            page.evaluate("(t) => { const a = window.viewer.animator; a.pause(); a.seek(t); }", steps[k])
-            browser.settle(page, 2)
+        for k in (0, 3, 6):  # each time sought, then a frame drawn at that time: the arm and panel of that point
+            browser.show_time(page, steps[k])
             np.testing.assert_allclose(browser.arm_point(page, ENDPOINT), targets[k], atol=1e-6)
             assert f"point {k + 1}/7" in page.inner_text("#rrrr-overlay .rrrr-step")
             assert f"t = {times[k]:.2f} s" in page.inner_text("#rrrr-overlay .rrrr-step")
@@ -281,7 +273,8 @@ def test_the_live_page_has_the_overlay_and_root_redirects_to_it(chromium):
         assert page.url == server.web_url
         page.wait_for_function("() => window.rrrrOverlay && window.rrrrOverlay.fitted > 0", timeout=20_000)
         assert f"{np.degrees(result.q[0]):.3f}" in page.inner_text("#rrrr-overlay .rrrr-panel")
-        assert len(page.evaluate(LABELS_JS)) == 1 + 3
+        page.wait_for_function("() => document.querySelectorAll('#rrrr-overlay .rrrr-label').length === 4",
+                               timeout=20_000)
         # a new scene on the live server: the panel follows
         other = solve(robot, [1.0, 0.5, 2.0])
         vis_scene = Scene(Arm(other.q, "second"), target=other.target, title="second scene")

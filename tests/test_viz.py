@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import threading
+from pathlib import Path
 
 import browser
 import numpy as np
@@ -15,6 +16,7 @@ from rrrr_pin.robot.model import load
 from rrrr_pin.robot.urdf import LINK_COLOURS
 from rrrr_pin.viz import (
     GHOST_OPACITY,
+    GHOST_THINNING,
     MAX_FRAMES,
     PATH_COLOUR,
     Arm,
@@ -31,6 +33,7 @@ from rrrr_pin.viz.server import THREAD_NAME, LoopbackServer
 Q_A = np.radians([30.0, 20.0, -40.0, 60.0])
 Q_B = np.radians([-100.0, 60.0, 30.0, -50.0])
 ENDPOINT = "rrrr/arm/visuals/endpoint_0"
+ARM_URDF = Path(__file__).resolve().parent.parent / "robots/open_manipulator_x_description/urdf/open_manipulator_x.urdf"
 
 
 def _hex(rgb) -> int:
@@ -63,6 +66,25 @@ def _open_html(chromium, tmp_path, html: str):
     browser.wait_for_meshes(page, "rrrr/arm", 10)
     browser.wait_for_scene(page)
     return page
+
+
+def _commands(html: str) -> list[dict]:
+    """The scene commands an exported page holds."""
+    import base64
+    import re
+
+    import umsgpack
+
+    return [umsgpack.unpackb(base64.b64decode(blob)) for blob in
+            re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"', html)]
+
+
+def _info(html: str) -> dict:
+    """The overlay's description an exported page holds."""
+    import json
+
+    (text,) = [c["value"] for c in _commands(html) if c.get("property") == "rrrr_info"]
+    return json.loads(text)
 
 
 def _arm_point(page, path: str) -> np.ndarray:
@@ -229,6 +251,67 @@ def test_a_long_timed_animation_plays_faster_with_bounded_keyframes(span):
     assert short.speedup == 1.0 and speedup(30.0) == 1.0  # up to MAX_PLAY: real time
 
 
+def test_speed_scales_the_animation_not_its_holds():
+    from rrrr_pin.viz import END_HOLD, SOLVE_TIME, START_HOLD, timeline
+
+    times = np.array([0.0, 0.1, 0.3, 0.6])
+    iterates = np.array([Q_A, Q_B, Q_A, Q_B])
+    for speed in (0.01, 0.25, 1.0, 4.0, 100.0):
+        line = timeline(Scene(Arm(Q_B), iterates=iterates, times=times, holds=False, speed=speed), _linear)
+        np.testing.assert_allclose(line.arrivals, START_HOLD + times / speed, atol=1e-12)
+        assert line.speedup == speed and line.duration == pytest.approx(START_HOLD + 0.6 / speed + END_HOLD,
+                                                                        abs=1e-3)
+    solve = [timeline(Scene(Arm(Q_B), iterates=iterates, speed=speed), _linear) for speed in (1.0, 0.5)]
+    moving = [line.arrivals[-1] - line.arrivals[0] for line in solve]
+    assert SOLVE_TIME[0] <= moving[0] <= SOLVE_TIME[1] and moving[1] == pytest.approx(2 * moving[0])
+    for bad in (0.0, -1.0, np.nan, np.inf, 1e3, 1e-3, "fast"):
+        with pytest.raises(InvalidInput, match="speed"):
+            Scene(Arm(Q_B), iterates=iterates, speed=bad)
+
+
+def test_the_target_is_small_beside_the_arm_and_the_trail_lies_over_the_path(robot):
+    from rrrr_pin import path
+    from rrrr_pin.viz import TARGET_SHARE
+    from rrrr_pin.viz.stage import reach
+
+    arm = load(ARM_URDF, frame="end_effector_link")
+    for each in (robot, arm):
+        q = np.zeros(each.model.nq)
+        html = export_html(each, Scene(Arm(q), target=[0.1, 0.1, 0.1]))
+        (sphere,) = [c for c in _commands(html) if c.get("path") == "/meshcat/rrrr/target"
+                     and c.get("type") == "set_object"]
+        radius = sphere["object"]["geometries"][0]["radius"]
+        assert radius == pytest.approx(TARGET_SHARE * reach(each)) and radius <= 0.025 * reach(each)
+        assert _info(html)["target"]["radius"] == pytest.approx(radius)
+    assert TARGET_SHARE * reach(robot) <= 0.2 * min(robot.links.as_tuple())  # the paper arm: a fifth of a4
+    targets = path.line_path([1.0, 0.0, 2.5], [2.0, 1.0, 2.0], steps=7)
+    commands = _commands(export_html(robot, path_scene(path.solve_path(targets, robot.links))))
+    lines = {c["path"]: c["object"] for c in commands if c.get("type") == "set_object"
+             and c["path"] in ("/meshcat/rrrr/path/line", "/meshcat/rrrr/trail/line")}
+    trail, planned = lines["/meshcat/rrrr/trail/line"], lines["/meshcat/rrrr/path/line"]
+    assert trail["object"]["renderOrder"] > planned["object"]["renderOrder"] > 0  # after the arm, ghosts, floor
+    assert planned["materials"][0]["depthWrite"] is False and trail["materials"][0]["transparent"]
+
+
+def test_the_camera_keeps_every_part_of_the_arm_in_view():
+    """The view points hold each part's whole box: the paper arm's endpoint ball, a real arm's gripper."""
+    from rrrr_pin.viz.stage import geometry_points
+
+    paper = load()
+    points = geometry_points(paper, Q_A)
+    tip = fk_position(Q_A, paper.links)
+    ball = 0.13 * min(paper.links.as_tuple())  # the endpoint sphere's radius (rrrr_pin.robot.urdf)
+    corners = points[np.abs(np.linalg.norm(points - tip, axis=1) - np.sqrt(3) * ball) < 1e-9]  # the ball's box
+    assert len(corners) == 8 and np.allclose(corners.mean(axis=0), tip, atol=1e-12)
+    arm = load(ARM_URDF, frame="end_effector_link")
+    q = np.radians([28.0, -24.9, 10.3, 7.3])
+    view = np.array(_info(export_html(arm, Scene(Arm(q), target=[0.2, 0.1, 0.25])))["view"]["points"])
+    gripper = [i for i, g in enumerate(arm.visual_model.geometryObjects) if g.name.startswith("gripper")]
+    assert gripper
+    for corner in geometry_points(arm, q):
+        assert np.min(np.linalg.norm(view - corner, axis=1)) < 1e-9
+
+
 def test_ghost_parts_on_the_solid_arm_are_found_and_others_are_not(robot):
     from rrrr_pin.viz.stage import coinciding, placed_shapes
 
@@ -295,8 +378,29 @@ def test_ghosts_are_transparent_labelled_and_placed(chromium, robot, tmp_path):
             meshes = [o for o in browser.scene_objects(page, f"rrrr/ghost{i}/") if o["type"] == "Mesh"]
             assert meshes
             assert all(o["transparent"] and abs(o["opacity"] - GHOST_OPACITY) < 1e-6 for o in meshes)
+            assert GHOST_OPACITY <= 0.5  # faint beside the opaque solid arm
             np.testing.assert_allclose(_arm_point(page, f"rrrr/ghost{i}/visuals/endpoint_0"),
                                        fk_position(ghost.q, robot.links), atol=1e-5)
+        solid = [o for o in browser.scene_objects(page, "rrrr/arm/") if o["type"] == "Mesh"]
+        assert solid and all(o["opacity"] == 1 and not o["transparent"] for o in solid)
+        radii = page.evaluate("""() => { const out = {};
+            window.viewer.scene.traverse((o) => { if (!o.isMesh || !o.geometry.parameters) return;
+                let names = [], n = o; while (n) { if (n.name) names.unshift(n.name); n = n.parent; }
+                const p = o.geometry.parameters; out[names.join('/')] = p.radiusTop || p.radius; });
+            return out; }""")
+        thin = [(name, r) for name, r in radii.items() if "rrrr/ghost" in name and r]
+        assert thin
+        for name, r in thin:  # a ghost's round parts are thinner than the solid arm's same part
+            part = name.split("/visuals/")[1]
+            assert r == pytest.approx(GHOST_THINNING * radii[f"{name.split('/ghost')[0]}/arm/visuals/{part}"],
+                                      rel=1e-6), name
+        swatches = page.evaluate("""() => [...document.querySelectorAll('#rrrr-overlay .rrrr-legend div')].map(
+            (row) => { const s = row.querySelector('.rrrr-swatch'), r = s.getBoundingClientRect();
+                return [row.textContent, Number(getComputedStyle(s).opacity), r.height]; })""")
+        (solid_row,) = [row for row in swatches if row[0].startswith("solid arm")]
+        ghost_rows = [row for row in swatches if row[0].startswith("ghost")]
+        assert len(ghost_rows) == 2 and solid_row[1] == 1
+        assert all(row[1] == pytest.approx(GHOST_OPACITY) and row[2] < solid_row[2] for row in ghost_rows)
         page.wait_for_function("() => document.querySelectorAll('#rrrr-overlay .rrrr-label').length > 0")
         labels = page.evaluate("() => [...document.querySelectorAll('#rrrr-overlay .rrrr-label')]"
                                ".map((e) => e.textContent)")
@@ -324,6 +428,14 @@ def test_animation_plays_the_iterates_thinned(chromium, robot, tmp_path):
         page.close()
 
 
+def _wait_for_endpoint(page, expected) -> None:
+    """Wait (20 s at most) until the solid arm's endpoint is at ``expected`` [m] (a live page streams its scene)."""
+    page.wait_for_function(
+        f"""(want) => {{ const p = ({browser.ARM_POINT_JS})({ENDPOINT!r});
+            return p !== null && [0, 1, 2].every((i) => Math.abs(p[i] - want[i]) < 1e-5); }}""",
+        arg=[float(v) for v in expected], timeout=20_000)
+
+
 def test_live_server_updates_the_page_and_binds_loopback_only(chromium, robot):
     server, vis = serve(robot, Scene(Arm(Q_A)), port=0)
     try:
@@ -331,14 +443,11 @@ def test_live_server_updates_the_page_and_binds_loopback_only(chromium, robot):
         assert server.port in {port for _, port in listening}
         assert all(browser.is_loopback(address) for address, _ in listening), listening
         page = browser.open_viewer(chromium, server.web_url)
-        np.testing.assert_allclose(_arm_point(page, ENDPOINT), fk_position(Q_A, robot.links), atol=1e-5)
+        _wait_for_endpoint(page, fk_position(Q_A, robot.links))
         first = browser.screenshot(page)
         draw(vis, robot, Scene(Arm(Q_B)))
         expected = fk_position(Q_B, robot.links)
-        page.wait_for_function(
-            f"""() => {{ const p = ({browser.ARM_POINT_JS})({ENDPOINT!r});
-                return p !== null && Math.abs(p[0] - {float(expected[0])!r}) < 1e-4
-                    && Math.abs(p[2] - {float(expected[2])!r}) < 1e-4; }}""", timeout=20_000)
+        _wait_for_endpoint(page, expected)
         np.testing.assert_allclose(_arm_point(page, ENDPOINT), fk_position(Q_B, robot.links), atol=1e-5)
         second = browser.screenshot(page)
         assert browser.changed_pixels(first, second) > 2000
