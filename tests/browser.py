@@ -130,14 +130,18 @@ def rendered(page, *, timeout: float = 20.0) -> None:
                            arg=page.evaluate("() => window.rrrrOverlay.frame"), polling="raf", timeout=timeout * 1000)
 
 
-def show_time(page, seconds: float, *, timeout: float = 20.0) -> float:
+def show_time(page, seconds: float, *, timeout: float = 20.0) -> float | None:
     """Pause the animation at ``seconds`` [s] (clamped to it), then wait for a frame drawn at that time.
 
     That frame's overlay (panel, labels) and the arm's pose are the animation's at that time;
-    returns the time [s] shown.
+    returns the time [s] shown (None: the scene has no animation, nothing to seek).
     """
-    shown = page.evaluate("""(t) => { const a = window.viewer.animator; a.pause(); a.seek(t);
-        window.viewer.set_dirty(); return Math.max(...a.actions.map((x) => x.time)); }""", seconds)
+    shown = page.evaluate("""(t) => { const a = window.viewer.animator; if (!a.actions.length) return null;
+        a.pause(); a.seek(t); window.viewer.set_dirty(); return Math.max(...a.actions.map((x) => x.time)); }""",
+                          seconds)
+    if shown is None:  # no animation: the scene as drawn
+        rendered(page, timeout=timeout)
+        return None
     page.wait_for_function("""([t, f0]) => { const s = window.rrrrOverlay;
         return s.frame > f0 && s.time !== null && Math.abs(s.time - t) < 1e-9 && !window.viewer.needs_render; }""",
                            arg=[shown, page.evaluate("() => window.rrrrOverlay.frame")], polling="raf",
@@ -145,7 +149,7 @@ def show_time(page, seconds: float, *, timeout: float = 20.0) -> float:
     return shown
 
 
-def seek(page, fraction: float) -> float:
+def seek(page, fraction: float) -> float | None:
     """Pause the scene's animation at ``fraction`` (0..1) of its duration; waits for that frame (:func:`show_time`)."""
     return show_time(page, fraction * page.evaluate("() => window.viewer.animator.duration"))
 
@@ -172,8 +176,7 @@ def render_html(html_path: Path, png_path: Path | None = None) -> bytes:
         page.wait_for_function("() => window.viewer && window.viewer.scene", timeout=20_000)
         wait_for_meshes(page, "rrrr/arm", 10)
         wait_for_scene(page)
-        if page.evaluate("() => window.viewer.animator.actions.length"):
-            seek_end(page)
+        seek_end(page)
         return screenshot(page, png_path)
 
 

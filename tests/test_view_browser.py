@@ -134,6 +134,11 @@ def test_labels_clear_each_other_and_the_target_and_the_scene_is_in_view(chromiu
         meshes = [o["world"] for o in browser.scene_objects(page, "rrrr/") if o["type"] == "Mesh"
                   and "/floor/" not in o["name"]]
         assert len(meshes) > 5 and _inside(page.evaluate(PROJECT_JS, [meshes, True]))
+        # every corner of every part of the solid arm (a real arm's gripper too) is inside the window
+        parts = page.evaluate(CORNERS_JS, "rrrr/arm/")
+        corners = [c for part in parts for c in part["corners"]]
+        assert len(parts) == len(robot.visual_model.geometryObjects) and _inside(page.evaluate(PROJECT_JS,
+                                                                                               [corners, True]))
         points = np.vstack([[result.target], _trail(page)])
         assert _inside(page.evaluate(PROJECT_JS, [points.tolist(), False]))
         # square-on to the arm's plane, not edge-on: the camera looks along its normal more than along it
@@ -259,6 +264,62 @@ def test_a_timed_path_plays_in_real_time_with_its_point_on_the_panel(chromium, t
         legend = page.inner_text("#rrrr-overlay .rrrr-legend")
         assert "planned path" in legend and "trail" in legend
         assert _inside(page.evaluate(PROJECT_JS, [targets.tolist(), False]))
+        # the trail is drawn after the planned path, which writes no depth: on it, not z-fighting with it
+        lines = page.evaluate("""() => { const out = {};
+            window.viewer.scene.traverse((o) => { if (!o.isLine) return;
+                let names = [], n = o; while (n) { if (n.name) names.unshift(n.name); n = n.parent; }
+                out[names.join('/')] = [o.renderOrder, o.material.depthWrite, o.material.transparent]; });
+            return out; }""")
+        trail = next(v for k, v in lines.items() if "rrrr/trail/line" in k)
+        planned = next(v for k, v in lines.items() if "rrrr/path/line" in k)
+        assert trail[0] > planned[0] > 0 and planned[1] is False and trail[2] and planned[2]
+    finally:
+        page.close()
+
+
+def test_the_solid_arms_label_follows_the_animation(chromium, tmp_path):
+    """At each time sought, the solid arm's label points at its elbow in that frame (Pinocchio FK), not the end's."""
+    from rrrr_pin.viz import timeline
+    from rrrr_pin.viz.scene import _between
+    from rrrr_pin.viz.stage import label_anchor
+
+    robot, result, scene = _solve_scene("demo")
+    line = timeline(scene, _between(robot))
+    page = _open(chromium, tmp_path, export_html(robot, scene))
+    try:
+        seen = []
+        for key in (0, len(line.keys) // 3, len(line.keys) - 1):
+            browser.show_time(page, float(line.keys[key]))
+            dot = page.evaluate("() => { const c = document.querySelector('#rrrr-overlay svg circle');"
+                                " return [Number(c.getAttribute('cx')), Number(c.getAttribute('cy'))]; }")
+            (elbow,) = page.evaluate(PROJECT_JS, [[label_anchor(robot, line.poses[key]).tolist()], False])
+            np.testing.assert_allclose(dot, elbow[:2], atol=0.5)
+            seen.append(dot)
+        assert np.linalg.norm(np.subtract(seen[0], seen[-1])) > 10  # it moved with the arm
+        assert page.evaluate("() => document.querySelector('#rrrr-overlay .rrrr-label').textContent") == \
+            scene.chosen.label
+    finally:
+        page.close()
+
+
+def test_a_slowed_timed_path_plays_slower_and_says_so(chromium, tmp_path):
+    from rrrr_pin import path
+    from rrrr_pin.viz import END_HOLD, START_HOLD
+
+    robot = load()
+    targets = path.line_path([1.0, 0.0, 2.5], [2.0, 1.0, 2.0], steps=7)
+    times = np.linspace(0.0, 0.6, 7)  # 0.6 s: too fast to follow at real time
+    scene = path_scene(path.solve_path(targets, robot.links), times=times, speed=0.25)
+    page = _open(chromium, tmp_path, export_html(robot, scene))
+    try:
+        duration = page.evaluate("() => window.viewer.animator.duration")
+        assert duration == pytest.approx(START_HOLD + 0.6 / 0.25 + END_HOLD, abs=2e-3)
+        steps = page.evaluate("() => window.rrrrOverlay.info.steps.map((s) => s.t)")
+        np.testing.assert_allclose(np.diff(steps), np.diff(times) / 0.25, atol=2e-3)
+        browser.show_time(page, steps[3])
+        np.testing.assert_allclose(browser.arm_point(page, ENDPOINT), targets[3], atol=1e-6)
+        panel = page.inner_text("#rrrr-overlay .rrrr-panel")
+        assert "0.25x" in panel and f"t = {times[3]:.2f} s" in panel  # the path's own time, at a quarter speed
     finally:
         page.close()
 
