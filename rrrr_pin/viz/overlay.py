@@ -19,7 +19,8 @@ into the exported page (:func:`inject`) and into the live server's viewer page. 
 ``window.rrrrOverlay`` gives the page's state to tests: ``info`` (the description),
 ``fitted`` (how many times the camera was fitted), ``frame`` (frames drawn), ``time`` (the
 animation's time [s] at the last frame drawn, or null) and ``complete`` (an exported page: every
-scene command handled; they load in no fixed order; null on the live page). Nothing here prints.
+scene command handled; they load in no fixed order, so the animation's pose is then written
+again over any transform handled after it; null on the live page). Nothing here prints.
 """
 
 from __future__ import annotations
@@ -185,6 +186,10 @@ _SCRIPT = r"""<script>
       dot.setAttribute("fill", l.colour); state.svg.appendChild(dot);
     });
   }
+  function resync(v) {  // the animation's pose written again, over any transform handled after it
+    const a = v.animator; if (!a || !a.actions.length) return;
+    const t = Math.max(...a.actions.map((x) => x.time));
+    a.mixer.stopAllAction(); for (const x of a.actions) x.play(); a.seek(t); }
   function tick() {
     const v = window.viewer;
     try {
@@ -195,7 +200,10 @@ _SCRIPT = r"""<script>
         if (state.info) { state.step.textContent = stepText(v, state.info); place(v, state.info); }
         const a = v.animator;
         state.time = a && a.actions.length ? Math.max(...a.actions.map((x) => x.time)) : null;
-        if (window.rrrrExpected !== undefined) state.complete = (window.rrrrHandled || 0) >= window.rrrrExpected;
+        if (window.rrrrExpected !== undefined && !state.complete) {
+          state.complete = (window.rrrrHandled || 0) >= window.rrrrExpected;
+          if (state.complete) resync(v);
+        }
         state.frame += 1;
       }
     } catch (e) { console.error("rrrr overlay:", e); }

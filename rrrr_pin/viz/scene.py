@@ -189,7 +189,10 @@ def _animate(vis, robot: Robot, arm: ArmViewer, scene: Scene) -> Timeline:
                 frame[node].set_transform(matrix)
             frame[f"{ROOT}/trail/tip"].set_transform(mtf.translation_matrix(tip))
     vis[f"{ROOT}/trail/tip"].set_object(mg.Sphere(1.5 * radius), mg.MeshPhongMaterial(color=rgb_int(TRAIL_COLOUR)))
-    vis[f"{ROOT}/trail/tip"].set_transform(mtf.translation_matrix(tips[-1]))
+    # The animated nodes rest where the animation starts: the page may handle these transforms after
+    # the animation (in no fixed order), and three.js skips writing a pose equal to the one it wrote last.
+    vis[f"{ROOT}/trail/tip"].set_transform(mtf.translation_matrix(tips[0]))
+    arm.display(line.poses[0])
     if scene.holds:  # a solve's iterates as dots (a path's points are its planned path already)
         colours = np.tile(np.array(TRAIL_COLOUR, dtype=np.float32)[:, None], (1, len(steps)))
         vis[f"{ROOT}/trail/points"].set_object(mg.Points(
