@@ -89,7 +89,7 @@ def _open(chromium, tmp_path, html: str, name: str = "scene.html"):
     page.goto(path.resolve().as_uri(), wait_until="load", timeout=30_000)
     browser.wait_for_scene(page)
     page.evaluate("() => window.viewer.animator.pause()")  # software rendering: no frames while measuring
-    browser.settle(page, 3)
+    browser.rendered(page)
     return page
 
 
@@ -120,11 +120,11 @@ def test_labels_clear_each_other_and_the_target_and_the_scene_is_in_view(chromiu
     page = _open(chromium, tmp_path, export_html(robot, scene))
     try:
         browser.seek_end(page)
-        browser.settle(page, 3)
         labels = page.evaluate(LABELS_JS)
         expected = [scene.chosen.label, *(g.label for g in scene.ghosts)]
         assert sorted(label["text"] for label in labels) == sorted(expected)
-        target = page.evaluate(TARGET_BOX_JS, [list(result.target), 0.3 * _scale(robot)])
+        target = page.evaluate(TARGET_BOX_JS, [list(result.target), page.evaluate(
+            "() => window.rrrrOverlay.info.target.radius")])
         for i, a in enumerate(labels):
             assert not _hit(a["box"], target), (a["text"], "covers the target")
             assert 0 <= a["box"][0] and a["box"][2] <= browser.VIEWPORT["width"], a
@@ -134,6 +134,11 @@ def test_labels_clear_each_other_and_the_target_and_the_scene_is_in_view(chromiu
         meshes = [o["world"] for o in browser.scene_objects(page, "rrrr/") if o["type"] == "Mesh"
                   and "/floor/" not in o["name"]]
         assert len(meshes) > 5 and _inside(page.evaluate(PROJECT_JS, [meshes, True]))
+        # every corner of every part of the solid arm (a real arm's gripper too) is inside the window
+        parts = page.evaluate(CORNERS_JS, "rrrr/arm/")
+        corners = [c for part in parts for c in part["corners"]]
+        assert len(parts) == len(robot.visual_model.geometryObjects) and _inside(page.evaluate(PROJECT_JS,
+                                                                                               [corners, True]))
         points = np.vstack([[result.target], _trail(page)])
         assert _inside(page.evaluate(PROJECT_JS, [points.tolist(), False]))
         # square-on to the arm's plane, not edge-on: the camera looks along its normal more than along it
@@ -165,14 +170,8 @@ def _no_ghost_on_the_solid_arm(page) -> None:
             assert not np.allclose(corners, solid[part], atol=1e-6), ghost["name"]
 
 
-def _scale(robot) -> float:
-    from rrrr_pin.viz.stage import scale
-
-    return scale(robot)
-
-
 def _endpoint_at(page, seconds: float) -> np.ndarray:
-    page.evaluate("(t) => { const a = window.viewer.animator; a.pause(); a.seek(t); }", seconds)
+    browser.show_time(page, seconds)
     return np.array(browser.arm_point(page, ENDPOINT))
 
 
@@ -198,10 +197,10 @@ def test_the_solve_animation_moves_slowly_and_loops(chromium, tmp_path):
         loops, t, playing, point = seen[-1]
         assert loops >= 1 and playing, seen[-3:]
         assert np.linalg.norm(np.array(point) - final) > 1e-3  # replaying, not stuck on the solution
-        page.evaluate("() => window.viewer.animator.pause()")  # pause holds the pose
-        held = page.evaluate("() => window.viewer.animator.actions[0].time")
-        time.sleep(0.3)
-        assert page.evaluate("() => window.viewer.animator.actions[0].time") == held
+        page.evaluate("() => window.viewer.animator.pause()")  # pause holds the pose, frame after frame
+        held = page.evaluate("() => [window.viewer.animator.actions[0].time, window.rrrrOverlay.frame]")
+        page.wait_for_function("(f) => window.rrrrOverlay.frame >= f + 10", arg=held[1], timeout=20_000)
+        assert page.evaluate("() => window.viewer.animator.actions[0].time") == held[0]
     finally:
         page.close()
 
@@ -213,7 +212,7 @@ def test_once_plays_once_and_stays_on_the_solution(chromium, tmp_path):
         assert page.evaluate("() => window.viewer.animator.actions[0].repetitions") == 1
         page.evaluate("() => { const a = window.viewer.animator; a.mixer.timeScale = 8; a.reset(); a.play(); }")
         page.wait_for_function("() => !window.viewer.animator.playing", timeout=20_000)
-        browser.settle(page, 3)
+        browser.rendered(page)
         np.testing.assert_allclose(browser.arm_point(page, ENDPOINT), result.target, atol=1e-6)
     finally:
         page.close()
@@ -232,7 +231,6 @@ def test_the_panel_shows_what_solve_json_prints(chromium, tmp_path, capsys):
         page.goto(out.resolve().as_uri(), wait_until="load", timeout=30_000)
         browser.wait_for_scene(page)
         browser.seek_end(page)
-        browser.settle(page, 3)
         text = page.inner_text("#rrrr-overlay .rrrr-panel")
         for value in printed["q_deg"]:
             assert f"{value:.3f}" in text, (value, text)
@@ -258,15 +256,70 @@ def test_a_timed_path_plays_in_real_time_with_its_point_on_the_panel(chromium, t
     try:
         steps = page.evaluate("() => window.rrrrOverlay.info.steps.map((s) => s.t)")
         np.testing.assert_allclose(np.diff(steps), np.diff(times), atol=1e-9)
-        for k in (0, 3, 6):
-            page.evaluate("(t) => { const a = window.viewer.animator; a.pause(); a.seek(t); }", steps[k])
-            browser.settle(page, 2)
+        for k in (0, 3, 6):  # each time sought, then a frame drawn at that time: the arm and panel of that point
+            browser.show_time(page, steps[k])
             np.testing.assert_allclose(browser.arm_point(page, ENDPOINT), targets[k], atol=1e-6)
             assert f"point {k + 1}/7" in page.inner_text("#rrrr-overlay .rrrr-step")
             assert f"t = {times[k]:.2f} s" in page.inner_text("#rrrr-overlay .rrrr-step")
         legend = page.inner_text("#rrrr-overlay .rrrr-legend")
         assert "planned path" in legend and "trail" in legend
         assert _inside(page.evaluate(PROJECT_JS, [targets.tolist(), False]))
+        # the trail is drawn after the planned path, which writes no depth: on it, not z-fighting with it
+        lines = page.evaluate("""() => { const out = {};
+            window.viewer.scene.traverse((o) => { if (!o.isLine) return;
+                let names = [], n = o; while (n) { if (n.name) names.unshift(n.name); n = n.parent; }
+                out[names.join('/')] = [o.renderOrder, o.material.depthWrite, o.material.transparent]; });
+            return out; }""")
+        trail = next(v for k, v in lines.items() if "rrrr/trail/line" in k)
+        planned = next(v for k, v in lines.items() if "rrrr/path/line" in k)
+        assert trail[0] > planned[0] > 0 and planned[1] is False and trail[2] and planned[2]
+    finally:
+        page.close()
+
+
+def test_the_solid_arms_label_follows_the_animation(chromium, tmp_path):
+    """At each time sought, the solid arm's label points at its elbow in that frame (Pinocchio FK), not the end's."""
+    from rrrr_pin.viz import timeline
+    from rrrr_pin.viz.scene import _between
+    from rrrr_pin.viz.stage import label_anchor
+
+    robot, result, scene = _solve_scene("demo")
+    line = timeline(scene, _between(robot))
+    page = _open(chromium, tmp_path, export_html(robot, scene))
+    try:
+        seen = []
+        for key in (0, len(line.keys) // 3, len(line.keys) - 1):
+            browser.show_time(page, float(line.keys[key]))
+            dot = page.evaluate("() => { const c = document.querySelector('#rrrr-overlay svg circle');"
+                                " return [Number(c.getAttribute('cx')), Number(c.getAttribute('cy'))]; }")
+            (elbow,) = page.evaluate(PROJECT_JS, [[label_anchor(robot, line.poses[key]).tolist()], False])
+            np.testing.assert_allclose(dot, elbow[:2], atol=0.5)
+            seen.append(dot)
+        assert np.linalg.norm(np.subtract(seen[0], seen[-1])) > 10  # it moved with the arm
+        assert page.evaluate("() => document.querySelector('#rrrr-overlay .rrrr-label').textContent") == \
+            scene.chosen.label
+    finally:
+        page.close()
+
+
+def test_a_slowed_timed_path_plays_slower_and_says_so(chromium, tmp_path):
+    from rrrr_pin import path
+    from rrrr_pin.viz import END_HOLD, START_HOLD
+
+    robot = load()
+    targets = path.line_path([1.0, 0.0, 2.5], [2.0, 1.0, 2.0], steps=7)
+    times = np.linspace(0.0, 0.6, 7)  # 0.6 s: too fast to follow at real time
+    scene = path_scene(path.solve_path(targets, robot.links), times=times, speed=0.25)
+    page = _open(chromium, tmp_path, export_html(robot, scene))
+    try:
+        duration = page.evaluate("() => window.viewer.animator.duration")
+        assert duration == pytest.approx(START_HOLD + 0.6 / 0.25 + END_HOLD, abs=2e-3)
+        steps = page.evaluate("() => window.rrrrOverlay.info.steps.map((s) => s.t)")
+        np.testing.assert_allclose(np.diff(steps), np.diff(times) / 0.25, atol=2e-3)
+        browser.show_time(page, steps[3])
+        np.testing.assert_allclose(browser.arm_point(page, ENDPOINT), targets[3], atol=1e-6)
+        panel = page.inner_text("#rrrr-overlay .rrrr-panel")
+        assert "0.25x" in panel and f"t = {times[3]:.2f} s" in panel  # the path's own time, at a quarter speed
     finally:
         page.close()
 
@@ -281,7 +334,8 @@ def test_the_live_page_has_the_overlay_and_root_redirects_to_it(chromium):
         assert page.url == server.web_url
         page.wait_for_function("() => window.rrrrOverlay && window.rrrrOverlay.fitted > 0", timeout=20_000)
         assert f"{np.degrees(result.q[0]):.3f}" in page.inner_text("#rrrr-overlay .rrrr-panel")
-        assert len(page.evaluate(LABELS_JS)) == 1 + 3
+        page.wait_for_function("() => document.querySelectorAll('#rrrr-overlay .rrrr-label').length === 4",
+                               timeout=20_000)
         # a new scene on the live server: the panel follows
         other = solve(robot, [1.0, 0.5, 2.0])
         vis_scene = Scene(Arm(other.q, "second"), target=other.target, title="second scene")
