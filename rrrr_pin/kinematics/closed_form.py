@@ -29,7 +29,7 @@ import numpy as np
 from ..angles import TAU, wrap
 from ..jit import compiled as _compiled
 from .family_best import best_member as _registered  # noqa: F401  (its kernels, registered for compiling)
-from .family_kernel import FIXED_PITCHES, LIMIT_SLACK, SLOTS, TRIES
+from .family_kernel import FIXED_PITCHES, LIMIT_SLACK, SLOTS, TRIES, rep_joint
 from .family_stage import local_minima, minima_only, pieces_of, refine_many, stage
 from .planar import BRANCHES, ArmGeometry, Branch, base_solve, fk_point, solve_pair
 
@@ -149,17 +149,9 @@ class ArmFamily:
         return np.all((q4 >= self.lower - slack) & (q4 <= self.upper + slack), axis=-1)
 
     def _rep(self, j: int, q: float):
-        """Joint j's angle ``q`` [rad] moved by whole turns into its limits: (value, inside); q itself where it is."""
+        """Joint j's angle ``q`` [rad] moved by whole turns into its limits: (value, inside) (the kernel rep_joint)."""
         bounded, lo, hi = self._limits[j]
-        if bounded:
-            r = q - TAU * math.floor((q - lo + LIMIT_SLACK) / TAU)
-            return r, r <= hi + LIMIT_SLACK
-        r = q - TAU * math.floor((q + math.pi) / TAU)
-        if r < lo - LIMIT_SLACK:
-            r += TAU
-        elif r > hi + LIMIT_SLACK:
-            r -= TAU
-        return r, lo - LIMIT_SLACK <= r <= hi + LIMIT_SLACK
+        return rep_joint(1.0 if bounded else 0.0, lo, hi, q)
 
     def gap_array(self, j: int, q, seed):
         """Joint j's distance q - seed [rad] as the search measures it: plain, or the short way round (a wide joint)."""
