@@ -86,7 +86,6 @@ class ArmFamily:
     _cuts: tuple = field(init=False, repr=False)
     _limits: tuple = field(init=False, repr=False)
     _arrays: tuple = field(init=False, repr=False)
-    _floats: tuple = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -113,7 +112,6 @@ class ArmFamily:
         for value in (consts, lim, cutv):
             value.flags.writeable = False
         set_(self, "_arrays", (consts, lim, cutv, FIXED_PITCHES))
-        set_(self, "_floats", (tuple(consts.tolist()), tuple(tuple(row) for row in lim.tolist())))
 
     def without_limits(self) -> ArmFamily:
         """The same arm with no joint limits."""

@@ -28,6 +28,7 @@ from ...kinematics.workspace import check_reachable, workspace_of
 from ...robot.model import Robot
 from .branches import arm_of, identify, pitch_windows, solutions_at_pitch
 from .correct import correct_at_pitch
+from .limited import outside_limits
 from .search import closest, min_norm
 from .validate import angle_distance, certify_batch, validate, validate_checked
 
@@ -81,11 +82,7 @@ def _in_limits(robot: Robot, target: np.ndarray, seed4, branch: Branch | None = 
     family = robot.family
     found = family.best(family.to_base(target), seed4, branch=branch)
     if found is None:
-        limits = ", ".join(f"{n} [{lo:.4g}, {hi:.4g}]" for n, lo, hi in zip(robot.arm.names, family.lower,
-                                                                             family.upper, strict=True))
-        where = "" if branch is None else f" on branch {branch}"
-        raise NoSolution(f"target {[float(v) for v in target]} is reachable, but{where} only outside the joint limits "
-                         f"({limits} rad)", target=target)
+        raise outside_limits(target, robot.arm.names, family.lower, family.upper, branch)
     return found
 
 

@@ -14,16 +14,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...angles import TAU
 from ...errors import NoSolution
 from ...kinematics.closed_form import ArmFamily, Member
-from ...kinematics.family_kernel import LIMIT_SLACK
 from ...kinematics.planar import Branch
 from ...kinematics.workspace import workspace_of
 from ...robot.detect import DetectedArm
 
 __all__ = ["LimitedSolution", "family_of", "members_in_limits", "closest_in_limits", "min_norm_in_limits",
-           "into_limits"]
+           "outside_limits"]
 
 LimitedSolution = Member
 """A family member inside the limits (q: the arm's four joints [rad]); the one member type, :class:`Member`."""
@@ -34,15 +32,12 @@ def family_of(arm: DetectedArm) -> ArmFamily:
     return ArmFamily(arm.geometry, arm.rotation, arm.origin, arm.lower, arm.upper)
 
 
-def into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """Joint angles (..., 4) [rad] shifted by whole turns into [lower, upper] where that is possible."""
-    q = np.array(q, dtype=float)
-    for shift in (TAU, -TAU):
-        moved = q + shift
-        out = (q < lower - LIMIT_SLACK) | (q > upper + LIMIT_SLACK)
-        better = out & (moved >= lower - LIMIT_SLACK) & (moved <= upper + LIMIT_SLACK)
-        q = np.where(better, moved, q)
-    return q
+def outside_limits(target, names, lower, upper, branch=None) -> NoSolution:
+    """The :class:`NoSolution` of a reachable ``target`` [m] with no member inside the limits [rad] (on ``branch``)."""
+    limits = ", ".join(f"{n} [{lo:.4g}, {hi:.4g}]" for n, lo, hi in zip(names, lower, upper, strict=True))
+    where = "" if branch is None else f" on branch {branch}"
+    return NoSolution(f"target {[float(v) for v in target]} is reachable, but{where} only outside the joint limits "
+                      f"({limits} rad)", target=target)
 
 
 def _search(arm: DetectedArm, target, seed) -> Member:
@@ -51,10 +46,7 @@ def _search(arm: DetectedArm, target, seed) -> Member:
     workspace_of(arm.geometry).check(*point)
     found = family.best(point, seed)
     if found is None:
-        limits = ", ".join(f"{n} [{lo:.4g}, {hi:.4g}]" for n, lo, hi in zip(arm.names, arm.lower, arm.upper,
-                                                                             strict=True))
-        raise NoSolution(f"target {[float(v) for v in target]} is reachable, but only outside the joint limits "
-                         f"({limits} rad)", target=target)
+        raise outside_limits(target, arm.names, arm.lower, arm.upper)
     q4, branch, pitch, distance = found
     return Member(q4, branch, pitch, distance)
 
