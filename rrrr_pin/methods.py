@@ -72,6 +72,7 @@ class Method:
         iterative: the method iterates (it reports iterations and can record iterates).
         validate_tol: the joint [rad] and position [m] tolerance its answers are validated to.
         summary: one line for help texts.
+        as_printed: the paper's own method, reported as printed (no ``inexact`` status for its closed form).
     """
 
     name: str
@@ -80,6 +81,7 @@ class Method:
     iterative: bool
     validate_tol: float
     summary: str
+    as_printed: bool = False
 
     def make_options(self, options=None, *, tol=None, max_iter=None, respect_limits=None, limits_default=False):
         """:meth:`build_options`, cached when no options object is given (the common call)."""
@@ -195,8 +197,8 @@ REGISTRY: Mapping[str, Method] = MappingProxyType({
     for m in (
         Method("newton", _run_newton, NewtonOptions, True, 1e-9, "corrected damped Newton (LM) on Pinocchio"),
         # The paper's answers are only as exact as its 1e-6 deg step stop allows.
-        Method("paper", _run_paper, PaperOptions, True, 1e-5, "InvKin_Newton.m as printed (degrees)"),
-        Method("geometric", _run_geometric, None, False, 1e-9, "InvKin_Geometric.m (one branch)"),
+        Method("paper", _run_paper, PaperOptions, True, 1e-5, "InvKin_Newton.m as printed (degrees)", True),
+        Method("geometric", _run_geometric, None, False, 1e-9, "InvKin_Geometric.m (one branch)", True),
         Method("closest", _run_closest, FamilyOptions, False, 1e-9, "the family member nearest the guess"),
         Method("min-norm", _run_min_norm, FamilyOptions, False, 1e-9, "the family member of least norm"),
     )
@@ -222,8 +224,8 @@ def _finish(robot: Robot, spec: Method, result: IKResult, check: bool, asked=Non
         pin.forwardKinematics(robot.model, data := robot.thread_data(), q)
         position = pin.updateFramePlacement(robot.model, data, robot.frame_id).translation
         changes["residual"] = error = float(np.linalg.norm(position - result.target))
-        if spec.name != "geometric" and result.status is Status.CONVERGED and not error <= arm_tolerances(
-                robot.model, robot.frame_id)[1]:  # the paper's geometric solver is reported as printed
+        if not spec.as_printed and result.status is Status.CONVERGED and not error <= arm_tolerances(
+                robot.model, robot.frame_id)[1]:
             changes["status"] = Status.INEXACT
     if check:
         verdict = validate_answer(robot, q, result.target, tol=spec.validate_tol)
