@@ -146,6 +146,7 @@ def _fast_family(robot, spec, targets, guesses_rad, least: bool):
     import pinocchio as pin
 
     from ..ik.family.validate import certify_batch
+    from ..ik.tolerance import arm_tolerances
     from ..kinematics.planar import ArmGeometry
 
     family = robot.family
@@ -164,6 +165,7 @@ def _fast_family(robot, spec, targets, guesses_rad, least: bool):
     planar = found.q[idx] * np.asarray(g.signs) + np.asarray(g.offsets)
     plain = ArmGeometry(g.a2, g.a3, g.a4, g.r0, g.h0, g.lateral)
     ok, branch, pitch = certify_batch(planar, base[idx], plain, tol=spec.validate_tol)
+    ok &= residual <= arm_tolerances(model, frame)[1]  # as solve_all: converged only within the arm's tolerance
     done = np.zeros(len(targets), dtype=bool)
     done[idx[ok]] = True
     return done, q[ok], None, residual[ok], branch[ok], pitch[ok]
@@ -171,11 +173,10 @@ def _fast_family(robot, spec, targets, guesses_rad, least: bool):
 
 def _family_fast(robot, opts, method: str) -> bool:
     """Whether ``method``'s rows take :func:`_fast_family`: closest/min-norm inside the limits of a 4-joint arm."""
-    from ..ik.family.arms import POLISH_BOUND
+    from ..ik.family.arms import exact_closed_form
 
-    family = robot.family
-    return (method in ("closest", "min-norm") and bool(getattr(opts, "respect_limits", False)) and family is not None
-            and robot.model.nq == 4 and robot.arm.fk_error <= POLISH_BOUND * max(1.0, family.geometry.reach))
+    return (method in ("closest", "min-norm") and bool(getattr(opts, "respect_limits", False))
+            and robot.family is not None and robot.model.nq == 4 and exact_closed_form(robot))
 
 
 BAR_ROWS = 20_000

@@ -36,7 +36,7 @@ __all__ = ["ClosedForm", "reachable_target", "to_robot_q", "closest_on", "min_no
            "validate_on", "validate_answer", "certify_batch_on", "as_branch", "at_pitch_on", "on_branch_on",
            "lies_on_branch",
            "reported_branch", "task_space_on",
-           "TASK_SPACE_METHODS", "POLISH_BOUND"]
+           "TASK_SPACE_METHODS", "POLISH_BOUND", "exact_closed_form"]
 
 POLISH_BOUND = 1e-11
 """FK error of a detected geometry [m per m of reach, at least 1 m] above which answers are polished by Newton
@@ -61,10 +61,14 @@ def to_robot_q(robot: Robot, q4: np.ndarray) -> np.ndarray:
     return np.asarray(q4, dtype=float) if robot.model.nq == 4 else robot.family.robot_q(q4)
 
 
+def exact_closed_form(robot: Robot) -> bool:
+    """Whether the detected geometry's FK error is below :data:`POLISH_BOUND`: its answers need no polish."""
+    return robot.arm.fk_error <= POLISH_BOUND * max(1.0, robot.arm.geometry.reach)
+
+
 def _polish(robot: Robot, target: np.ndarray, q: np.ndarray, limits: bool):
     """Newton on the full model from a closed-form answer; (q, details with the distance moved [rad])."""
-    arm = robot.arm
-    if arm.fk_error <= POLISH_BOUND * max(1.0, arm.geometry.reach):
+    if exact_closed_form(robot):
         return q, None
     options = NewtonOptions(restarts=0, respect_limits=limits)
     chain = robot.solver  # without the held joints (a wrist roll): they stay exactly at neutral
