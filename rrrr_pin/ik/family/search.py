@@ -68,8 +68,10 @@ def _closest_many(arm: ArmGeometry, points, seeds, branch_ids) -> FamilyBatch:
         return FamilyBatch(q, branch, pitch, distance, ok)
     found = family_for(arm).best_many(points[index], wrap_array(seeds[index]))
     miss = np.linalg.norm(arm.fk(found.q) - points[index], axis=1)
-    for k in np.flatnonzero(miss > POLISH_TOL * arm.reach):  # at a window end (and NaN rows: none here)
-        found.q[k] = _polish(arm, found.q[k], points[index[k]])
+    for k in np.flatnonzero(miss > POLISH_TOL * arm.reach):  # at a window end: polished as one target would be
+        i = index[k]
+        again = _finish(arm, wrap_array(found.q[k]).tolist(), int(found.branch[k]), points[i], wrap_array(seeds[i]))
+        found.q[k], found.pitch[k], found.distance[k] = again.q, again.pitch, again.distance
     q[index], branch[index], pitch[index], distance[index] = wrap_array(found.q), found.branch, found.pitch, \
         found.distance
     return FamilyBatch(q, branch, pitch, distance, ok & (branch >= 0))
